@@ -6,8 +6,10 @@ find_package(TBB REQUIRED)
 
 sightline_add_library(planning
   src/collision.cpp
+  src/edge_weights.cpp
   src/motion_visibility.cpp
   src/planners.cpp
+  src/replanning.cpp
   src/roadmap.cpp
   src/robot_model.cpp
 )

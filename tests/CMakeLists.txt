@@ -45,6 +45,7 @@ sightline_add_test_program(planning_tests
   planning/collision_test.cpp
   planning/motion_visibility_test.cpp
   planning/planners_test.cpp
+  planning/replanning_test.cpp
   planning/roadmap_test.cpp
   planning/robot_model_test.cpp
 )

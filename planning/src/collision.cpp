@@ -246,7 +246,9 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
       const bool is_allowed = std::any_of(allowed.begin(), allowed.end(), [&](const auto& p) {
         return (p.first == a && p.second == b) || (p.first == b && p.second == a);
       });
-      if (!is_allowed && !adjacent(impl_->links[i].link, impl_->links[j].link)) impl_->self_pairs.emplace_back(i, j);
+      if (options.self_collision && !is_allowed && !adjacent(impl_->links[i].link, impl_->links[j].link)) {
+        impl_->self_pairs.emplace_back(i, j);
+      }
     }
   }
 

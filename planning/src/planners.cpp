@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <numeric>
 #include <queue>
 #include <set>
 
@@ -63,75 +64,128 @@ std::string_view to_string(PlanStatus status) {
 }
 
 std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                          const VisibilityTarget& target, const WeighOptions& options) {
+                                          const VisibilityTarget& target, const WeighOptions& options,
+                                          const std::vector<std::uint32_t>& which) {
   const auto& edges = roadmap.edges();
-  std::vector<MotionVisibility> out(edges.size());
+  for (std::uint32_t e : which) {
+    if (e >= edges.size()) throw std::out_of_range("weigh_edges: edge index beyond the roadmap");
+  }
+  std::vector<MotionVisibility> out(which.size());
   std::atomic<std::size_t> done{0};
   const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(options.threads);
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 8), [&](const auto& range) {
-      for (std::size_t e = range.begin(); e != range.end(); ++e) {
-        const auto& qa = roadmap.nodes()[edges[e].a].q;
-        out[e] = evaluate_motion(robot, target, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edges[e].b].q),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, which.size(), 8), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const auto& edge = edges[which[i]];
+        const auto& qa = roadmap.nodes()[edge.a].q;
+        out[i] = evaluate_motion(robot, target, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
                                  options.motion);
       }
       const std::size_t now = done += range.size();
-      if (options.progress) options.progress(now, edges.size());
+      if (options.progress) options.progress(now, which.size());
     });
   });
   return out;
 }
 
-std::vector<std::uint32_t> cheapest_path(const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal,
-                                         const std::function<double(std::uint32_t edge)>& cost) {
+std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
+                                          const VisibilityTarget& target, const WeighOptions& options) {
+  std::vector<std::uint32_t> all(roadmap.edges().size());
+  std::iota(all.begin(), all.end(), 0u);
+  return weigh_edges(roadmap, robot, target, options, all);
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// Dijkstra from start, stopping once `stop` is settled (kNone: the whole tree); ties broken by
+// the lower predecessor index.
+PathTree dijkstra(const Roadmap& roadmap, std::uint32_t start, std::uint32_t stop,
+                  const std::function<double(std::uint32_t edge)>& cost) {
   const std::size_t n = roadmap.nodes().size();
-  std::vector<double> best(n, std::numeric_limits<double>::infinity());
-  std::vector<std::uint32_t> previous(n, std::numeric_limits<std::uint32_t>::max());
+  PathTree tree{start, std::vector<double>(n, kInf), std::vector<std::uint32_t>(n, kNone)};
   using Entry = std::pair<double, std::uint32_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  best[start] = 0.0;
+  tree.cost[start] = 0.0;
+  tree.previous[start] = start;
   queue.emplace(0.0, start);
   while (!queue.empty()) {
     const auto [d, u] = queue.top();
     queue.pop();
-    if (d > best[u]) continue;
-    if (u == goal) break;
+    if (d > tree.cost[u]) continue;
+    if (u == stop) break;
     for (std::uint32_t e : roadmap.adjacency()[u]) {
       const double c = cost(e);
-      if (!(c < std::numeric_limits<double>::infinity())) continue;
+      if (!(c < kInf)) continue;
       const auto& edge = roadmap.edges()[e];
       const std::uint32_t v = edge.a == u ? edge.b : edge.a;
       const double candidate = d + c;
-      if (candidate < best[v] || (candidate == best[v] && u < previous[v])) {
-        best[v] = candidate;
-        previous[v] = u;
+      if (candidate < tree.cost[v] || (candidate == tree.cost[v] && u < tree.previous[v])) {
+        tree.cost[v] = candidate;
+        tree.previous[v] = u;
         queue.emplace(candidate, v);
       }
     }
   }
-  if (!(best[goal] < std::numeric_limits<double>::infinity())) return {};
+  return tree;
+}
+
+std::function<double(std::uint32_t)> criterion_cost(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                                                    PathCriterion criterion) {
+  if (edges.size() != roadmap.edges().size()) {
+    throw InputError("static planner: " + std::to_string(edges.size()) + " edge weights for " +
+                     std::to_string(roadmap.edges().size()) + " roadmap edges");
+  }
+  if (criterion == PathCriterion::weight) return [&edges](std::uint32_t e) { return edges[e].weight; };
+  return [&roadmap](std::uint32_t e) { return roadmap.edges()[e].joint_length; };
+}
+
+// The static planner's answer for a node sequence (empty: no path).
+PlannedPath static_path(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                        std::vector<std::uint32_t> nodes) {
+  PlannedPath path;
+  path.nodes = std::move(nodes);
+  if (path.nodes.empty()) return path;
+  path.status = PlanStatus::success;
+  summarise(path, roadmap, [&](std::uint32_t e) -> const MotionVisibility& { return edges[e]; });
+  return path;
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> PathTree::path_to(std::uint32_t goal) const {
+  if (goal >= cost.size() || !(cost[goal] < kInf)) return {};
   std::vector<std::uint32_t> path{goal};
-  while (path.back() != start) path.push_back(previous[path.back()]);
+  while (path.back() != source) path.push_back(previous[path.back()]);
   std::reverse(path.begin(), path.end());
   return path;
+}
+
+std::vector<std::uint32_t> cheapest_path(const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal,
+                                         const std::function<double(std::uint32_t edge)>& cost) {
+  return dijkstra(roadmap, start, goal, cost).path_to(goal);
+}
+
+PathTree path_tree(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges, std::uint32_t source,
+                   PathCriterion criterion) {
+  check_nodes(roadmap, source, source);
+  return dijkstra(roadmap, source, kNone, criterion_cost(roadmap, edges, criterion));
+}
+
+PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges, const PathTree& tree,
+                        std::uint32_t goal) {
+  check_nodes(roadmap, tree.source, goal);
+  if (tree.cost.size() != roadmap.nodes().size()) throw InputError("static planner: the tree is for another roadmap");
+  return static_path(roadmap, edges, tree.path_to(goal));
 }
 
 PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges, std::uint32_t start,
                         std::uint32_t goal, PathCriterion criterion) {
   check_nodes(roadmap, start, goal);
-  if (edges.size() != roadmap.edges().size()) {
-    throw InputError("static planner: " + std::to_string(edges.size()) + " edge weights for " +
-                     std::to_string(roadmap.edges().size()) + " roadmap edges");
-  }
-  PlannedPath path;
-  path.nodes = cheapest_path(roadmap, start, goal, [&](std::uint32_t e) {
-    return criterion == PathCriterion::weight ? edges[e].weight : roadmap.edges()[e].joint_length;
-  });
-  if (path.nodes.empty()) return path;
-  path.status = PlanStatus::success;
-  summarise(path, roadmap, [&](std::uint32_t e) -> const MotionVisibility& { return edges[e]; });
-  return path;
+  return static_path(roadmap, edges, cheapest_path(roadmap, start, goal, criterion_cost(roadmap, edges, criterion)));
 }
 
 PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,

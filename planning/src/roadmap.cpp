@@ -15,45 +15,25 @@
 #include <cstring>
 #include <fstream>
 #include <numeric>
+#include <stdexcept>
 #include <set>
 #include <sstream>
 
+#include "binary_io.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 
 namespace sightline::planning {
 namespace {
 
+using detail::Hasher;
+using detail::Reader;
+using detail::Writer;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
-
-// FNV-1a, 64 bit: a fingerprint and checksum, not a cryptographic hash.
-class Hasher {
- public:
-  void bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) {
-      value_ ^= p[i];
-      value_ *= 1099511628211ULL;
-    }
-  }
-  template <typename T>
-  void pod(const T& v) {
-    bytes(&v, sizeof v);
-  }
-  void text(std::string_view s) {
-    pod(s.size());
-    bytes(s.data(), s.size());
-  }
-  void isometry(const Eigen::Isometry3d& X) { bytes(X.matrix().data(), sizeof(double) * 16); }
-  [[nodiscard]] std::uint64_t value() const { return value_; }
-
- private:
-  std::uint64_t value_ = 14695981039346656037ULL;
-};
 
 // The k-nearest-neighbour structure over node indices under the roadmap metric.
 class NodeIndex {
@@ -93,52 +73,6 @@ class NodeIndex {
   const std::vector<RoadmapNode>& nodes_;
   const RoadmapNode* query_ = nullptr;
   ompl::NearestNeighborsGNATNoThreadSafety<std::uint32_t> index_;
-};
-
-// Little-endian binary helpers for the file format.
-class Writer {
- public:
-  template <typename T>
-  void pod(const T& v) {
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buffer_.append(p, sizeof v);
-  }
-  void text(const std::string& s) {
-    pod(static_cast<std::uint32_t>(s.size()));
-    buffer_.append(s);
-  }
-  [[nodiscard]] const std::string& buffer() const { return buffer_; }
-
- private:
-  std::string buffer_;
-};
-
-class Reader {
- public:
-  Reader(const std::string& data, std::size_t end, std::string source)
-      : data_(data), end_(end), source_(std::move(source)) {}
-  template <typename T>
-  T pod() {
-    if (offset_ + sizeof(T) > end_) throw InputError(source_ + ": truncated roadmap file");
-    T v;
-    std::memcpy(&v, data_.data() + offset_, sizeof v);
-    offset_ += sizeof v;
-    return v;
-  }
-  std::string text() {
-    const auto n = pod<std::uint32_t>();
-    if (offset_ + n > end_) throw InputError(source_ + ": truncated roadmap file");
-    std::string s = data_.substr(offset_, n);
-    offset_ += n;
-    return s;
-  }
-  [[nodiscard]] std::size_t remaining() const { return end_ - offset_; }
-
- private:
-  const std::string& data_;
-  std::size_t end_;
-  std::size_t offset_ = 0;
-  std::string source_;
 };
 
 constexpr char kMagic[8] = {'S', 'L', 'R', 'O', 'A', 'D', 'M', 'P'};
@@ -449,7 +383,10 @@ Roadmap with_node(const Roadmap& roadmap, const RobotModel& robot, const Eigen::
   return Roadmap(roadmap.parameters(), roadmap.fingerprint(), std::move(nodes), std::move(edges));
 }
 
-void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap) {
+namespace {
+
+// The file's bytes before the checksum.
+Writer serialise(const Roadmap& roadmap) {
   Writer w;
   for (char c : kMagic) w.pod(c);
   w.pod(kVersion);
@@ -474,6 +411,32 @@ void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap) {
     w.pod(e.b);
     w.pod(e.joint_length);
   }
+  return w;
+}
+
+}  // namespace
+
+std::uint64_t roadmap_digest(const Roadmap& roadmap) {
+  const Writer w = serialise(roadmap);
+  Hasher h;
+  h.bytes(w.buffer().data(), w.buffer().size());
+  return h.value();
+}
+
+Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove, std::vector<std::uint32_t>* kept) {
+  if (remove.size() != roadmap.edges().size()) throw std::invalid_argument("without_edges: one flag per edge");
+  std::vector<RoadmapEdge> edges;
+  if (kept) kept->clear();
+  for (std::size_t e = 0; e < remove.size(); ++e) {
+    if (remove[e]) continue;
+    edges.push_back(roadmap.edges()[e]);
+    if (kept) kept->push_back(static_cast<std::uint32_t>(e));
+  }
+  return Roadmap(roadmap.parameters(), roadmap.fingerprint(), roadmap.nodes(), std::move(edges));
+}
+
+void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap) {
+  const Writer w = serialise(roadmap);
   Hasher h;
   h.bytes(w.buffer().data(), w.buffer().size());
   const std::uint64_t checksum = h.value();
@@ -494,7 +457,7 @@ Roadmap load_roadmap(const std::filesystem::path& path, std::uint64_t expected_f
       std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
     throw InputError(source + ": not a sightline roadmap file");
   }
-  Reader header(data, data.size(), source);
+  Reader header(data, data.size(), source, "roadmap file");
   for (std::size_t i = 0; i < sizeof kMagic; ++i) (void)header.pod<char>();
   const auto version = header.pod<std::uint32_t>();
   if (version > kVersion) {
@@ -510,7 +473,7 @@ Roadmap load_roadmap(const std::filesystem::path& path, std::uint64_t expected_f
   if (h.value() != stored_checksum) {
     throw InputError(source + ": truncated or corrupted roadmap file (checksum mismatch)");
   }
-  Reader r(data, body, source);
+  Reader r(data, body, source, "roadmap file");
   for (std::size_t i = 0; i < sizeof kMagic; ++i) (void)r.pod<char>();
   (void)r.pod<std::uint32_t>();
   const auto fingerprint = r.pod<std::uint64_t>();

@@ -103,6 +103,22 @@ TEST_F(PlannerTest, StaticPathHasTheMinimumWeightOfAllPaths) {
   EXPECT_NEAR(around.psi, 0.0, 1e-9);
 }
 
+TEST_F(PlannerTest, PathTreesAnswerLikeDijkstra) {
+  const auto weights = weigh_edges(roadmap_, robot_, target(), {});
+  for (const auto criterion : {PathCriterion::weight, PathCriterion::joint_length}) {
+    for (std::uint32_t source : {node(0, 0), node(1, 2), node(3, 1)}) {
+      const auto tree = path_tree(roadmap_, weights, source, criterion);
+      for (std::uint32_t goal = 0; goal < roadmap_.nodes().size(); ++goal) {
+        const auto direct = static_plan(roadmap_, weights, source, goal, criterion);
+        const auto answered = static_plan(roadmap_, weights, tree, goal);
+        EXPECT_EQ(answered.nodes, direct.nodes);
+        EXPECT_EQ(answered.weight, direct.weight);
+        EXPECT_EQ(answered.psi, direct.psi);
+      }
+    }
+  }
+}
+
 TEST_F(PlannerTest, ParallelWeightingEqualsSerialWeighting) {
   WeighOptions serial, parallel;
   serial.threads = 1;

@@ -46,6 +46,9 @@ class CollisionChecker {
     std::vector<std::pair<std::string, std::string>> allowed_pairs;
     double motion_tolerance = 1e-3;  ///< [m] the motion check misses no deeper collision
     int max_depth = 40;              ///< bisection depth limit of the motion check
+    /// Check the robot against itself. Off for a checker of only the obstacles a scene change
+    /// added (the roadmap was already free of self-collision).
+    bool self_collision = true;
   };
 
   /// Who touches whom: link names, or "env:ID" / "env:octree".

@@ -30,6 +30,10 @@ struct WeighOptions {
 /// parallel, the result independent of the thread count.
 [[nodiscard]] std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
                                                         const VisibilityTarget& target, const WeighOptions& options);
+/// The visibility of the listed edges only, in the order listed.
+[[nodiscard]] std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
+                                                        const VisibilityTarget& target, const WeighOptions& options,
+                                                        const std::vector<std::uint32_t>& which);
 
 enum class PlanStatus {
   success,          ///< a path (dynamic: with psi <= psi_max)
@@ -59,6 +63,25 @@ enum class PathCriterion {
 /// Static planner: Dijkstra over precomputed edge visibility (weigh_edges).
 [[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
                                       std::uint32_t start, std::uint32_t goal, PathCriterion criterion);
+
+/// A complete Dijkstra tree from one source: the cost and predecessor of every node, so every
+/// query from that source is answered by walking back from the goal (thesis 4.6: precomputed
+/// trees make static queries independent of the roadmap's size).
+struct PathTree {
+  std::uint32_t source = 0;
+  std::vector<double> cost;              ///< infinite where unreachable
+  std::vector<std::uint32_t> previous;   ///< predecessor on the cheapest path; source: itself
+  /// Nodes from the source to goal; empty when unreachable.
+  [[nodiscard]] std::vector<std::uint32_t> path_to(std::uint32_t goal) const;
+};
+
+/// The static planner's tree from `source` under the criterion.
+[[nodiscard]] PathTree path_tree(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                                 std::uint32_t source, PathCriterion criterion);
+
+/// A static query answered from a precomputed tree (the same path as static_plan).
+[[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                                      const PathTree& tree, std::uint32_t goal);
 
 struct DynamicOptions {
   MotionVisibilityOptions motion;

@@ -151,6 +151,15 @@ struct Connection {
 [[nodiscard]] Roadmap with_node(const Roadmap& roadmap, const RobotModel& robot, const Eigen::VectorXd& q,
                                 const std::vector<Connection>& connections);
 
+/// A digest of a roadmap's content (parameters, fingerprint, nodes, edges): what its file
+/// holds, so weights and caches can name the roadmap they belong to.
+[[nodiscard]] std::uint64_t roadmap_digest(const Roadmap& roadmap);
+
+/// The roadmap without the edges marked in `remove` (one flag per edge), nodes unchanged so
+/// their indices stay valid; `kept` (if given) receives the old index of each remaining edge.
+[[nodiscard]] Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove,
+                                    std::vector<std::uint32_t>* kept = nullptr);
+
 /// Writes a roadmap atomically in sightline's versioned format.
 void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap);
 /// Reads a roadmap. Throws InputError for a file that is not a roadmap, truncated or corrupted

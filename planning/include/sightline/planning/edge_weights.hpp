@@ -1,0 +1,45 @@
+#pragma once
+/// @file
+/// The static planner's precomputed edge visibility, saved beside its roadmap.
+///
+/// Weighting every edge is the expensive step of the static planner (thesis section 4.6: 26 h
+/// for experiment 3), and its result depends on more than the roadmap: the occluders, the
+/// target and the evaluator's options. So weights live in their own file, bound to one roadmap
+/// by its digest and holding the scene they were computed in (occluder meshes with ids, which
+/// are small); a later run reuses them when everything matches, and a scene change re-weighs
+/// only what the change can reach (replanning.hpp) because the old scene is in the file.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "sightline/geometry/scene.hpp"
+#include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/roadmap.hpp"
+
+namespace sightline::planning {
+
+struct EdgeWeights {
+  std::uint64_t roadmap_digest = 0;            ///< roadmap_digest() of their roadmap (roadmap.hpp)
+  Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
+  MotionVisibilityOptions options;
+  std::vector<geometry::Occluder> occluders;   ///< the scene they were computed in
+  std::vector<MotionVisibility> edges;         ///< per roadmap edge, motion edge.a -> edge.b
+};
+
+/// Whether two option sets give the same edge visibility (every field that changes a result).
+[[nodiscard]] bool same_results(const MotionVisibilityOptions& a, const MotionVisibilityOptions& b);
+
+/// Whether the weights were computed for this roadmap, scene, target and options.
+[[nodiscard]] bool weights_match(const EdgeWeights& weights, const Roadmap& roadmap,
+                                 const std::vector<geometry::Occluder>& occluders, const Eigen::Vector3d& target_W,
+                                 const MotionVisibilityOptions& options);
+
+/// Writes weights atomically in sightline's versioned format.
+void save_edge_weights(const std::filesystem::path& path, const EdgeWeights& weights);
+/// Reads weights. Throws InputError for a file that is not a weights file, truncated or
+/// corrupted (checksum), or of a newer version.
+[[nodiscard]] EdgeWeights load_edge_weights(const std::filesystem::path& path);
+
+}  // namespace sightline::planning

@@ -1,0 +1,86 @@
+#pragma once
+// Internal: the binary helpers of planning's file formats (roadmaps, edge weights).
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "sightline/geometry/error.hpp"
+
+namespace sightline::planning::detail {
+
+// FNV-1a, 64 bit: a fingerprint and checksum, not a cryptographic hash.
+class Hasher {
+ public:
+  void bytes(const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      value_ ^= p[i];
+      value_ *= 1099511628211ULL;
+    }
+  }
+  template <typename T>
+  void pod(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  void text(std::string_view s) {
+    pod(s.size());
+    bytes(s.data(), s.size());
+  }
+  void isometry(const Eigen::Isometry3d& X) { bytes(X.matrix().data(), sizeof(double) * 16); }
+  [[nodiscard]] std::uint64_t value() const { return value_; }
+
+ private:
+  std::uint64_t value_ = 14695981039346656037ULL;
+};
+
+// Little-endian binary helpers for the file format.
+class Writer {
+ public:
+  template <typename T>
+  void pod(const T& v) {
+    const auto* p = reinterpret_cast<const char*>(&v);
+    buffer_.append(p, sizeof v);
+  }
+  void text(const std::string& s) {
+    pod(static_cast<std::uint32_t>(s.size()));
+    buffer_.append(s);
+  }
+  [[nodiscard]] const std::string& buffer() const { return buffer_; }
+
+ private:
+  std::string buffer_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& data, std::size_t end, std::string source, std::string what)
+      : data_(data), end_(end), source_(std::move(source)), what_(std::move(what)) {}
+  template <typename T>
+  T pod() {
+    if (offset_ + sizeof(T) > end_) throw InputError(source_ + ": truncated " + what_);
+    T v;
+    std::memcpy(&v, data_.data() + offset_, sizeof v);
+    offset_ += sizeof v;
+    return v;
+  }
+  std::string text() {
+    const auto n = pod<std::uint32_t>();
+    if (offset_ + n > end_) throw InputError(source_ + ": truncated " + what_);
+    std::string s = data_.substr(offset_, n);
+    offset_ += n;
+    return s;
+  }
+  [[nodiscard]] std::size_t remaining() const { return end_ - offset_; }
+
+ private:
+  const std::string& data_;
+  std::size_t end_;
+  std::size_t offset_ = 0;
+  std::string source_;
+  std::string what_;
+};
+
+}  // namespace sightline::planning::detail
