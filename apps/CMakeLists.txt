@@ -6,6 +6,8 @@ find_package(octomap REQUIRED)
 # The CLI's commands as a library (tests and users can call them from C++), and a thin
 # executable around it.
 sightline_add_library(eval
+  src/command_support.cpp
+  src/plan_commands.cpp
   src/robot_commands.cpp
   src/robot_files.cpp
   src/scene_commands.cpp

@@ -46,6 +46,49 @@ void add_robot_options(CLI::App& command, apps::RobotArguments& robot, std::stri
   command.add_option("--q", q, "Joint values Q1,Q2,... [rad or m], in chain order")->required();
 }
 
+// Options of plan and replan parsed into other types than PlanArguments holds.
+struct PlanExtras {
+  CLI::Option* start_option = nullptr;
+  CLI::Option* goal_option = nullptr;
+  std::uint32_t start_node = 0, goal_node = 0;
+  std::string fov = "on";
+  void apply(apps::PlanArguments& a) const {
+    if (*start_option) a.start_node = start_node;
+    if (*goal_option) a.goal_node = goal_node;
+    a.field_of_view = fov == "on";
+    a.progress = ::isatty(2) != 0;
+  }
+};
+
+void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) {
+  add_robot_files(command, a.robot);
+  command.add_option("--roadmap", a.roadmap, "Roadmap file (sightline roadmap build)")->required();
+  command.add_option("--mesh", a.meshes, "Occluder mesh; repeat for several")->required();
+  command.add_option("--env", a.environment, "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
+  command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
+  x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I");
+  x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J");
+  command.add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
+      ->excludes(x.start_option);
+  command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
+  command.add_option("--planner", a.planner, "static, dynamic or shortest")
+      ->check(CLI::IsMember({"static", "dynamic", "shortest"}))
+      ->capture_default_str();
+  command.add_option("--psi-max", a.psi_max, "Dynamic: longest acceptable loss of sight [m]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  command.add_option("--iterations", a.iterations, "Dynamic: iteration limit")->capture_default_str();
+  command.add_option("--lambda", a.lambda, "Penalty mixing, in [0, 1)")
+      ->check(CLI::Range(0.0, 0.999999))
+      ->capture_default_str();
+  command.add_option("--fov", x.fov, "Field of view: on or off")->check(CLI::IsMember({"on", "off"}));
+  command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)");
+  command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
+  command.add_flag("--no-cache", a.no_cache, "Neither read nor write the edge weights file");
+  command.add_option("-o,--out", a.out, "Path file to write (JSON)")->required();
+  command.add_flag("--json", a.json, "Print a JSON summary");
+}
+
 apps::SceneArguments to_scene(const SceneOptions& o) {
   apps::SceneArguments s;
   s.meshes.assign(o.meshes.begin(), o.meshes.end());
@@ -153,31 +196,19 @@ int main(int argc, char** argv) {
   motion->add_flag("--json", motion_args.json, "Print JSON");
 
   apps::PlanArguments plan_args;
-  std::string plan_fov = "on";
-  std::uint32_t start_node = 0, goal_node = 0;
+  PlanExtras plan_extras;
   auto* plan = app.add_subcommand("plan", "Plan a path that keeps the target in sight (or the shortest)");
-  add_robot_files(*plan, plan_args.robot);
-  plan->add_option("--roadmap", plan_args.roadmap, "Roadmap file (sightline roadmap build)")->required();
-  plan->add_option("--mesh", plan_args.meshes, "Occluder mesh; repeat for several")->required();
-  plan->add_option("--env", plan_args.environment, "The obstacles the roadmap was built with");
-  plan->add_option("--target", plan_args.target, "Target X,Y,Z [m]")->required();
-  auto* sn = plan->add_option("--start-node", start_node, "Start at roadmap node I");
-  auto* gn = plan->add_option("--goal-node", goal_node, "Goal at roadmap node J");
-  plan->add_option("--start", plan_args.start, "Start configuration Q1,Q2,... (connected into the roadmap)")->excludes(sn);
-  plan->add_option("--goal", plan_args.goal, "Goal configuration Q1,Q2,...")->excludes(gn);
-  plan->add_option("--planner", plan_args.planner, "static, dynamic or shortest")
-      ->check(CLI::IsMember({"static", "dynamic", "shortest"}))
-      ->capture_default_str();
-  plan->add_option("--psi-max", plan_args.psi_max, "Dynamic: longest acceptable loss of sight [m]")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  plan->add_option("--iterations", plan_args.iterations, "Dynamic: iteration limit")->capture_default_str();
-  plan->add_option("--lambda", plan_args.lambda, "Penalty mixing, in [0, 1)")
-      ->check(CLI::Range(0.0, 0.999999))
-      ->capture_default_str();
-  plan->add_option("--fov", plan_fov, "Field of view: on or off")->check(CLI::IsMember({"on", "off"}));
-  plan->add_option("--threads", plan_args.threads, "Threads for edge weighting (0: all cores)");
-  plan->add_option("-o,--out", plan_args.out, "Path file to write (JSON)")->required();
+  add_plan_options(*plan, plan_args, plan_extras);
+
+  apps::ReplanArguments replan_args;
+  PlanExtras replan_extras;
+  std::string save_roadmap, save_weights;
+  auto* replan = app.add_subcommand("replan", "The same query after the scene changed, re-using what the change did not reach");
+  add_plan_options(*replan, replan_args.plan, replan_extras);
+  replan->add_option("--changed-obstacle", replan_args.changed_obstacles,
+                     "An obstacle mesh that is new or moved (changed occluders count too); repeat for several");
+  replan->add_option("--save-roadmap", save_roadmap, "Write the updated roadmap here");
+  replan->add_option("--save-weights", save_weights, "Write the updated edge weights here");
 
   try {
     app.parse(argc, argv);
@@ -200,11 +231,14 @@ int main(int argc, char** argv) {
     }
     if (*fk) return apps::run_fk(fk_args, std::cout, std::cerr);
     if (*plan) {
-      if (*sn) plan_args.start_node = start_node;
-      if (*gn) plan_args.goal_node = goal_node;
-      plan_args.field_of_view = plan_fov == "on";
-      plan_args.progress = ::isatty(2) != 0;
+      plan_extras.apply(plan_args);
       return apps::run_plan(plan_args, std::cout, std::cerr);
+    }
+    if (*replan) {
+      replan_extras.apply(replan_args.plan);
+      if (!save_roadmap.empty()) replan_args.save_roadmap = save_roadmap;
+      if (!save_weights.empty()) replan_args.save_weights = save_weights;
+      return apps::run_replan(replan_args, std::cout, std::cerr);
     }
     if (*motion) {
       motion_args.field_of_view = fov == "on";

@@ -1,4 +1,4 @@
-// Robot-side subcommands: fk, check, roadmap build, roadmap info.
+// Robot-side subcommands: fk, check, roadmap build, roadmap info, motion.
 
 #include <nlohmann/json.hpp>
 #include <chrono>
@@ -20,40 +20,10 @@
 namespace sightline::apps {
 namespace {
 
+using internal::configuration;
+using internal::load_robot;
+using internal::occluder_meshes;
 using internal::to_json;
-
-struct LoadedRobot {
-  planning::RobotModel model;
-  MountFile mount;
-};
-
-LoadedRobot load_robot(const RobotArguments& args, std::ostream& diagnostics) {
-  MountFile mount = read_mount_file(args.mount);
-  for (const auto& p : args.packages) {
-    const auto [name, dir] = parse_package(p);
-    mount.packages[name] = dir;
-  }
-  auto model = planning::RobotModel::from_urdf_file(args.urdf, mount.mount, mount.packages);
-  for (const auto& d : model.diagnostics()) diagnostics << "warning: " << d << '\n';
-  return {std::move(model), std::move(mount)};
-}
-
-std::vector<geometry::Occluder> occluder_meshes(const std::vector<std::filesystem::path>& files,
-                                               std::ostream& diagnostics) {
-  std::vector<geometry::Occluder> occluders;
-  for (auto& l : load_occluders(files)) {
-    for (const auto& d : l.diagnostics) diagnostics << "warning: " << d << '\n';
-    occluders.push_back(std::move(l.occluder));
-  }
-  return occluders;
-}
-
-Eigen::VectorXd configuration(const planning::RobotModel& robot, const std::string& text,
-                              const std::string& option = "--q") {
-  const Eigen::VectorXd q = parse_vector(text, option);
-  robot.check_configuration(q, option + " '" + text + "'");
-  return q;
-}
 
 nlohmann::json pose_json(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond r(X.linear());
@@ -252,13 +222,10 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
     return k == planning::VisibilityCrossing::Kind::occlusion ? "occlusion" : "field_of_view";
   };
   if (args.json) {
-    nlohmann::json crossings = nlohmann::json::array(), segments = nlohmann::json::array();
+    nlohmann::json crossings = nlohmann::json::array();
     for (const auto& c : mv.crossings) crossings.push_back({{"tau", c.tau}, {"position", to_json(c.p_W)}, {"kind", kind(c.kind)}});
-    for (const auto& seg : mv.segments) {
-      segments.push_back({{"tau", {seg.tau_begin, seg.tau_end}}, {"label", planning::to_string(seg.label)}, {"arc_length", seg.arc_length}});
-    }
     out << nlohmann::json{{"crossings", crossings},
-                          {"segments", segments},
+                          {"segments", internal::segments_json(mv)},
                           {"w_occ", mv.w_occ},
                           {"w_dist", mv.w_dist},
                           {"weight", mv.weight},
@@ -287,144 +254,6 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
       << "evaluations: " << mv.distance_evaluations << " distance, " << mv.visibility_evaluations << " visibility, "
       << mv.frustum_evaluations << " frustum, " << mv.fk_evaluations << " FK\n";
   return 0;
-}
-
-namespace {
-
-// A node index, or a configuration connected into the roadmap as a new node.
-std::uint32_t query_node(planning::Roadmap& roadmap, const LoadedRobot& robot, const planning::CollisionChecker& checker,
-                         const std::optional<std::uint32_t>& node, const std::string& q_text, const std::string& what) {
-  if (node) {
-    if (*node >= roadmap.nodes().size()) {
-      throw InputError("--" + what + "-node " + std::to_string(*node) + ": the roadmap has " +
-                       std::to_string(roadmap.nodes().size()) + " nodes");
-    }
-    return *node;
-  }
-  if (q_text.empty()) throw InputError("give --" + what + "-node I or --" + what + " Q");
-  const Eigen::VectorXd q = configuration(robot.model, q_text, "--" + what);
-  const auto contact = checker.check(q);
-  if (contact.collision) {
-    throw InputError("--" + what + " '" + q_text + "' is in collision: " + contact.first + " touches " + contact.second);
-  }
-  const auto connections =
-      planning::connect_configuration(roadmap, robot.model, checker, q, std::max<std::size_t>(roadmap.parameters().k, 1));
-  if (connections.empty()) throw InputError("--" + what + " '" + q_text + "': no collision-free motion into the roadmap");
-  roadmap = planning::with_node(roadmap, robot.model, q, connections);
-  return static_cast<std::uint32_t>(roadmap.nodes().size() - 1);
-}
-
-const char* label_at(const planning::MotionVisibility& motion, double tau) {
-  for (const auto& s : motion.segments) {
-    if (tau <= s.tau_end) return planning::to_string(s.label);
-  }
-  return motion.segments.empty() ? "visible" : planning::to_string(motion.segments.back().label);
-}
-
-}  // namespace
-
-int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnostics) {
-  const auto robot = load_robot(args.robot, diagnostics);
-  const planning::Environment env = read_environment(args.environment);
-  planning::Roadmap roadmap = planning::load_roadmap(args.roadmap, planning::roadmap_fingerprint(robot.model, env));
-  const Eigen::Vector3d target = parse_point(args.target, "--target");
-  const std::vector<geometry::Occluder> occluders = occluder_meshes(args.meshes, diagnostics);
-  const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
-  const std::uint32_t start = query_node(roadmap, robot, checker, args.start_node, args.start, "start");
-  const std::uint32_t goal = query_node(roadmap, robot, checker, args.goal_node, args.goal, "goal");
-  const geometry::OcclusionBoundary boundary(occluders, {target}, {});
-  const geometry::LineOfSightOracle oracle(occluders);
-  const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};
-  planning::MotionVisibilityOptions motion;
-  motion.lambda = args.lambda;
-  motion.field_of_view = args.field_of_view;
-
-  const auto begin = std::chrono::steady_clock::now();
-  planning::PlannedPath path;
-  if (args.planner == "dynamic") {
-    path = planning::dynamic_plan(roadmap, robot.model, visibility, start, goal,
-                                  {.motion = motion, .psi_max = args.psi_max, .iterations = args.iterations});
-  } else if (args.planner == "static" || args.planner == "shortest") {
-    std::vector<planning::MotionVisibility> weights(roadmap.edges().size());
-    if (args.planner == "static") {
-      planning::WeighOptions options;
-      options.motion = motion;
-      options.threads = args.threads;
-      if (args.progress) {
-        options.progress = [&diagnostics](std::size_t done, std::size_t total) {
-          diagnostics << "\rweighting edges: " << done << "/" << total << (done == total ? "\n" : "") << std::flush;
-        };
-      }
-      weights = planning::weigh_edges(roadmap, robot.model, visibility, options);
-      path = planning::static_plan(roadmap, weights, start, goal, planning::PathCriterion::weight);
-      path.evaluated_edges = weights.size();
-    } else {
-      // The shortest path needs visibility only on its own edges.
-      const auto nodes = planning::cheapest_path(roadmap, start, goal,
-                                                 [&](std::uint32_t e) { return roadmap.edges()[e].joint_length; });
-      for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-        for (std::uint32_t e : roadmap.adjacency()[nodes[i]]) {
-          const auto& edge = roadmap.edges()[e];
-          if (edge.a != nodes[i + 1] && edge.b != nodes[i + 1]) continue;
-          const auto& qa = roadmap.nodes()[edge.a].q;
-          weights[e] = planning::evaluate_motion(robot.model, visibility, qa,
-                                                 robot.model.nearest_equivalent(qa, roadmap.nodes()[edge.b].q), motion);
-        }
-      }
-      path = planning::static_plan(roadmap, weights, start, goal, planning::PathCriterion::joint_length);
-      path.evaluated_edges = nodes.empty() ? 0 : nodes.size() - 1;
-    }
-  } else {
-    throw InputError("--planner '" + args.planner + "': expected static, dynamic or shortest");
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-
-  nlohmann::json joint_names = nlohmann::json::array();
-  for (const auto& j : robot.model.joints()) joint_names.push_back(j.name);
-  nlohmann::json waypoints = nlohmann::json::array(), edges = nlohmann::json::array(), samples = nlohmann::json::array();
-  for (std::uint32_t n : path.nodes) {
-    const auto& q = roadmap.nodes()[n].q;
-    waypoints.push_back(std::vector<double>(q.data(), q.data() + q.size()));
-  }
-  constexpr double kStep = 0.01;  // [rad or m] largest joint change between trajectory samples
-  for (std::size_t i = 0; i < path.motions.size(); ++i) {
-    const auto& m = path.motions[i];
-    nlohmann::json segments = nlohmann::json::array();
-    for (const auto& seg : m.segments) {
-      segments.push_back({{"tau", {seg.tau_begin, seg.tau_end}}, {"label", planning::to_string(seg.label)}, {"arc_length", seg.arc_length}});
-    }
-    edges.push_back({{"from", path.nodes[i]}, {"to", path.nodes[i + 1]}, {"w_occ", m.w_occ}, {"w_dist", m.w_dist},
-                     {"longest_loss", m.longest_loss}, {"segments", segments}});
-    const auto& qa = roadmap.nodes()[path.nodes[i]].q;
-    const Eigen::VectorXd qb = robot.model.nearest_equivalent(qa, roadmap.nodes()[path.nodes[i + 1]].q);
-    const auto steps = std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kStep)));
-    for (long k = i == 0 ? 0 : 1; k <= steps; ++k) {
-      const double tau = static_cast<double>(k) / static_cast<double>(steps);
-      const Eigen::VectorXd q = (1 - tau) * qa + tau * qb;
-      samples.push_back({{"edge", i}, {"tau", tau}, {"positions", std::vector<double>(q.data(), q.data() + q.size())},
-                         {"label", label_at(m, tau)}});
-    }
-  }
-  const nlohmann::json result{{"status", std::string(planning::to_string(path.status))},
-                              {"planner", args.planner},
-                              {"roadmap", args.roadmap.string()},
-                              {"target", to_json(target)},
-                              {"nodes", path.nodes},
-                              {"waypoints", waypoints},
-                              {"w_occ", path.w_occ},
-                              {"w_dist", path.w_dist},
-                              {"weight", path.weight},
-                              {"psi", path.psi},
-                              {"iterations", path.iterations},
-                              {"evaluated_edges", path.evaluated_edges},
-                              {"query_s", seconds},
-                              {"edges", edges},
-                              {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
-  write_file_atomically(args.out, [&](std::ostream& os) { os << result.dump(2) << '\n'; });
-  out << args.planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size() << " nodes, w_occ "
-      << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi << " m, " << path.evaluated_edges
-      << " edges evaluated, " << seconds << " s\nwrote " << args.out.string() << '\n';
-  return path.status == planning::PlanStatus::no_path ? 1 : 0;
 }
 
 }  // namespace sightline::apps

@@ -328,6 +328,7 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   std::filesystem::remove(dir_.file("dynamic.json"));
   std::filesystem::remove(dir_.file("q.json"));
   std::filesystem::rename(dir_.file("cell.slr"), inputs_.file("cell.slr"));
+  std::filesystem::rename(dir_.file("cell.slr.weights"), inputs_.file("cell.slr.weights"));
   const std::string moved = " --roadmap '" + inputs_.file("cell.slr").string() + "' --mesh " + panel() + " --target 0.02,0.01,1.8 ";
   expect_refused("plan " + robot() + moved + "--start-node 0 --goal-node 40 -o " + out("p.json"),
                  "built for another robot, mount or scene");
@@ -336,6 +337,76 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   expect_refused("plan " + robot() + moved + env + "--start-node 0 -o " + out("p.json"), "give --goal-node I or --goal Q");
   expect_refused("plan " + robot() + moved + env + "--start 0,0,9,0,0,0 --goal-node 1 -o " + out("p.json"),
                  "--start '0,0,9,0,0,0': joint 'joint_3' = 9 is outside");
+}
+
+// Weights are cached beside the roadmap and reused; after the panel moves, replan re-weighs
+// only what the move can reach and answers as planning from scratch would.
+TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
+  const std::string env = "--env " + panel() + " ";
+  RunResult r = run("roadmap build " + robot() + env + "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " +
+                    out("cell.slr"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string query = "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 --json ";
+  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env + query;
+  r = run(base + "-o " + out("first.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto first = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(first["weights"]["reused"].get<bool>());
+  ASSERT_TRUE(std::filesystem::exists(dir_.file("cell.slr.weights")));
+  r = run(base + "-o " + out("second.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto second = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(second["weights"]["reused"].get<bool>());
+  EXPECT_EQ(second["evaluated_edges"], 0);
+  EXPECT_EQ(second["nodes"], first["nodes"]);
+  EXPECT_EQ(second["w_occ"], first["w_occ"]);
+  r = run(base + "--planner shortest -o " + out("shortest.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["evaluated_edges"], 0);
+
+  // The panel moves 12 cm along x.
+  auto moved = geometry::read_mesh(kExample / "panel.ply").mesh;
+  for (auto& v : moved.vertices) v.x() += 0.12;
+  std::filesystem::create_directories(inputs_.file("moved"));
+  geometry::write_mesh(inputs_.file("moved/panel.ply"), moved);
+  const std::string after = "--mesh '" + inputs_.file("moved/panel.ply").string() + "' --env '" +
+                            inputs_.file("moved/panel.ply").string() + "' ";
+  r = run("replan " + robot() + "--roadmap " + out("cell.slr") + " " + after + query + "-o " + out("replan.json") +
+          " --save-roadmap " + out("moved.slr") + " --save-weights " + out("moved.slr.weights"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto replanned = nlohmann::json::parse(r.out);
+  const auto& report = replanned["replan"];
+  EXPECT_EQ(report["occluders"]["moved"], nlohmann::json::array({"panel"}));
+  EXPECT_GE(report["boundary"]["components_rebuilt"].get<int>(), 1);
+  const int reweighed = report["weights"]["reweighed"], reused = report["weights"]["reused"];
+  EXPECT_GT(reweighed, 0);
+  EXPECT_EQ(reweighed + reused + report["roadmap"]["edges_invalidated"].get<int>(),
+            report["roadmap"]["edges_before"].get<int>());
+  r = run("plan " + robot() + "--roadmap " + out("moved.slr") + " " + after + query + "--no-cache -o " +
+          out("scratch.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto scratch = nlohmann::json::parse(r.out);
+  EXPECT_EQ(replanned["nodes"], scratch["nodes"]);
+  EXPECT_EQ(replanned["w_occ"], scratch["w_occ"]);
+  EXPECT_EQ(replanned["psi"], scratch["psi"]);
+  // The saved weights are reused by a plan in the moved scene.
+  r = run("plan " + robot() + "--roadmap " + out("moved.slr") + " " + after + query + "-o " + out("again.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["weights"]["reused"].get<bool>());
+
+  // Replan needs the weights of the scene before, for the same target.
+  for (const char* f : {"first.json", "second.json", "shortest.json", "replan.json", "scratch.json", "again.json",
+                        "moved.slr", "moved.slr.weights"}) {
+    std::filesystem::remove(dir_.file(f));
+  }
+  std::filesystem::rename(dir_.file("cell.slr"), inputs_.file("cell.slr"));
+  std::filesystem::rename(dir_.file("cell.slr.weights"), inputs_.file("cell.weights"));
+  const std::string roadmap = "--roadmap '" + inputs_.file("cell.slr").string() + "' ";
+  expect_refused("replan " + robot() + roadmap + after + query + "-o " + out("p.json"),
+                 "replan needs the edge weights of the scene before the change");
+  expect_refused("replan " + robot() + roadmap + after + "--weights '" + inputs_.file("cell.weights").string() +
+                     "' --target 0,0,1.8 --start-node 0 --goal-node 40 -o " + out("p.json"),
+                 "--target differs from the target of");
 }
 
 TEST_F(RobotCli, RefusesBadRobotInput) {

@@ -125,13 +125,32 @@ struct PlanArguments {
   double lambda = 0.99;
   bool field_of_view = true;
   std::size_t threads = 0;
+  /// The static planner's edge weights: reused when they match the roadmap, occluders, target
+  /// and options, else computed and written here. Empty: the roadmap's path + ".weights".
+  std::filesystem::path weights;
+  bool no_cache = false;  ///< neither read nor write the weights file
   std::filesystem::path out;
+  bool json = false;      ///< print a JSON summary instead of text
   bool progress = false;
 };
 
 /// `sightline plan`: a visibility-aware (or shortest) path, written as JSON a controller can
 /// consume.
 int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnostics);
+
+struct ReplanArguments {
+  /// The query in the changed scene: `meshes` are the occluders now, `environment` the
+  /// obstacles now; `weights` (required to exist) holds the scene before.
+  PlanArguments plan;
+  /// Obstacles that are new or moved (the changed occluders count as well): roadmap nodes and
+  /// edges that collide with them are removed.
+  std::vector<std::filesystem::path> changed_obstacles;
+  std::optional<std::filesystem::path> save_roadmap, save_weights;  ///< the updated roadmap and weights
+};
+
+/// `sightline replan`: the same query after a scene change, re-using what the change did not
+/// reach; reports what was rebuilt.
+int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics);
 
 /// `sightline fk`: the sensor pose and every link pose at q.
 int run_fk(const FkArguments& args, std::ostream& out, std::ostream& diagnostics);
