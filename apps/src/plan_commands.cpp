@@ -133,21 +133,7 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
       a.path = planning::static_plan(roadmap, *weights, start, goal, planning::PathCriterion::joint_length);
       a.path.evaluated_edges = evaluated;
     } else {
-      // Without weights, visibility is needed only on the shortest path's own edges.
-      const auto nodes = planning::cheapest_path(roadmap, start, goal,
-                                                 [&](std::uint32_t e) { return roadmap.edges()[e].joint_length; });
-      std::vector<std::uint32_t> on_path;
-      for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-        for (std::uint32_t e : roadmap.adjacency()[nodes[i]]) {
-          const auto& edge = roadmap.edges()[e];
-          if (edge.a == nodes[i + 1] || edge.b == nodes[i + 1]) on_path.push_back(e);
-        }
-      }
-      std::vector<planning::MotionVisibility> sparse(roadmap.edges().size());
-      auto found = planning::weigh_edges(roadmap, query.robot.model, query.visibility, options, on_path);
-      for (std::size_t i = 0; i < on_path.size(); ++i) sparse[on_path[i]] = std::move(found[i]);
-      a.path = planning::static_plan(roadmap, sparse, start, goal, planning::PathCriterion::joint_length);
-      a.path.evaluated_edges = on_path.size();
+      a.path = planning::shortest_plan(roadmap, query.robot.model, query.visibility, start, goal, options);
     }
   } else {
     throw InputError("--planner '" + args.planner + "': expected static, dynamic or shortest");

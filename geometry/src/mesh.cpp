@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <numeric>
 #include <utility>
 
 namespace sightline::geometry {
@@ -47,6 +48,39 @@ void append(TriangleMesh& a, const TriangleMesh& b) {
   const auto offset = static_cast<std::uint32_t>(a.vertices.size());
   a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
   for (const auto& t : b.triangles) a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+}
+
+std::vector<TriangleMesh> connected_parts(const TriangleMesh& mesh) {
+  // Union-find over vertices, joined by every triangle.
+  std::vector<std::uint32_t> parent(mesh.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto root = [&](std::uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const auto& t : mesh.triangles) {
+    for (int k = 1; k < 3; ++k) parent[root(t[static_cast<std::size_t>(k)])] = root(t[0]);
+  }
+  std::map<std::uint32_t, std::size_t> part_of_root;  // root vertex -> part index
+  std::vector<TriangleMesh> parts;
+  std::vector<std::map<std::uint32_t, std::uint32_t>> renumber;
+  for (const auto& t : mesh.triangles) {
+    const auto [it, added] = part_of_root.emplace(root(t[0]), parts.size());
+    if (added) {
+      parts.emplace_back();
+      renumber.emplace_back();
+    }
+    TriangleMesh& part = parts[it->second];
+    auto& index = renumber[it->second];
+    std::array<std::uint32_t, 3> local{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto [v, fresh] = index.emplace(t[k], static_cast<std::uint32_t>(part.vertices.size()));
+      if (fresh) part.vertices.push_back(mesh.vertices[t[k]]);
+      local[k] = v->second;
+    }
+    part.triangles.push_back(local);
+  }
+  return parts;
 }
 
 }  // namespace sightline::geometry

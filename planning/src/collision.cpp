@@ -252,11 +252,14 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
     }
   }
 
+  // One FCL object per connected piece of each mesh: a frame of posts and rails in one file
+  // would otherwise have one bounding box around the whole workcell, defeating the cheap
+  // bounding-box lower bound of the motion check.
   for (const auto& mesh : environment.meshes) {
-    if (mesh.mesh.empty()) continue;
-    impl_->env.push_back({"env:" + mesh.id, std::make_unique<fcl::CollisionObjectd>(
-                                                bvh_of(mesh.mesh, Eigen::Vector3d::Ones()),
-                                                Eigen::Isometry3d::Identity())});
+    for (const auto& part : geometry::connected_parts(mesh.mesh)) {
+      impl_->env.push_back({"env:" + mesh.id, std::make_unique<fcl::CollisionObjectd>(
+                                                  bvh_of(part, Eigen::Vector3d::Ones()), Eigen::Isometry3d::Identity())});
+    }
   }
   if (environment.octree) {
     auto tree = environment.octree;

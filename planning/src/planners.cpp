@@ -188,6 +188,25 @@ PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibili
   return static_path(roadmap, edges, cheapest_path(roadmap, start, goal, criterion_cost(roadmap, edges, criterion)));
 }
 
+PlannedPath shortest_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
+                          std::uint32_t start, std::uint32_t goal, const WeighOptions& options) {
+  check_nodes(roadmap, start, goal);
+  const auto nodes =
+      cheapest_path(roadmap, start, goal, [&](std::uint32_t e) { return roadmap.edges()[e].joint_length; });
+  std::vector<std::uint32_t> on_path;
+  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) on_path.push_back(edge_between(roadmap, nodes[i], nodes[i + 1]));
+  std::map<std::uint32_t, MotionVisibility> evaluated;
+  auto found = weigh_edges(roadmap, robot, target, options, on_path);
+  for (std::size_t i = 0; i < on_path.size(); ++i) evaluated.emplace(on_path[i], std::move(found[i]));
+  PlannedPath path;
+  path.nodes = nodes;
+  if (path.nodes.empty()) return path;
+  path.status = PlanStatus::success;
+  path.evaluated_edges = on_path.size();
+  summarise(path, roadmap, [&](std::uint32_t e) -> const MotionVisibility& { return evaluated.at(e); });
+  return path;
+}
+
 PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
                          std::uint32_t start, std::uint32_t goal, const DynamicOptions& options) {
   check_nodes(roadmap, start, goal);

@@ -48,3 +48,25 @@ TEST(MeshBuilders, RejectsBadPolygons) {
 
 }  // namespace
 }  // namespace sightline::geometry
+
+namespace sightline::geometry {
+namespace {
+
+TEST(ConnectedParts, SplitsAMeshIntoItsPieces) {
+  TriangleMesh two = make_box({0, 0, 0}, {1, 1, 1});
+  append(two, make_box({2, 0, 0}, {3, 1, 1}));
+  append(two, make_box({0, 2, 0}, {0.5, 2.5, 0.5}));
+  const auto parts = connected_parts(two);
+  ASSERT_EQ(parts.size(), 3u);
+  for (const auto& p : parts) {
+    EXPECT_EQ(p.vertices.size(), 8u);
+    EXPECT_EQ(p.triangles.size(), 12u);
+    EXPECT_TRUE(is_closed(p));
+  }
+  EXPECT_NEAR(signed_volume(parts[1]), 1.0, 1e-12);
+  EXPECT_NEAR(bounding_box(parts[2]).min().y(), 2.0, 1e-12);
+  EXPECT_TRUE(connected_parts(TriangleMesh{}).empty());
+}
+
+}  // namespace
+}  // namespace sightline::geometry

@@ -41,4 +41,8 @@ struct TriangleMesh {
 /// Appends b's triangles (and vertices) to a.
 void append(TriangleMesh& a, const TriangleMesh& b);
 
+/// The mesh split into its pieces: triangles joined through shared vertices, each piece with
+/// only its own vertices, in order of first triangle.
+[[nodiscard]] std::vector<TriangleMesh> connected_parts(const TriangleMesh& mesh);
+
 }  // namespace sightline::geometry

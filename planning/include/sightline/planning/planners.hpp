@@ -64,6 +64,11 @@ enum class PathCriterion {
 [[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
                                       std::uint32_t start, std::uint32_t goal, PathCriterion criterion);
 
+/// The shortest-path baseline without precomputed weights: the path of least joint-space
+/// length, its visibility evaluated on its own edges only (in parallel).
+[[nodiscard]] PlannedPath shortest_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
+                                        std::uint32_t start, std::uint32_t goal, const WeighOptions& options);
+
 /// A complete Dijkstra tree from one source: the cost and predecessor of every node, so every
 /// query from that source is answered by walking back from the goal (thesis 4.6: precomputed
 /// trees make static queries independent of the roadmap's size).
