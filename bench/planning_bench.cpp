@@ -52,6 +52,8 @@
 #include "sightline/geometry/scene.hpp"
 #include "sightline/planning/collision.hpp"
 #include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/planners.hpp"
+#include "sightline/planning/replanning.hpp"
 #include "sightline/planning/roadmap.hpp"
 #include "sightline/planning/robot_model.hpp"
 
@@ -985,6 +987,141 @@ void BM_RoadmapBuild(benchmark::State& state, NeighbourMetric metric) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Planners: static queries (per-query Dijkstra vs precomputed trees), the incremental update
+// after the panel moves vs weighing everything again, dynamic queries under the experiment-4
+// panels. One FOV-screened task-space roadmap of the experiment-3 workcell.
+
+constexpr std::size_t kPlannerNodes = 400;
+constexpr std::size_t kPlannerK = 10;
+constexpr std::size_t kPlannerQueries = 64;
+
+struct PlannerContext {
+  sightline::planning::Roadmap roadmap;
+  std::vector<sightline::geometry::Occluder> occluders = sightline::test::s_panel_scene().occluders;
+  std::vector<sightline::geometry::Occluder> moved;  // the panel 5 cm along +x
+  sightline::geometry::OcclusionBoundary boundary{occluders, {kTarget}, {}};
+  sightline::planning::EdgeWeights weights;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> queries;
+  std::vector<sightline::planning::PathTree> trees;  // one per query start
+  // Experiment 4's panels, 20 cm beyond reach, and their boundary.
+  std::vector<sightline::geometry::Occluder> panels{
+      {"panel_1", sightline::geometry::make_box({-0.30, -0.05, 1.30}, {0.05, 0.25, 1.31})},
+      {"panel_2", sightline::geometry::make_box({0.05, -0.35, 1.30}, {0.35, -0.05, 1.31})},
+      {"panel_3", sightline::geometry::make_box({-0.25, -0.45, 1.30}, {0.10, -0.30, 1.31})}};
+  sightline::geometry::OcclusionBoundary panel_boundary{panels, {kTarget}, {}};
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> visible_queries;
+
+  PlannerContext() {
+    const Environment env = workcell();
+    const CollisionChecker checker(robot(), env, {});
+    sightline::planning::RoadmapBuildOptions options;
+    options.parameters.nodes = kPlannerNodes;
+    options.parameters.k = kPlannerK;
+    options.parameters.seed = kSeed;
+    roadmap = sightline::planning::build_roadmap(robot(), checker, env, sightline::planning::target_in_view(robot(), kTarget),
+                                                 options)
+                  .roadmap;
+    weights = {sightline::planning::roadmap_digest(roadmap), kTarget, {}, occluders,
+               sightline::planning::weigh_edges(roadmap, robot(), {&boundary, nullptr, 0, kTarget}, {})};
+    moved = occluders;
+    for (auto& v : moved.front().mesh.vertices) v.x() += 0.05;
+    std::mt19937_64 rng(kSeed);
+    const auto n = static_cast<std::uint32_t>(roadmap.nodes().size());
+    const sightline::geometry::CameraFrustum frustum(robot().mount().field_of_view);
+    std::vector<std::uint32_t> seeing;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      const auto& X = roadmap.nodes()[v].X_WS;
+      if (panel_boundary.visible(X.translation(), 0) && frustum.contains(X.inverse() * kTarget)) seeing.push_back(v);
+    }
+    while (queries.size() < kPlannerQueries) {
+      const auto a = static_cast<std::uint32_t>(rng() % n), b = static_cast<std::uint32_t>(rng() % n);
+      if (a != b) queries.emplace_back(a, b);
+    }
+    while (visible_queries.size() < kPlannerQueries && seeing.size() > 1) {
+      const auto a = seeing[rng() % seeing.size()], b = seeing[rng() % seeing.size()];
+      if (a != b) visible_queries.emplace_back(a, b);
+    }
+    for (const auto& [a, b] : queries) {
+      trees.push_back(sightline::planning::path_tree(roadmap, weights.edges, a, sightline::planning::PathCriterion::weight));
+    }
+  }
+};
+
+const PlannerContext& planner_context() {
+  static const PlannerContext c;
+  return c;
+}
+
+void BM_StaticQuery(benchmark::State& state, bool trees) {
+  const auto& c = planner_context();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& [a, b] = c.queries[i % c.queries.size()];
+    auto path = trees ? sightline::planning::static_plan(c.roadmap, c.weights.edges, c.trees[i % c.queries.size()], b)
+                      : sightline::planning::static_plan(c.roadmap, c.weights.edges, a, b,
+                                                         sightline::planning::PathCriterion::weight);
+    benchmark::DoNotOptimize(path.weight);
+    ++i;
+  }
+  state.counters["nodes"] = as_double(c.roadmap.nodes().size());
+  state.counters["edges"] = as_double(c.roadmap.edges().size());
+}
+
+// After a scene change: the incremental update (screen + re-weigh what it flags), or weighing
+// every edge again. Two changes: the experiment-3 panel (the whole scene) moves 5 cm, or one
+// of the three experiment-4 panels moves 20 cm. All cores, wall-clock time.
+void BM_SceneUpdate(benchmark::State& state, bool incremental, bool one_of_three) {
+  const auto& c = planner_context();
+  auto before = one_of_three ? c.panels : c.occluders;
+  auto after = before;
+  for (auto& v : after.front().mesh.vertices) v.x() += one_of_three ? 0.20 : 0.05;
+  const sightline::geometry::OcclusionBoundary old_boundary(before, {kTarget}, {});
+  const sightline::planning::EdgeWeights weights =
+      one_of_three ? sightline::planning::EdgeWeights{c.weights.roadmap_digest, kTarget, {}, before,
+                                                      sightline::planning::weigh_edges(
+                                                          c.roadmap, robot(), {&old_boundary, nullptr, 0, kTarget}, {})}
+                   : c.weights;
+  const sightline::geometry::OcclusionBoundary moved(after, {kTarget}, {});
+  std::size_t reweighed = 0;
+  for (auto _ : state) {
+    if (incremental) {
+      const auto update =
+          sightline::planning::update_for_scene_change(c.roadmap, weights, robot(), after, moved, nullptr, {});
+      reweighed = update.stats.edges_reweighed;
+      benchmark::DoNotOptimize(update.weights.edges.data());
+    } else {
+      const auto all = sightline::planning::weigh_edges(c.roadmap, robot(), {&moved, nullptr, 0, kTarget}, {});
+      reweighed = all.size();
+      benchmark::DoNotOptimize(all.data());
+    }
+  }
+  state.counters["edges"] = as_double(c.roadmap.edges().size());
+  state.counters["reweighed"] = as_double(reweighed);
+}
+
+// Algorithm 7 on queries between nodes that see the target under the experiment-4 panels,
+// psi_max 5 cm, 50 iterations; one core.
+void BM_DynamicQuery(benchmark::State& state) {
+  const auto& c = planner_context();
+  std::size_t i = 0, success = 0, iterations = 0, evaluated = 0;
+  for (auto _ : state) {
+    const auto& [a, b] = c.visible_queries[i % c.visible_queries.size()];
+    sightline::planning::DynamicOptions options;
+    options.psi_max = 0.05;
+    options.iterations = 50;
+    const auto path = sightline::planning::dynamic_plan(c.roadmap, robot(), {&c.panel_boundary, nullptr, 0, kTarget}, a,
+                                                        b, options);
+    success += path.status == sightline::planning::PlanStatus::success ? 1 : 0;
+    iterations += path.iterations;
+    evaluated += path.evaluated_edges;
+    ++i;
+  }
+  state.counters["success_rate"] = as_double(success) / as_double(i);
+  state.counters["iterations"] = as_double(iterations) / as_double(i);
+  state.counters["evaluated_edges"] = as_double(evaluated) / as_double(i);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Registration: each figure with its baseline right after it.
 
 void register_all() {
@@ -1039,6 +1176,21 @@ void register_all() {
     const std::string n(part);
     benchmark::RegisterBenchmark(("MotionVisibility/parts/" + n).c_str(), BM_VisibilityPart, n)->Unit(kNanosecond);
   }
+
+  benchmark::RegisterBenchmark("Planner/static_query/dijkstra", BM_StaticQuery, false)->Unit(kMicrosecond);
+  benchmark::RegisterBenchmark("Planner/static_query/path_tree", BM_StaticQuery, true)->Unit(kMicrosecond);
+  for (const auto& [scene, one_of_three] : {std::pair{"exp3_panel_5cm", false}, std::pair{"exp4_one_panel_20cm", true}}) {
+    for (const auto& [kind, incremental] : {std::pair{"incremental", true}, std::pair{"full (baseline)", false}}) {
+      benchmark::RegisterBenchmark((std::string("Planner/scene_update/") + scene + "/" + kind).c_str(), BM_SceneUpdate,
+                                   incremental, one_of_three)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1)
+          ->UseRealTime();
+    }
+  }
+  benchmark::RegisterBenchmark("Planner/dynamic_query/exp4_panels", BM_DynamicQuery)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(static_cast<benchmark::IterationCount>(kPlannerQueries));
 
   // Minutes each, so only on request: SIGHTLINE_BENCH_ROADMAP=1 (and select them with
   // --benchmark_filter=RoadmapBuild). Built once each; wall-clock time, as the edge checks run

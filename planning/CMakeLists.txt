@@ -5,6 +5,7 @@ find_package(ompl REQUIRED)
 find_package(TBB REQUIRED)
 
 sightline_add_library(planning
+  src/binary_io.cpp
   src/collision.cpp
   src/edge_weights.cpp
   src/motion_visibility.cpp

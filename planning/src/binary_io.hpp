@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <filesystem>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -82,5 +83,15 @@ class Reader {
   std::string source_;
   std::string what_;
 };
+
+/// Writes `body` followed by its FNV-1a checksum, atomically.
+void write_checksummed(const std::filesystem::path& path, const std::string& body);
+
+/// Reads a file written by write_checksummed that starts with `magic` and a version number.
+/// Returns its bytes without the checksum. Throws FileError (missing, unreadable) or
+/// InputError naming the file: not this kind of file, another version, checksum mismatch.
+/// `what` names the kind ("roadmap file").
+[[nodiscard]] std::string read_checksummed(const std::filesystem::path& path, const char (&magic)[8],
+                                           std::uint32_t version, const std::string& what);
 
 }  // namespace sightline::planning::detail

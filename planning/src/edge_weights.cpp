@@ -3,18 +3,14 @@
 
 #include "sightline/planning/edge_weights.hpp"
 
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "binary_io.hpp"
-#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 
 namespace sightline::planning {
 namespace {
 
-using detail::Hasher;
 using detail::Reader;
 using detail::Writer;
 using Options = MotionVisibilityOptions;
@@ -171,40 +167,14 @@ void save_edge_weights(const std::filesystem::path& path, const EdgeWeights& wei
   }
   w.pod(static_cast<std::uint64_t>(weights.edges.size()));
   for (const auto& m : weights.edges) write_motion(w, m);
-  Hasher h;
-  h.bytes(w.buffer().data(), w.buffer().size());
-  const std::uint64_t checksum = h.value();
-  write_file_atomically(path, [&](std::ostream& os) {
-    os.write(w.buffer().data(), static_cast<std::streamsize>(w.buffer().size()));
-    os.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-  });
+  detail::write_checksummed(path, w.buffer());
 }
 
 EdgeWeights load_edge_weights(const std::filesystem::path& path) {
   const std::string source = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(source + ": no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(source + ": cannot open for reading");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = detail::read_checksummed(path, kMagic, kVersion, kWhat);
   constexpr std::size_t kHeader = sizeof kMagic + sizeof(std::uint32_t);
-  if (data.size() < kHeader + sizeof(std::uint64_t) || data.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0) {
-    throw InputError(source + ": not a sightline edge weights file");
-  }
-  std::uint32_t version = 0;
-  std::memcpy(&version, data.data() + sizeof kMagic, sizeof version);
-  if (version != kVersion) {
-    throw InputError(source + ": edge weights format version " + std::to_string(version) + " (this sightline reads " +
-                     std::to_string(kVersion) + ")");
-  }
-  const std::size_t body = data.size() - sizeof(std::uint64_t);
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, data.data() + body, sizeof stored);
-  Hasher h;
-  h.bytes(data.data(), body);
-  if (h.value() != stored) throw InputError(source + ": truncated or corrupted edge weights file (checksum mismatch)");
-
-  Reader r(data, body, source, kWhat);
+  Reader r(data, data.size(), source, kWhat);
   for (std::size_t i = 0; i < kHeader; ++i) (void)r.pod<char>();
   EdgeWeights weights;
   weights.roadmap_digest = r.pod<std::uint64_t>();

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <queue>
 #include <set>
@@ -72,6 +73,7 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
   }
   std::vector<MotionVisibility> out(which.size());
   std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;  // the callback is called from one thread at a time
   const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(options.threads);
   tbb::task_arena arena(threads);
   arena.execute([&] {
@@ -83,7 +85,10 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
                                  options.motion);
       }
       const std::size_t now = done += range.size();
-      if (options.progress) options.progress(now, which.size());
+      if (options.progress) {
+        const std::lock_guard lock(progress_mutex);
+        options.progress(now, which.size());
+      }
     });
   });
   return out;

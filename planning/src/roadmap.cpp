@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <set>
@@ -251,8 +252,11 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
                      std::to_string(options.required.size()) + " are required");
   }
   const auto start = Clock::now();
+  std::mutex progress_mutex;  // the callback is called from one thread at a time
   auto report = [&](std::string_view stage, std::size_t done, std::size_t total) {
-    if (options.progress) options.progress(stage, done, total);
+    if (!options.progress) return;
+    const std::lock_guard lock(progress_mutex);
+    options.progress(stage, done, total);
   };
   RoadmapStats stats;
   std::vector<RoadmapNode> nodes;
@@ -436,44 +440,13 @@ Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove, s
 }
 
 void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap) {
-  const Writer w = serialise(roadmap);
-  Hasher h;
-  h.bytes(w.buffer().data(), w.buffer().size());
-  const std::uint64_t checksum = h.value();
-  write_file_atomically(path, [&](std::ostream& os) {
-    os.write(w.buffer().data(), static_cast<std::streamsize>(w.buffer().size()));
-    os.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-  });
+  detail::write_checksummed(path, serialise(roadmap).buffer());
 }
 
 Roadmap load_roadmap(const std::filesystem::path& path, std::uint64_t expected_fingerprint) {
   const std::string source = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(source + ": no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(source + ": cannot open for reading");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (data.size() < sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t) ||
-      std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
-    throw InputError(source + ": not a sightline roadmap file");
-  }
-  Reader header(data, data.size(), source, "roadmap file");
-  for (std::size_t i = 0; i < sizeof kMagic; ++i) (void)header.pod<char>();
-  const auto version = header.pod<std::uint32_t>();
-  if (version > kVersion) {
-    throw InputError(source + ": roadmap format version " + std::to_string(version) +
-                     " is newer than this sightline reads (" + std::to_string(kVersion) + ")");
-  }
-  if (version != kVersion) throw InputError(source + ": unsupported roadmap format version " + std::to_string(version));
-  const std::size_t body = data.size() - sizeof(std::uint64_t);
-  std::uint64_t stored_checksum = 0;
-  std::memcpy(&stored_checksum, data.data() + body, sizeof stored_checksum);
-  Hasher h;
-  h.bytes(data.data(), body);
-  if (h.value() != stored_checksum) {
-    throw InputError(source + ": truncated or corrupted roadmap file (checksum mismatch)");
-  }
-  Reader r(data, body, source, "roadmap file");
+  const std::string data = detail::read_checksummed(path, kMagic, kVersion, "roadmap file");
+  Reader r(data, data.size(), source, "roadmap file");
   for (std::size_t i = 0; i < sizeof kMagic; ++i) (void)r.pod<char>();
   (void)r.pod<std::uint32_t>();
   const auto fingerprint = r.pod<std::uint64_t>();

@@ -23,7 +23,9 @@ namespace sightline::planning {
 struct WeighOptions {
   MotionVisibilityOptions motion;
   std::size_t threads = 0;  ///< 0: all cores
-  std::function<void(std::size_t done, std::size_t total)> progress;  ///< may be empty
+  /// Called now and then, from one thread at a time (any thread); may be empty. May throw to
+  /// stop the weighing (the exception reaches the caller).
+  std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
 /// The visibility of every roadmap edge, motion from edge.a to edge.b, in edge order; in

@@ -76,7 +76,8 @@ struct RoadmapBuildOptions {
   std::vector<Eigen::VectorXd> required;  ///< nodes added first (home, drop-off), in order
   std::size_t threads = 0;                ///< for edge checks; 0: all cores
   std::size_t max_attempts_per_node = 10000;  ///< samples drawn before giving up on a node
-  /// Called now and then with a stage name and progress; may be empty.
+  /// Called now and then with a stage name and progress, from one thread at a time (any
+  /// thread); may be empty. May throw to stop the build (the exception reaches the caller).
   std::function<void(std::string_view stage, std::size_t done, std::size_t total)> progress;
 };
 
