@@ -24,6 +24,7 @@ find_package(CGAL REQUIRED)
 
 add_subdirectory(geometry)
 add_subdirectory(planning)
+add_subdirectory(perception)
 add_subdirectory(apps)
 
 if(SIGHTLINE_BUILD_TESTS)

@@ -19,3 +19,4 @@ endfunction()
 
 sightline_add_benchmark(geometry_bench sightline::geometry)
 sightline_add_benchmark(planning_bench sightline::planning)
+sightline_add_benchmark(perception_bench sightline::perception)

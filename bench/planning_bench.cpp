@@ -1005,9 +1005,9 @@ struct PlannerContext {
   std::vector<sightline::planning::PathTree> trees;  // one per query start
   // Experiment 4's panels, 20 cm beyond reach, and their boundary.
   std::vector<sightline::geometry::Occluder> panels{
-      {"panel_1", sightline::geometry::make_box({-0.30, -0.05, 1.30}, {0.05, 0.25, 1.31})},
-      {"panel_2", sightline::geometry::make_box({0.05, -0.35, 1.30}, {0.35, -0.05, 1.31})},
-      {"panel_3", sightline::geometry::make_box({-0.25, -0.45, 1.30}, {0.10, -0.30, 1.31})}};
+      {"panel_1", sightline::geometry::make_box({-0.35, 0.00, 1.30}, {-0.05, 0.30, 1.31})},
+      {"panel_2", sightline::geometry::make_box({0.05, -0.30, 1.30}, {0.35, -0.02, 1.31})},
+      {"panel_3", sightline::geometry::make_box({-0.30, -0.50, 1.30}, {0.00, -0.35, 1.31})}};
   sightline::geometry::OcclusionBoundary panel_boundary{panels, {kTarget}, {}};
   std::vector<std::pair<std::uint32_t, std::uint32_t>> visible_queries;
 

@@ -23,11 +23,11 @@ sightline_add_test_program(geometry_tests
 )
 
 add_executable(make_examples support/make_examples.cpp)
-target_link_libraries(make_examples PRIVATE sightline_test_scenes)
+target_link_libraries(make_examples PRIVATE sightline_test_scenes sightline::perception)
 sightline_configure_target(make_examples)
 
 find_package(nlohmann_json 3 REQUIRED)
-sightline_add_test_program(apps_tests apps/cli_test.cpp)
+sightline_add_test_program(apps_tests apps/cli_test.cpp apps/evaluation_test.cpp apps/pictures_test.cpp)
 target_link_libraries(apps_tests PRIVATE sightline::eval nlohmann_json::nlohmann_json)
 target_compile_definitions(apps_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>"
   SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -51,3 +51,18 @@ sightline_add_test_program(planning_tests
 )
 target_link_libraries(planning_tests PRIVATE sightline::planning)
 target_compile_definitions(planning_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+find_package(CLI11 REQUIRED)
+find_package(octomap REQUIRED)
+find_package(yaml-cpp REQUIRED)
+sightline_add_test_program(perception_tests
+  perception/pcd_io_test.cpp
+  perception/perception_cli_test.cpp
+  perception/scene_build_test.cpp
+  perception/scene_change_test.cpp
+  perception/simulator_test.cpp
+)
+target_link_libraries(perception_tests PRIVATE sightline::eval sightline::perception CLI11::CLI11
+  nlohmann_json::nlohmann_json yaml-cpp)
+target_include_directories(perception_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/src ${PROJECT_SOURCE_DIR}/apps/include)
+target_compile_definitions(perception_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,9 +2,13 @@
 
 #include "command_support.hpp"
 
+#include <octomap/OcTree.h>
+
 #include <ostream>
 
+#include "sightline/apps/scene_folder.hpp"
 #include "sightline/apps/text_input.hpp"
+#include "sightline/geometry/error.hpp"
 
 namespace sightline::apps::internal {
 
@@ -33,6 +37,25 @@ Eigen::VectorXd configuration(const planning::RobotModel& robot, const std::stri
   const Eigen::VectorXd q = parse_vector(text, option);
   robot.check_configuration(q, option + " '" + text + "'");
   return q;
+}
+
+planning::Environment environment_of(const std::vector<std::filesystem::path>& files, const std::filesystem::path& scene) {
+  planning::Environment env = read_environment(files);
+  if (scene.empty()) return env;
+  const SceneFolder folder = read_scene_folder(scene);
+  for (const auto* list : {&folder.occluders, &folder.obstacles}) env.meshes.insert(env.meshes.end(), list->begin(), list->end());
+  if (!folder.octree.empty()) {
+    if (env.octree) throw InputError(folder.octree.string() + ": only one octree (.bt) may be given (--env and --scene)");
+    env.octree = read_octree(folder.octree);
+  }
+  return env;
+}
+
+std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::path>& meshes,
+                                             const std::filesystem::path& scene, std::ostream& diagnostics) {
+  if (!meshes.empty()) return occluder_meshes(meshes, diagnostics);
+  if (scene.empty()) throw InputError("give occluders: --mesh FILE or --scene DIR");
+  return read_scene_folder(scene).occluders;
 }
 
 nlohmann::json segments_json(const planning::MotionVisibility& motion) {

@@ -11,6 +11,7 @@
 #include "sightline/apps/commands.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/geometry/scene.hpp"
+#include "sightline/planning/collision.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/robot_model.hpp"
 
@@ -34,6 +35,14 @@ std::vector<geometry::Occluder> occluder_meshes(const std::vector<std::filesyste
 /// the option.
 Eigen::VectorXd configuration(const planning::RobotModel& robot, const std::string& text,
                               const std::string& option = "--q");
+
+/// The environment of --env files plus, when `scene` is not empty, a scene folder's occluders,
+/// obstacles and octree (one octree in all).
+planning::Environment environment_of(const std::vector<std::filesystem::path>& files, const std::filesystem::path& scene);
+
+/// The occluders: the --mesh files, else the scene folder's; InputError when neither is given.
+std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::path>& meshes,
+                                             const std::filesystem::path& scene, std::ostream& diagnostics);
 
 /// A motion's labelled segments as JSON.
 nlohmann::json segments_json(const planning::MotionVisibility& motion);

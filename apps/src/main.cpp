@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "perception_cli.hpp"
 #include "sightline/apps/commands.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/error.hpp"
 
@@ -63,8 +65,9 @@ struct PlanExtras {
 void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) {
   add_robot_files(command, a.robot);
   command.add_option("--roadmap", a.roadmap, "Roadmap file (sightline roadmap build)")->required();
-  command.add_option("--mesh", a.meshes, "Occluder mesh; repeat for several")->required();
+  command.add_option("--mesh", a.meshes, "Occluder mesh; repeat for several (or --scene)");
   command.add_option("--env", a.environment, "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
+  command.add_option("--scene", a.scene, "Scene folder (sightline scene build): occluders, obstacles, octree");
   command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
   x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I");
   x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J");
@@ -147,6 +150,7 @@ int main(int argc, char** argv) {
   auto* build = roadmap->add_subcommand("build", "Sample, connect and save a roadmap");
   add_robot_files(*build, build_args.robot);
   build->add_option("--env", build_args.environment, "Obstacle mesh or OctoMap octree (.bt); repeat for several");
+  build->add_option("--scene", build_args.scene, "Scene folder (sightline scene build): its objects and octree are obstacles");
   build->add_option("--unknown", build_unknown, "The octree's unknown space: free or occupied")
       ->check(CLI::IsMember({"free", "occupied"}));
   build->add_option("--nodes", build_args.nodes, "Number of nodes")->capture_default_str();
@@ -210,6 +214,26 @@ int main(int argc, char** argv) {
   replan->add_option("--save-roadmap", save_roadmap, "Write the updated roadmap here");
   replan->add_option("--save-weights", save_weights, "Write the updated edge weights here");
 
+  apps::EvalArguments eval_args;
+  std::size_t eval_queries = 0;
+  bool no_pictures = false;
+  auto* eval = app.add_subcommand("eval", "Run the thesis's experiments on datasets: tables, t-tests, pictures");
+  eval->add_option("dataset", eval_args.datasets, "Dataset folder (with experiment.yaml); several allowed");
+  eval->add_flag("--all", eval_args.all, "Every exp* dataset under --datasets");
+  eval->add_option("--datasets", eval_args.datasets_root, "Where --all looks")->capture_default_str();
+  eval->add_option("-o,--out", eval_args.out, "Report folder (several datasets: their parent; default out/NAME)");
+  eval->add_option("--cache", eval_args.cache, "Roadmap and weights cache (default OUT/cache)");
+  auto* queries_option = eval->add_option("--queries", eval_queries, "Queries per trial (default: the experiment's)")
+                             ->check(CLI::PositiveNumber);
+  eval->add_flag("--quick", eval_args.quick, "Small roadmaps and few queries (the experiments' quick settings)");
+  eval->add_flag("--ground-truth", eval_args.ground_truth, "Occluders from the dataset's meshes instead of its scans");
+  eval->add_flag("--no-pictures", no_pictures, "Skip the PNG pictures");
+  eval->add_option("--threads", eval_args.threads, "Threads (0: all cores)");
+  eval->add_flag("--json", eval_args.json, "Print a JSON summary");
+
+  apps::PerceptionCommands perception(app);
+
+  apps::install_interrupt_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -228,6 +252,13 @@ int main(int argc, char** argv) {
       apps::BoundaryArguments a{to_scene(boundary_scene), std::nullopt, boundary_json};
       if (!boundary_out.empty()) a.out = boundary_out;
       return apps::run_boundary(a, std::cout, std::cerr);
+    }
+    if (auto code = perception.run(std::cout, std::cerr, ::isatty(2) != 0)) return *code;
+    if (*eval) {
+      if (*queries_option) eval_args.queries = eval_queries;
+      eval_args.pictures = !no_pictures;
+      eval_args.progress = ::isatty(2) != 0;
+      return apps::run_eval(eval_args, std::cout, std::cerr);
     }
     if (*fk) return apps::run_fk(fk_args, std::cout, std::cerr);
     if (*plan) {
@@ -259,6 +290,9 @@ int main(int argc, char** argv) {
       if (!classify_out.empty()) a.out = classify_out;
       return apps::run_classify(a, std::cout, std::cerr);
     }
+  } catch (const apps::Interrupted&) {
+    std::cerr << "\nsightline: interrupted; files being written were not replaced\n";
+    return 130;
   } catch (const InputError& e) {
     std::cerr << "sightline: error: " << e.what() << '\n';
     return 1;

@@ -9,6 +9,7 @@
 
 #include "command_support.hpp"
 #include "sightline/apps/commands.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
@@ -41,15 +42,14 @@ planning::WeighOptions weigh_options(const PlanArguments& args, std::ostream& di
   planning::WeighOptions options;
   options.motion = motion_options(args);
   options.threads = args.threads;
-  if (args.progress) {
-    options.progress = [&diagnostics, last = -1](std::size_t done, std::size_t total) mutable {
-      const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
-      if (percent == last) return;
-      last = percent;
-      diagnostics << "\rweighting edges: " << done << "/" << total << " (" << percent << "%)"
-                  << (done == total ? "\n" : "") << std::flush;
-    };
-  }
+  options.progress = [&diagnostics, show = args.progress, last = -1](std::size_t done, std::size_t total) mutable {
+    throw_if_interrupted();
+    const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
+    if (!show || percent == last) return;
+    last = percent;
+    diagnostics << "\rweighting edges: " << done << "/" << total << " (" << percent << "%)"
+                << (done == total ? "\n" : "") << std::flush;
+  };
   return options;
 }
 
@@ -114,7 +114,7 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
     std::vector<std::uint32_t> added;
     for (auto e = static_cast<std::uint32_t>(weights->size()); e < roadmap.edges().size(); ++e) added.push_back(e);
     planning::WeighOptions quiet = options;
-    quiet.progress = nullptr;
+    quiet.progress = [](std::size_t, std::size_t) { throw_if_interrupted(); };
     for (auto& m : planning::weigh_edges(roadmap, query.robot.model, query.visibility, quiet, added)) {
       weights->push_back(std::move(m));
     }
@@ -203,11 +203,11 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra, std:
 
 int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const auto robot = load_robot(args.robot, diagnostics);
-  const planning::Environment env = read_environment(args.environment);
+  const planning::Environment env = internal::environment_of(args.environment, args.scene);
   const planning::Roadmap roadmap =
       planning::load_roadmap(args.roadmap, planning::roadmap_fingerprint(robot.model, env));
   const Eigen::Vector3d target = parse_point(args.target, "--target");
-  const std::vector<geometry::Occluder> occluders = occluder_meshes(args.meshes, diagnostics);
+  const std::vector<geometry::Occluder> occluders = internal::occluders_of(args.meshes, args.scene, diagnostics);
   const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
   const geometry::OcclusionBoundary boundary(occluders, {target}, {});
   const geometry::LineOfSightOracle oracle(occluders);
@@ -245,7 +245,7 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
 int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const PlanArguments& plan = args.plan;
   const auto robot = load_robot(plan.robot, diagnostics);
-  const planning::Environment env = read_environment(plan.environment);
+  const planning::Environment env = internal::environment_of(plan.environment, plan.scene);
   const planning::Roadmap before = planning::load_roadmap(plan.roadmap);
   if (!before.nodes().empty() && static_cast<std::size_t>(before.nodes()[0].q.size()) != robot.model.dof()) {
     throw InputError(plan.roadmap.string() + ": roadmap nodes have " + std::to_string(before.nodes()[0].q.size()) +
@@ -261,7 +261,7 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   if (target != weights.target_W) {
     throw InputError("--target differs from the target of " + file.string() + "; plan from scratch for a new target");
   }
-  const std::vector<geometry::Occluder> after = occluder_meshes(plan.meshes, diagnostics);
+  const std::vector<geometry::Occluder> after = internal::occluders_of(plan.meshes, plan.scene, diagnostics);
 
   // The boundary of the scene before, updated in place: only changed occluders are rebuilt.
   auto begin = Clock::now();

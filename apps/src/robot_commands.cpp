@@ -9,6 +9,7 @@
 
 #include "command_support.hpp"
 #include "sightline/apps/commands.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/error.hpp"
@@ -117,7 +118,7 @@ void print_structure(std::ostream& out, const planning::RoadmapStats& s) {
 
 int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const auto robot = load_robot(args.robot, diagnostics);
-  planning::Environment env = read_environment(args.environment);
+  planning::Environment env = internal::environment_of(args.environment, args.scene);
   if (args.unknown_occupied) treat_unknown_as_occupied(env);
   if (args.nodes == 0) throw InputError("--nodes must be at least 1");
   if (args.k == 0) throw InputError("--k must be at least 1");
@@ -147,17 +148,17 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
       throw InputError("--screen '" + args.screen + "': expected fov, visible or none");
     }
   }
-  if (args.progress) {
-    options.progress = [&diagnostics, last = std::string()](std::string_view stage, std::size_t done,
-                                                            std::size_t total) mutable {
-      const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
-      std::ostringstream line;
-      line << "\r" << stage << ": " << done << "/" << total << " (" << percent << "%)";
-      if (line.str() == last) return;
-      last = line.str();
-      diagnostics << last << (done == total ? "\n" : "") << std::flush;
-    };
-  }
+  options.progress = [&diagnostics, show = args.progress, last = std::string()](std::string_view stage, std::size_t done,
+                                                                               std::size_t total) mutable {
+    throw_if_interrupted();
+    if (!show) return;
+    const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
+    std::ostringstream line;
+    line << "\r" << stage << ": " << done << "/" << total << " (" << percent << "%)";
+    if (line.str() == last) return;
+    last = line.str();
+    diagnostics << last << (done == total ? "\n" : "") << std::flush;
+  };
   const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
   planning::save_roadmap(args.out, result.roadmap);

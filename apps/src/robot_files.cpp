@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sightline/geometry/error.hpp"
+#include "yaml_reader.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 
 namespace sightline::apps {
@@ -30,53 +31,12 @@ class CapturedCerr {
   std::streambuf* previous_;
 };
 
-class MountReader {
+class MountReader : public internal::YamlReader {
  public:
-  explicit MountReader(std::filesystem::path path) : path_(std::move(path)) {}
-
-  [[noreturn]] void fail(const std::string& field, const std::string& problem, const YAML::Node* node = nullptr) const {
-    std::string where = path_.string();
-    if (node != nullptr && node->Mark().line >= 0) where += ":" + std::to_string(node->Mark().line + 1);
-    throw InputError(where + ": field '" + field + "': " + problem);
-  }
-
-  YAML::Node child(const YAML::Node& parent, const std::string& key, const std::string& field, bool required) const {
-    if (!parent.IsMap()) fail(field, "expected a mapping", &parent);
-    const YAML::Node node = parent[key];
-    if (!node && required) fail(field, "missing", &parent);
-    return node;
-  }
-
-  double number(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(field, "expected a number", &node);
-    double value = 0.0;
-    if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
-      fail(field, "'" + node.Scalar() + "' is not a finite number", &node);
-    }
-    return value;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar() || node.Scalar().empty()) fail(field, "expected a name", &node);
-    return node.Scalar();
-  }
-
-  Eigen::Vector3d triple(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() != 3) fail(field, "expected a list of three numbers", &node);
-    return {number(node[0], field + "[0]"), number(node[1], field + "[1]"), number(node[2], field + "[2]")};
-  }
+  using YamlReader::YamlReader;
 
   MountFile read() const {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path_, ec)) throw FileError(path_.string() + ": no such file");
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(path_.string());
-    } catch (const YAML::Exception& e) {
-      throw InputError(path_.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-    }
-    if (!root || root.IsNull()) throw InputError(path_.string() + ": empty mount file");
-    if (!root.IsMap()) throw InputError(path_.string() + ": expected a mapping of mount fields");
+    const YAML::Node root = load("mount file");
     MountFile out;
     auto& m = out.mount;
     if (const auto base = child(root, "base_link", "base_link", false)) m.base_link = text(base, "base_link");
@@ -100,7 +60,7 @@ class MountReader {
     try {
       (void)geometry::CameraFrustum(m.field_of_view);
     } catch (const InputError& e) {
-      throw InputError(path_.string() + ": " + e.what());
+      throw InputError(path().string() + ": " + e.what());
     }
     if (const auto allowed = child(root, "allowed_collisions", "allowed_collisions", false)) {
       if (!allowed.IsSequence()) fail("allowed_collisions", "expected a list of [link, link] pairs", &allowed);
@@ -115,15 +75,12 @@ class MountReader {
       if (!packages.IsMap()) fail("packages", "expected a mapping NAME: DIR", &packages);
       for (const auto& entry : packages) {
         const std::string name = text(entry.first, "packages");
-        const std::filesystem::path dir = text(entry.second, "packages." + name);
-        out.packages[name] = dir.is_absolute() ? dir : path_.parent_path() / dir;
+        out.packages[name] = file(entry.second, "packages." + name);
       }
     }
     return out;
   }
 
- private:
-  std::filesystem::path path_;
 };
 
 }  // namespace

@@ -49,6 +49,11 @@ trials:
       ci95: 0.279
       edges: 113000
 quick:
-  nodes: 100
-  k: 8
+  nodes: 60
+  k: 6
   queries: 4
+perception:                   # the car body's walls touch: split the cluster into planar parts
+  remove_planes: false        # its walls are larger than a support plane
+  split_planar_clusters: true
+  min_cluster_size: 100
+  voxel: 0.03                 # [m] the openings are 40 cm and more; finer meshes slow collision checks

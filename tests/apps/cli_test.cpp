@@ -409,6 +409,19 @@ TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
                  "--target differs from the target of");
 }
 
+// SIGINT stops a long run cleanly: exit code 130, a message, and no output file.
+TEST_F(RobotCli, InterruptedRoadmapBuildLeavesNoFile) {
+  const auto err = inputs_.file("interrupt.err");
+  const std::string command = "'" + std::string(SIGHTLINE_CLI) + "' roadmap build " + robot() + "--env " + panel() +
+                              " --nodes 20000 --k 30 -o " + out("big.slr") + " 2> '" + err.string() +
+                              "' & pid=$!; sleep 1.5; kill -INT $pid; wait $pid";
+  const int status = std::system(command.c_str());  // sh -c: $pid is the shell's
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(err);
+  EXPECT_NE(slurp(err).find("interrupted"), std::string::npos) << slurp(err);
+  EXPECT_EQ(dir_.file_count(), 0u);
+}
+
 TEST_F(RobotCli, RefusesBadRobotInput) {
   const std::string urdf = "--robot '" + (kCrs / "crs_a465.urdf").string() + "' ";
   const std::string mount = "--mount '" + (kCrs / "mount.yaml").string() + "' ";
@@ -445,6 +458,53 @@ TEST_F(RobotCli, RefusesBadRobotInput) {
   expect_refused("check " + urdf + mount + q + "--env " + input("tree.bt", "not an octree"), "tree.bt: not a readable OctoMap");
   expect_refused("check " + urdf + mount + q + "--unknown occupied", "--unknown occupied needs an octree");
   expect_refused("check " + urdf + mount + q + "--unknown maybe", "--unknown");
+}
+
+// The quick evaluation of every dataset, end to end: each report and results file parses and
+// holds the thesis's tables.
+TEST_F(Cli, EvalQuickRunsEveryDatasetAndItsReportParses) {
+  const std::string datasets = "'" + (std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets").string() + "'";
+  const RunResult r = run("eval --all --quick --queries 2 --datasets " + datasets + " -o " + out("eval"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::map<std::string, std::string> tables{{"exp1_car_body", "8.071"}, {"exp2_wall_gap", "8.071"},
+                                                  {"exp3_s_channel", "14.27"}, {"exp4_moving_panels", "4.891"}};
+  for (const auto& [name, thesis_t] : tables) {
+    SCOPED_TRACE(name);
+    const auto folder = dir_.file("eval") / name;
+    const auto results = nlohmann::json::parse(slurp(folder / "results.json"));
+    EXPECT_EQ(results["name"], name);
+    EXPECT_GT(results["roadmap"]["edges"].get<int>(), 0);
+    ASSERT_FALSE(results["trials"].empty());
+    for (const auto& trial : results["trials"]) {
+      ASSERT_EQ(trial["queries"].size(), 2u);
+      for (const auto& q : trial["queries"]) {
+        EXPECT_NE(q["start"], q["goal"]);
+        // The visibility-aware path never loses more sight than the shortest one by more than
+        // the mixing allows (static) or is the best seen, starting from the shortest (dynamic).
+        if (q["aware"]["status"] == "success" && name != "exp4_moving_panels") {
+          EXPECT_LE(q["aware"]["w_occ"].get<double>(),
+                    q["shortest"]["w_occ"].get<double>() +
+                        0.01 / 0.99 * (q["shortest"]["w_dist"].get<double>() - q["aware"]["w_dist"].get<double>()) + 1e-9);
+        }
+      }
+    }
+    const std::string report = slurp(folder / "report.md");
+    EXPECT_NE(report.find("| Penalty mean [m] |"), std::string::npos);
+    EXPECT_NE(report.find("| T(df) |"), std::string::npos);
+    EXPECT_NE(report.find(thesis_t), std::string::npos) << report;
+    EXPECT_NE(r.out.find(name), std::string::npos);
+  }
+  // A second run reuses the cached roadmaps.
+  const RunResult again = run("eval " + datasets.substr(0, datasets.size() - 1) + "/exp3_s_channel' --quick --queries 2 -o " +
+                              out("eval/exp3_s_channel") + " --json");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_TRUE(nlohmann::json::parse(slurp(dir_.file("eval/exp3_s_channel/results.json")))["roadmap"]["reused"].get<bool>());
+}
+
+TEST_F(Cli, EvalRefusesBadDatasets) {
+  expect_refused("eval " + out("missing"), "missing: no such dataset folder or experiment file");
+  expect_refused("eval", "give a DATASET folder or --all");
+  expect_refused("eval --all --datasets " + out("none"), "none: no such folder");
 }
 
 TEST_F(Cli, NegativeCoordinatesAreValues) {

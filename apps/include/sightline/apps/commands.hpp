@@ -70,6 +70,7 @@ struct CheckArguments {
 struct RoadmapBuildArguments {
   RobotArguments robot;
   std::vector<std::filesystem::path> environment;
+  std::filesystem::path scene;  ///< a scene folder: its objects and octree join the environment
   bool unknown_occupied = false;
   std::size_t nodes = 1000;
   std::size_t k = 20;
@@ -116,6 +117,9 @@ struct PlanArguments {
   std::filesystem::path roadmap;
   std::vector<std::filesystem::path> meshes;       ///< occluders
   std::vector<std::filesystem::path> environment;  ///< obstacles the roadmap was built with
+  /// A scene folder (sightline scene build): its occluders (unless `meshes` are given) and its
+  /// objects and octree as part of the environment, as for roadmap build --scene.
+  std::filesystem::path scene;
   std::string target;
   std::optional<std::uint32_t> start_node, goal_node;
   std::string start, goal;  ///< configurations, when no node is given
@@ -151,6 +155,24 @@ struct ReplanArguments {
 /// `sightline replan`: the same query after a scene change, re-using what the change did not
 /// reach; reports what was rebuilt.
 int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics);
+
+struct EvalArguments {
+  std::vector<std::filesystem::path> datasets;  ///< dataset folders (or experiment.yaml files)
+  bool all = false;                             ///< every exp* folder under datasets_root
+  std::filesystem::path datasets_root = "datasets";
+  std::filesystem::path out;                    ///< one dataset: its report folder; several: their parent
+  std::filesystem::path cache;                  ///< empty: OUT/cache
+  std::optional<std::size_t> queries;
+  bool quick = false;
+  bool ground_truth = false;
+  bool pictures = true;
+  std::size_t threads = 0;
+  bool json = false;
+  bool progress = false;
+};
+
+/// `sightline eval`: the thesis's experiments on datasets, with reports and pictures.
+int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics);
 
 /// `sightline fk`: the sensor pose and every link pose at q.
 int run_fk(const FkArguments& args, std::ostream& out, std::ostream& diagnostics);

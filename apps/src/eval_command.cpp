@@ -1,0 +1,89 @@
+// sightline eval: runs datasets' experiments and prints a summary of each.
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <ostream>
+
+#include "sightline/apps/commands.hpp"
+#include "sightline/apps/evaluation.hpp"
+#include "sightline/apps/experiment.hpp"
+#include "sightline/geometry/error.hpp"
+
+namespace sightline::apps {
+
+int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  std::vector<std::filesystem::path> datasets = args.datasets;
+  if (args.all) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(args.datasets_root, ec)) {
+      throw FileError(args.datasets_root.string() + ": no such folder (--datasets)");
+    }
+    for (const auto& e : std::filesystem::directory_iterator(args.datasets_root)) {
+      if (e.is_directory() && e.path().filename().string().rfind("exp", 0) == 0 &&
+          std::filesystem::exists(e.path() / "experiment.yaml")) {
+        datasets.push_back(e.path());
+      }
+    }
+    std::sort(datasets.begin(), datasets.end());
+  }
+  if (datasets.empty()) throw InputError("give a DATASET folder or --all");
+  // Read every experiment first, so a bad file stops the run before hours of work.
+  std::vector<Experiment> experiments;
+  for (const auto& d : datasets) experiments.push_back(read_experiment(d));
+
+  const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
+  nlohmann::json summary = nlohmann::json::array();
+  for (const auto& x : experiments) {
+    EvaluationOptions options;
+    options.out_dir = experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
+    options.cache_dir = args.cache;
+    options.quick = args.quick;
+    options.queries = args.queries;
+    options.ground_truth = args.ground_truth;
+    options.pictures = args.pictures;
+    options.threads = args.threads;
+    if (args.progress) {
+      options.progress = [&diagnostics, &x, last = std::string()](std::string_view stage, std::size_t done,
+                                                                 std::size_t total) mutable {
+        const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
+        const std::string line = "\r" + x.name + ": " + std::string(stage) + " " + std::to_string(done) + "/" +
+                                 std::to_string(total) + " (" + std::to_string(percent) + "%)";
+        if (line == last) return;
+        if (last.size() > line.size()) diagnostics << '\r' << std::string(last.size(), ' ');
+        last = line;
+        diagnostics << line << std::flush;
+        if (done == total) diagnostics << '\n';
+      };
+    }
+    std::filesystem::create_directories(options.out_dir);
+    const EvaluationResult r = evaluate(x, options);
+    nlohmann::json trials = nlohmann::json::array();
+    if (!args.json) {
+      out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s << " s\n";
+    }
+    for (const auto& t : r.trials) {
+      const auto& test = t.test;
+      trials.push_back({{"name", t.name}, {"queries", t.queries.size()}, {"tested", t.tested},
+                        {"aware_penalty", t.aware_penalty.mean}, {"shortest_penalty", t.shortest_penalty.mean},
+                        {"t", test.defined ? nlohmann::json(test.t) : nlohmann::json(nullptr)},
+                        {"p_one_sided", test.defined ? nlohmann::json(test.p_one_sided) : nlohmann::json(nullptr)},
+                        {"success", t.success}});
+      if (args.json) continue;
+      out << "  " << t.name << ": " << t.queries.size() << " queries";
+      if (r.dynamic) out << " (" << t.success << " success, " << t.iteration_limit << " iteration limit, " << t.no_candidates << " no candidates)";
+      out << "; penalty " << t.aware_penalty.mean << " m (visibility-aware) vs " << t.shortest_penalty.mean
+          << " m (shortest)";
+      if (test.defined) out << ", t(" << test.df << ") = " << test.t << ", one-sided p = " << test.p_one_sided;
+      out << '\n';
+    }
+    if (!args.json) out << "  report: " << (options.out_dir / "report.md").string() << '\n';
+    summary.push_back({{"name", x.name}, {"report", (options.out_dir / "report.md").string()},
+                       {"seconds", r.total_s}, {"trials", trials}});
+  }
+  if (args.json) out << summary.dump(2) << '\n';
+  return 0;
+}
+
+}  // namespace sightline::apps

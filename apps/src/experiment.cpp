@@ -1,0 +1,168 @@
+#include "sightline/apps/experiment.hpp"
+
+#include <limits>
+
+#include "sightline/geometry/error.hpp"
+#include "yaml_reader.hpp"
+
+namespace sightline::apps {
+namespace {
+
+class ExperimentReader : public internal::YamlReader {
+ public:
+  using YamlReader::YamlReader;
+
+  std::vector<SceneMesh> meshes(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() == 0) fail(field, "expected a list of {id, mesh}", &node);
+    std::vector<SceneMesh> out;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string f = field + "[" + std::to_string(i) + "]";
+      out.push_back({text(child(node[i], "id", f + ".id", true), f + ".id"),
+                     file(child(node[i], "mesh", f + ".mesh", true), f + ".mesh")});
+    }
+    return out;
+  }
+
+  std::size_t count(const YAML::Node& node, const std::string& field) const {
+    return static_cast<std::size_t>(integer(node, field, 1, 10'000'000));
+  }
+
+  // Flattens a mapping of numbers (nested one level) into "key" / "parent.key".
+  void figures(const YAML::Node& node, const std::string& prefix, const std::string& field, ThesisFigures& out) const {
+    if (!node.IsMap()) fail(field, "expected a mapping", &node);
+    for (const auto& entry : node) {
+      const std::string key = text(entry.first, field);
+      const std::string name = prefix.empty() ? key : prefix + "." + key;
+      if (key == "table" && prefix.empty()) {
+        out.table = text(entry.second, field + ".table");
+      } else if (entry.second.IsMap() && prefix.empty()) {
+        figures(entry.second, name, field + "." + key, out);
+      } else {
+        out.values[name] = number(entry.second, field + "." + key);
+      }
+    }
+  }
+
+  ExperimentTrial trial(const YAML::Node& node, const std::string& field) const {
+    ExperimentTrial t;
+    t.name = text(child(node, "name", field + ".name", true), field + ".name");
+    t.occluders = meshes(child(node, "occluders", field + ".occluders", true), field + ".occluders");
+    if (const auto scans = child(node, "scans", field + ".scans", false)) {
+      if (!scans.IsSequence()) fail(field + ".scans", "expected a list of PCD files", &scans);
+      for (std::size_t i = 0; i < scans.size(); ++i) t.scans.push_back(file(scans[i], field + ".scans"));
+    }
+    if (const auto q = child(node, "queries", field + ".queries", false)) t.queries = count(q, field + ".queries");
+    if (const auto it = child(node, "iterations", field + ".iterations", false)) {
+      t.iterations = count(it, field + ".iterations");
+    }
+    if (const auto s = child(node, "seed", field + ".seed", false)) {
+      t.seed = static_cast<std::uint64_t>(integer(s, field + ".seed", 0, std::numeric_limits<long long>::max()));
+    }
+    if (const auto e = child(node, "endpoints", field + ".endpoints", false)) {
+      const std::string v = text(e, field + ".endpoints");
+      if (v == "any") {
+        t.endpoints = ExperimentTrial::Endpoints::any;
+      } else if (v == "visible") {
+        t.endpoints = ExperimentTrial::Endpoints::visible;
+      } else {
+        fail(field + ".endpoints", "'" + v + "': expected any or visible", &e);
+      }
+    }
+    if (const auto th = child(node, "thesis", field + ".thesis", false)) figures(th, "", field + ".thesis", t.thesis);
+    return t;
+  }
+
+  Experiment read() const {
+    const YAML::Node root = load("experiment file");
+    Experiment x;
+    x.file = path();
+    x.name = text(child(root, "name", "name", true), "name");
+    x.title = text(child(root, "title", "title", true), "title");
+    const auto robot = child(root, "robot", "robot", true);
+    x.urdf = file(child(robot, "urdf", "robot.urdf", true), "robot.urdf");
+    x.mount = file(child(robot, "mount", "robot.mount", true), "robot.mount");
+    x.target_W = triple(child(root, "target", "target", true), "target");
+    if (const auto o = child(root, "obstacles", "obstacles", false)) x.obstacles = meshes(o, "obstacles");
+
+    const auto r = child(root, "roadmap", "roadmap", true);
+    x.roadmap.nodes = count(child(r, "nodes", "roadmap.nodes", true), "roadmap.nodes");
+    x.roadmap.k = count(child(r, "k", "roadmap.k", true), "roadmap.k");
+    x.roadmap.neighbours = text(child(r, "neighbours", "roadmap.neighbours", true), "roadmap.neighbours");
+    if (x.roadmap.neighbours != "task" && x.roadmap.neighbours != "pose" && x.roadmap.neighbours != "joint") {
+      fail("roadmap.neighbours", "'" + x.roadmap.neighbours + "': expected task, pose or joint", &r);
+    }
+    x.roadmap.screen = text(child(r, "screen", "roadmap.screen", true), "roadmap.screen");
+    if (x.roadmap.screen != "fov" && x.roadmap.screen != "visible" && x.roadmap.screen != "none") {
+      fail("roadmap.screen", "'" + x.roadmap.screen + "': expected fov, visible or none", &r);
+    }
+    if (const auto s = child(r, "seed", "roadmap.seed", false)) {
+      x.roadmap.seed = static_cast<std::uint64_t>(integer(s, "roadmap.seed", 0, std::numeric_limits<long long>::max()));
+    }
+
+    const auto v = child(root, "visibility", "visibility", true);
+    x.visibility.field_of_view = boolean(child(v, "field_of_view", "visibility.field_of_view", true),
+                                         "visibility.field_of_view");
+    x.visibility.epsilon = number(child(v, "epsilon", "visibility.epsilon", true), "visibility.epsilon");
+    x.visibility.merge = number(child(v, "merge", "visibility.merge", true), "visibility.merge");
+    x.visibility.lambda = number(child(v, "lambda", "visibility.lambda", true), "visibility.lambda");
+    if (!(x.visibility.epsilon > 0.0)) fail("visibility.epsilon", "must be positive", &v);
+    if (!(x.visibility.lambda >= 0.0 && x.visibility.lambda < 1.0)) fail("visibility.lambda", "must be in [0, 1)", &v);
+
+    const auto p = child(root, "planner", "planner", true);
+    const std::string kind = text(child(p, "kind", "planner.kind", true), "planner.kind");
+    if (kind == "static") {
+      x.planner = Experiment::Planner::static_planner;
+    } else if (kind == "dynamic") {
+      x.planner = Experiment::Planner::dynamic_planner;
+      x.psi_max = number(child(p, "psi_max", "planner.psi_max", true), "planner.psi_max");
+      if (x.psi_max < 0.0) fail("planner.psi_max", "must not be negative", &p);
+    } else {
+      fail("planner.kind", "'" + kind + "': expected static or dynamic", &p);
+    }
+
+    const auto trials = child(root, "trials", "trials", true);
+    if (!trials.IsSequence() || trials.size() == 0) fail("trials", "expected a list of trials", &trials);
+    for (std::size_t i = 0; i < trials.size(); ++i) x.trials.push_back(trial(trials[i], "trials[" + std::to_string(i) + "]"));
+
+    if (const auto c = child(root, "perception", "perception", false)) {
+      auto& o = x.perception;
+      if (const auto e = child(c, "voxel", "perception.voxel", false)) o.voxel = number(e, "perception.voxel");
+      if (const auto e = child(c, "cluster_tolerance", "perception.cluster_tolerance", false)) {
+        o.cluster_tolerance = number(e, "perception.cluster_tolerance");
+      }
+      if (const auto e = child(c, "min_cluster_size", "perception.min_cluster_size", false)) {
+        o.min_cluster_size = count(e, "perception.min_cluster_size");
+      }
+      if (const auto e = child(c, "remove_planes", "perception.remove_planes", false)) {
+        o.remove_planes = boolean(e, "perception.remove_planes");
+      }
+      if (const auto e = child(c, "split_planar_clusters", "perception.split_planar_clusters", false)) {
+        o.split_planar_clusters = boolean(e, "perception.split_planar_clusters");
+      }
+      if (!(o.voxel > 0.0) || !(o.cluster_tolerance > 0.0)) fail("perception", "voxel and cluster_tolerance must be positive", &c);
+    }
+    if (const auto q = child(root, "quick", "quick", false)) {
+      if (const auto n = child(q, "nodes", "quick.nodes", false)) x.quick.nodes = count(n, "quick.nodes");
+      if (const auto k = child(q, "k", "quick.k", false)) x.quick.k = count(k, "quick.k");
+      if (const auto n = child(q, "queries", "quick.queries", false)) x.quick.queries = count(n, "quick.queries");
+    }
+    return x;
+  }
+};
+
+}  // namespace
+
+std::optional<double> ThesisFigures::get(const std::string& key) const {
+  const auto it = values.find(key);
+  if (it == values.end()) return std::nullopt;
+  return it->second;
+}
+
+Experiment read_experiment(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw FileError(path.string() + ": no such dataset folder or experiment file");
+  const auto file = std::filesystem::is_directory(path, ec) ? path / "experiment.yaml" : path;
+  return ExperimentReader(file).read();
+}
+
+}  // namespace sightline::apps

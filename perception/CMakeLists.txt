@@ -1,0 +1,25 @@
+# PCL is used only inside the sources (PCL types never appear in the public headers); OctoMap's
+# OcTree is part of the public API (BuiltScene holds one), Eigen and geometry too.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io filters search kdtree sample_consensus segmentation surface)
+find_package(octomap REQUIRED)
+
+sightline_add_library(perception
+  src/pcd_io.cpp
+  src/pose_text.cpp
+  src/reconstruction.cpp
+  src/scene_build.cpp
+  src/scene_change.cpp
+  src/simulator.cpp
+)
+target_link_libraries(sightline_perception
+  PUBLIC sightline::geometry Eigen3::Eigen ${OCTOMAP_LIBRARIES}
+  PRIVATE pcl_common pcl_io pcl_filters pcl_search pcl_kdtree pcl_sample_consensus pcl_segmentation
+    pcl_surface)
+target_include_directories(sightline_perception SYSTEM PUBLIC
+  $<BUILD_INTERFACE:${OCTOMAP_INCLUDE_DIRS}>)
+# Eigen switches to its hand-made aligned allocator under AddressSanitizer (__SANITIZE_ADDRESS__),
+# while the uninstrumented PCL libraries use malloc: PCL clouds allocated on one side and freed on
+# the other then corrupt the heap. Keep malloc on our side too in sanitizer builds.
+if(SIGHTLINE_SANITIZE MATCHES "address")
+  target_compile_definitions(sightline_perception PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()

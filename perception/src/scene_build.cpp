@@ -1,0 +1,505 @@
+// The scene-build pipeline with PCL filters and segmentation, and the occupancy octree. PCL is
+// included here and in pcd_io.cpp only.
+#include "sightline/perception/scene_build.hpp"
+
+#include <octomap/OcTree.h>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/common/common.h>
+#include <pcl/filters/extract_indices.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/surface/convex_hull.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "pcl_console_internal.hpp"
+#include "reconstruction_internal.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/geometry/mesh_io.hpp"
+
+namespace sightline::perception {
+
+ReconstructionMethod parse_reconstruction_method(std::string_view text, std::string_view what) {
+  if (text == "auto" || text == "automatic") return ReconstructionMethod::automatic;
+  if (text == "hull") return ReconstructionMethod::hull;
+  if (text == "slab") return ReconstructionMethod::slab;
+  if (text == "voxels") return ReconstructionMethod::voxels;
+  throw InputError(std::string(what) + ": unknown reconstruction method '" + std::string(text) +
+                   "' (auto, hull, slab or voxels)");
+}
+
+std::string to_string(ReconstructionMethod method) {
+  switch (method) {
+    case ReconstructionMethod::automatic:
+      return "auto";
+    case ReconstructionMethod::hull:
+      return "hull";
+    case ReconstructionMethod::slab:
+      return "slab";
+    case ReconstructionMethod::voxels:
+      return "voxels";
+  }
+  return "auto";
+}
+
+namespace internal {
+
+geometry::TriangleMesh convex_hull(const std::vector<Eigen::Vector3d>& points) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : points)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                   static_cast<float>(p.z())));
+  pcl::PointCloud<pcl::PointXYZ> hull_points;
+  std::vector<pcl::Vertices> polygons;
+  {
+    const QuietPcl quiet;
+    pcl::ConvexHull<pcl::PointXYZ> hull;
+    hull.setDimension(3);
+    hull.setInputCloud(cloud);
+    hull.reconstruct(hull_points, polygons);
+  }
+  geometry::TriangleMesh mesh;
+  for (const auto& p : hull_points) mesh.vertices.emplace_back(p.x, p.y, p.z);
+  for (const auto& poly : polygons) {
+    for (std::size_t k = 1; k + 1 < poly.vertices.size(); ++k) {
+      mesh.triangles.push_back({static_cast<std::uint32_t>(poly.vertices[0]),
+                                static_cast<std::uint32_t>(poly.vertices[k]),
+                                static_cast<std::uint32_t>(poly.vertices[k + 1])});
+    }
+  }
+  return mesh;
+}
+
+}  // namespace internal
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Clock = std::chrono::steady_clock;
+
+void check_options(const SceneBuildOptions& o) {
+  auto bad = [](const std::string& what) { throw InputError("scene build options: " + what); };
+  if (!(o.voxel > 0.0) || !std::isfinite(o.voxel)) bad("voxel must be positive");
+  if (!(o.octree_resolution > 0.0) || !std::isfinite(o.octree_resolution))
+    bad("octree resolution must be positive");
+  if (o.outlier_mean_k < 0 || !(o.outlier_stddev > 0.0))
+    bad("outlier mean_k must be >= 0 and stddev positive");
+  if (!(o.plane_distance > 0.0) || !(o.cluster_tolerance > 0.0))
+    bad("plane distance and cluster tolerance must be positive");
+  if (o.min_cluster_size < 1 || o.max_cluster_size < o.min_cluster_size)
+    bad("need 1 <= min cluster size <= max");
+  if (!(o.min_slab_thickness > 0.0) || !(o.thin_ratio > 0.0))
+    bad("slab thickness and thin ratio must be positive");
+  if (o.crop && !(o.crop->min_W.array() < o.crop->max_W.array()).all())
+    bad("crop box needs min < max");
+}
+
+bool dropped(const SceneBuildOptions& o, std::size_t scan, const Eigen::Vector3f& p) {
+  const Eigen::Vector3d q = p.cast<double>();
+  for (const auto& b : o.drop_boxes) {
+    if (b.contains(q)) return true;
+  }
+  for (const auto& s : o.drop_spheres) {
+    if ((q - s.centre_W).norm() <= s.radius) return true;
+  }
+  return o.drop_point && o.drop_point(scan, p);
+}
+
+// The points of one scan that survive the self-filter and the crop.
+std::vector<Eigen::Vector3f> kept_points(const Scan& scan, std::size_t index,
+                                         const SceneBuildOptions& o, std::size_t& finite) {
+  std::vector<Eigen::Vector3f> kept;
+  kept.reserve(scan.points_W.size());
+  for (const auto& p : scan.points_W) {
+    if (!p.allFinite() || dropped(o, index, p)) continue;
+    ++finite;
+    if (o.crop && !o.crop->contains(p.cast<double>())) continue;
+    kept.push_back(p);
+  }
+  return kept;
+}
+
+void insert_scan(octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points,
+                 const Eigen::Vector3d& origin, double max_range) {
+  octomap::Pointcloud cloud;
+  cloud.reserve(points.size());
+  for (const auto& p : points) cloud.push_back(p.x(), p.y(), p.z());
+  const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                           static_cast<float>(origin.z()));
+  tree.insertPointCloud(cloud, o, max_range, /*lazy_eval=*/false, /*discretize=*/true);
+}
+
+std::vector<Eigen::Vector3d> to_points(const Cloud& cloud, const std::vector<int>& indices) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(indices.size());
+  for (const int i : indices) {
+    const auto& p = cloud[static_cast<std::size_t>(i)];
+    out.emplace_back(p.x, p.y, p.z);
+  }
+  return out;
+}
+
+ReconstructionMethod chosen_method(const SceneBuildOptions& o, std::size_t index,
+                                   const Eigen::Vector3d& centroid) {
+  ReconstructionMethod m = o.method;
+  for (const auto& r : o.method_by_region) {
+    if (r.region.contains(centroid)) m = r.method;
+  }
+  for (const auto& [i, method] : o.method_by_index) {
+    if (i == index) m = method;
+  }
+  return m;
+}
+
+Cloud::Ptr downsample(const Cloud::Ptr& cloud, double leaf) {
+  // PCL's VoxelGrid indexes voxels with 32-bit integers and silently returns its input when the
+  // extent is too large for the leaf size; refuse instead.
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D(*cloud, lo, hi);
+  const Eigen::Array3d cells = ((hi - lo).head<3>().cast<double>() / leaf).array() + 1.0;
+  if (cells.prod() > 2.0e9) {
+    throw InputError("scene build: the points span " +
+                     std::to_string((hi - lo).head<3>().maxCoeff()) +
+                     " m, too large for a voxel of " + std::to_string(leaf) +
+                     " m (crop them or use a larger voxel)");
+  }
+  Cloud::Ptr out(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  const auto l = static_cast<float>(leaf);
+  grid.setLeafSize(l, l, l);
+  grid.filter(*out);
+  return out;
+}
+
+pcl::PointIndices::Ptr fit_plane(const Cloud::Ptr& cloud, double distance) {
+  pcl::SACSegmentation<pcl::PointXYZ> seg;  // deterministic: PCL seeds its RANSAC with a constant
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setMaxIterations(500);
+  seg.setDistanceThreshold(distance);
+  seg.setInputCloud(cloud);
+  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+  pcl::ModelCoefficients coefficients;
+  seg.segment(*inliers, coefficients);
+  return inliers;
+}
+
+Cloud::Ptr extract(const Cloud::Ptr& cloud, const pcl::PointIndices::Ptr& indices, bool negative) {
+  Cloud::Ptr out(new Cloud);
+  pcl::ExtractIndices<pcl::PointXYZ> extract;
+  extract.setInputCloud(cloud);
+  extract.setIndices(indices);
+  extract.setNegative(negative);
+  extract.filter(*out);
+  return out;
+}
+
+std::vector<pcl::PointIndices> euclidean_clusters(const Cloud::Ptr& cloud,
+                                                  const SceneBuildOptions& o) {
+  std::vector<pcl::PointIndices> clusters;
+  if (cloud->empty()) return clusters;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr kd(new pcl::search::KdTree<pcl::PointXYZ>);
+  kd->setInputCloud(cloud);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(o.cluster_tolerance);
+  ec.setMinClusterSize(static_cast<int>(std::min<std::size_t>(o.min_cluster_size, INT32_MAX)));
+  ec.setMaxClusterSize(static_cast<int>(std::min<std::size_t>(o.max_cluster_size, INT32_MAX)));
+  ec.setSearchMethod(kd);
+  ec.setInputCloud(cloud);
+  ec.extract(clusters);
+  return clusters;
+}
+
+Eigen::Vector3d mean_of(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : points) c += p;
+  return c / static_cast<double>(std::max<std::size_t>(points.size(), 1));
+}
+
+// RANSAC finds each face of a thick wall as its own plane; parts whose planes are parallel,
+// closer than max_slab_thickness and overlapping in the plane are one wall.
+void merge_parallel_parts(std::vector<std::vector<Eigen::Vector3d>>& parts,
+                          const SceneBuildOptions& o) {
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t a = 0; a < parts.size() && !merged; ++a) {
+      const auto fa = internal::principal_frame(parts[a]);
+      for (std::size_t b = a + 1; b < parts.size() && !merged; ++b) {
+        const auto fb = internal::principal_frame(parts[b]);
+        const Eigen::Vector3d n = fa.axes.col(0);
+        if (std::abs(n.dot(fb.axes.col(0))) < std::cos(10.0 * 3.14159265358979 / 180.0)) continue;
+        if (std::abs(n.dot(fb.mean - fa.mean)) > o.max_slab_thickness) continue;
+        Eigen::AlignedBox2d ba, bb;
+        for (const auto& p : parts[a])
+          ba.extend(Eigen::Vector2d(fa.axes.col(1).dot(p), fa.axes.col(2).dot(p)));
+        for (const auto& p : parts[b])
+          bb.extend(Eigen::Vector2d(fa.axes.col(1).dot(p), fa.axes.col(2).dot(p)));
+        const Eigen::Vector2d margin = Eigen::Vector2d::Constant(2.0 * o.cluster_tolerance);
+        if (!Eigen::AlignedBox2d(ba.min() - margin, ba.max() + margin).intersects(bb)) continue;
+        parts[a].insert(parts[a].end(), parts[b].begin(), parts[b].end());
+        parts.erase(parts.begin() + static_cast<std::ptrdiff_t>(b));
+        merged = true;
+      }
+    }
+  }
+}
+
+// Planar parts of a cluster (see SceneBuildOptions::split_planar_clusters) and what is left.
+struct Split {
+  std::vector<std::vector<Eigen::Vector3d>> planar;
+  std::vector<std::vector<Eigen::Vector3d>> rest;
+};
+
+Split split_planar(const std::vector<Eigen::Vector3d>& points, const SceneBuildOptions& o) {
+  Cloud::Ptr cloud(new Cloud);
+  for (const auto& p : points) {
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                   static_cast<float>(p.z())));
+  }
+  const auto min_part = std::max<std::size_t>(
+      o.min_cluster_size,
+      static_cast<std::size_t>(o.split_min_fraction * static_cast<double>(points.size())));
+  Split split;
+  constexpr std::size_t kMaxParts = 32;
+  while (cloud->size() >= min_part && split.planar.size() < kMaxParts) {
+    const auto inliers = fit_plane(cloud, o.split_plane_distance);
+    if (inliers->indices.size() < min_part) break;
+    // The whole plane is one part: the cluster is connected, and a wall's pieces between its
+    // openings or occlusion shadows belong together.
+    split.planar.push_back(to_points(*cloud, inliers->indices));
+    cloud = extract(cloud, inliers, true);
+  }
+  merge_parallel_parts(split.planar, o);
+  for (const auto& piece : euclidean_clusters(cloud, o)) {
+    auto rest = to_points(*cloud, piece.indices);
+    if (rest.size() >= min_part || split.planar.empty()) {
+      split.rest.push_back(std::move(rest));
+      continue;
+    }
+    // A small remainder (a wall's edge strip, a corner) joins the nearest planar part.
+    const Eigen::Vector3d c = mean_of(rest);
+    std::size_t best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < split.planar.size(); ++k) {
+      Eigen::AlignedBox3d box;
+      for (const auto& p : split.planar[k]) box.extend(p);
+      const double d = box.exteriorDistance(c);
+      if (d < best_d) {
+        best_d = d;
+        best = k;
+      }
+    }
+    split.planar[best].insert(split.planar[best].end(), rest.begin(), rest.end());
+  }
+  return split;
+}
+
+}  // namespace
+
+Reconstruction reconstruct_object(const std::vector<Eigen::Vector3d>& points_W,
+                                  ReconstructionMethod method, const SceneBuildOptions& options,
+                                  const std::vector<Eigen::Vector3d>& sensor_origins_W) {
+  if (points_W.size() < 4) throw InputError("reconstruction: fewer than 4 points");
+  if (method == ReconstructionMethod::automatic) {
+    const auto frame = internal::principal_frame(points_W);
+    const bool thin = frame.extents[0] < options.thin_ratio * frame.extents[1] &&
+                      frame.extents[0] < options.max_slab_thickness;
+    method = thin ? ReconstructionMethod::slab : ReconstructionMethod::hull;
+  }
+  geometry::TriangleMesh raw;
+  switch (method) {
+    case ReconstructionMethod::slab:
+      raw = internal::slab_mesh(points_W, options, sensor_origins_W);
+      break;
+    case ReconstructionMethod::voxels:
+      raw = internal::voxel_mesh(points_W, options.voxel);
+      break;
+    default:
+      raw = internal::convex_hull(points_W);
+      break;
+  }
+  if (raw.triangles.empty())
+    throw InputError("reconstruction (" + to_string(method) +
+                     "): no triangles (degenerate points)");
+  auto validated = geometry::validate_mesh(raw, "reconstructed " + to_string(method) + " mesh");
+  if (!validated.closed || geometry::signed_volume(validated.mesh) <= 0.0) {
+    throw InputError("reconstruction (" + to_string(method) +
+                     "): the mesh is not closed and outward-oriented");
+  }
+  return {std::move(validated.mesh), method};
+}
+
+std::shared_ptr<octomap::OcTree> build_octree(const std::vector<Scan>& scans,
+                                              const SceneBuildOptions& options) {
+  check_options(options);
+  auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
+  for (std::size_t s = 0; s < scans.size(); ++s) {
+    std::size_t finite = 0;
+    insert_scan(*tree, kept_points(scans[s], s, options, finite), scans[s].X_WS.translation(),
+                options.octree_max_range);
+  }
+  tree->updateInnerOccupancy();
+  return tree;
+}
+
+BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& options,
+                       const BuildProgress& progress) {
+  check_options(options);
+  if (scans.empty()) throw InputError("scene build: no scan given");
+  BuiltScene scene;
+  SceneBuildReport& report = scene.report;
+  report.scans = scans.size();
+  auto stage_start = Clock::now();
+  auto finish_stage = [&](const std::string& name, double fraction) {
+    const auto now = Clock::now();
+    report.stages.push_back({name, std::chrono::duration<double>(now - stage_start).count()});
+    stage_start = now;
+    if (progress) progress(name, fraction);
+  };
+
+  // Merge, self-filter, crop; the octree from each scan with its own origin.
+  Cloud::Ptr merged(new Cloud);
+  std::vector<std::vector<Eigen::Vector3f>> per_scan;
+  std::vector<Eigen::Vector3d> origins;
+  for (std::size_t s = 0; s < scans.size(); ++s) {
+    report.points_in += scans[s].points_W.size();
+    per_scan.push_back(kept_points(scans[s], s, options, report.points_finite));
+    for (const auto& p : per_scan.back()) merged->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    origins.push_back(scans[s].X_WS.translation());
+  }
+  report.points_after_crop = merged->size();
+  if (merged->empty())
+    throw InputError("scene build: no finite point left after the self-filter and the crop");
+  finish_stage("merge+crop", 0.05);
+
+  auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
+  for (std::size_t s = 0; s < scans.size(); ++s)
+    insert_scan(*tree, per_scan[s], origins[s], options.octree_max_range);
+  tree->updateInnerOccupancy();
+  per_scan.clear();
+  report.octree_nodes = tree->size();
+  report.octree_leafs = tree->getNumLeafNodes();
+  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+    report.octree_occupied_leafs += tree->isNodeOccupied(*it) ? 1 : 0;
+  }
+  scene.octree = std::move(tree);
+  finish_stage("octree", 0.35);
+
+  const internal::QuietPcl quiet;
+  Cloud::Ptr cloud = downsample(merged, options.voxel);
+  merged.reset();
+  finish_stage("voxel grid", 0.45);
+  if (options.outlier_mean_k > 0 &&
+      cloud->size() > static_cast<std::size_t>(options.outlier_mean_k)) {
+    Cloud::Ptr out(new Cloud);
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(cloud);
+    sor.setMeanK(options.outlier_mean_k);
+    sor.setStddevMulThresh(options.outlier_stddev);
+    sor.filter(*out);
+    cloud = out;
+  }
+  report.points_after_filter = cloud->size();
+  finish_stage("outliers", 0.55);
+
+  // Support planes.
+  std::vector<std::vector<Eigen::Vector3d>> planes;
+  while (options.remove_planes && planes.size() < options.max_planes &&
+         cloud->size() >= options.plane_min_inliers) {
+    const auto inliers = fit_plane(cloud, options.plane_distance);
+    if (inliers->indices.size() < options.plane_min_inliers) break;
+    auto points = to_points(*cloud, inliers->indices);
+    const auto frame = internal::principal_frame(points);
+    if (frame.extents[1] * frame.extents[2] < options.plane_min_area) break;
+    planes.push_back(std::move(points));
+    cloud = extract(cloud, inliers, true);
+  }
+  report.planes = planes.size();
+  finish_stage("planes", 0.65);
+
+  const std::vector<pcl::PointIndices> clusters = euclidean_clusters(cloud, options);
+  finish_stage("clusters", 0.75);
+
+  // Reconstruct; a method that cannot make a closed mesh falls back to the next.
+  auto reconstruct = [&](const std::vector<Eigen::Vector3d>& points, ReconstructionMethod method) {
+    std::vector<ReconstructionMethod> order{method};
+    for (const auto m :
+         {ReconstructionMethod::slab, ReconstructionMethod::voxels, ReconstructionMethod::hull}) {
+      if (m != method &&
+          !(method == ReconstructionMethod::automatic && m == ReconstructionMethod::slab))
+        order.push_back(m);
+    }
+    std::string problems;
+    for (const auto m : order) {
+      try {
+        return reconstruct_object(points, m, options, origins);
+      } catch (const InputError& e) {
+        problems += std::string(problems.empty() ? "" : "; ") + e.what();
+      }
+    }
+    throw InputError("scene build: no method gives a closed mesh: " + problems);
+  };
+  auto add_object = [&](std::string id, const std::vector<Eigen::Vector3d>& points,
+                        ReconstructionMethod method, bool occludes) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : points) centroid += p;
+    centroid /= static_cast<double>(points.size());
+    auto r = reconstruct(points, method);
+    for (const auto& box : options.non_occluding) occludes = occludes && !box.contains(centroid);
+    report.triangles += r.mesh.triangles.size();
+    scene.objects.push_back({{std::move(id), std::move(r.mesh)},
+                             to_string(r.method),
+                             occludes,
+                             points.size(),
+                             centroid});
+  };
+  std::size_t next_id = 0;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    const auto points = to_points(*cloud, clusters[c].indices);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : points) centroid += p;
+    centroid /= static_cast<double>(points.size());
+    const ReconstructionMethod method = chosen_method(options, c, centroid);
+    bool thin = false;
+    if (options.split_planar_clusters && method == ReconstructionMethod::automatic) {
+      const auto frame = internal::principal_frame(points);
+      thin = frame.extents[0] < options.thin_ratio * frame.extents[1] &&
+             frame.extents[0] < options.max_slab_thickness;
+    }
+    if (options.split_planar_clusters && method == ReconstructionMethod::automatic && !thin) {
+      const Split split = split_planar(points, options);
+      for (const auto& part : split.planar) {
+        add_object(options.id_prefix + std::to_string(next_id++), part, ReconstructionMethod::slab,
+                   true);
+      }
+      for (const auto& part : split.rest) {
+        add_object(options.id_prefix + std::to_string(next_id++), part,
+                   ReconstructionMethod::automatic, true);
+      }
+    } else {
+      add_object(options.id_prefix + std::to_string(next_id++), points, method, true);
+    }
+    if (progress)
+      progress("reconstruction",
+               0.75 + 0.25 * static_cast<double>(c + 1) / static_cast<double>(clusters.size()));
+  }
+  for (std::size_t p = 0; p < planes.size(); ++p) {
+    add_object("plane_" + std::to_string(p), planes[p], ReconstructionMethod::slab, false);
+  }
+  report.objects = scene.objects.size();
+  finish_stage("reconstruction", 1.0);
+  return scene;
+}
+
+}  // namespace sightline::perception
