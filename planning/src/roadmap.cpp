@@ -230,9 +230,17 @@ std::uint64_t roadmap_fingerprint(const RobotModel& robot, const Environment& en
     for (const auto& t : mesh.mesh.triangles) h.bytes(t.data(), sizeof(std::uint32_t) * 3);
   }
   if (environment.octree) {
-    std::ostringstream tree;
-    environment.octree->writeBinaryConst(tree);
-    h.text(tree.str());
+    // The leaves, not writeBinary: OctoMap's writer prints to stderr, and library code is quiet.
+    const octomap::OcTree& tree = *environment.octree;
+    h.pod(tree.getResolution());
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+      const octomap::OcTreeKey key = it.getKey();
+      h.pod(key[0]);
+      h.pod(key[1]);
+      h.pod(key[2]);
+      h.pod(it.getDepth());
+      h.pod(it->getLogOdds());
+    }
     h.pod(environment.unknown);
     if (environment.unknown == Environment::Unknown::occupied) {
       h.bytes(environment.unknown_region.min().data(), sizeof(double) * 3);
