@@ -16,6 +16,18 @@ function(sightline_configure_target target)
       -fno-sanitize-recover=all)
     target_link_options(${target} PRIVATE -fsanitize=${SIGHTLINE_SANITIZE})
   endif()
+  if(SIGHTLINE_SANITIZE MATCHES "address")
+    # Under ASan Eigen allocates with its own aligned malloc, while the uninstrumented PCL
+    # libraries keep plain malloc: an Eigen object allocated on one side and freed on the other
+    # is a bad free. Plain malloc everywhere, on every target and its consumers (PUBLIC), so that
+    # no two translation units disagree.
+    get_target_property(type ${target} TYPE)
+    if(type STREQUAL "EXECUTABLE")
+      target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    else()
+      target_compile_definitions(${target} PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    endif()
+  endif()
 endfunction()
 
 # A module library: sightline_<name> with the alias and export name sightline::<name>, public

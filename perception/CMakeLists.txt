@@ -17,9 +17,3 @@ target_link_libraries(sightline_perception
     pcl_surface)
 target_include_directories(sightline_perception SYSTEM PUBLIC
   $<BUILD_INTERFACE:${OCTOMAP_INCLUDE_DIRS}>)
-# Eigen switches to its hand-made aligned allocator under AddressSanitizer (__SANITIZE_ADDRESS__),
-# while the uninstrumented PCL libraries use malloc: PCL clouds allocated on one side and freed on
-# the other then corrupt the heap. Keep malloc on our side too in sanitizer builds.
-if(SIGHTLINE_SANITIZE MATCHES "address")
-  target_compile_definitions(sightline_perception PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
-endif()
