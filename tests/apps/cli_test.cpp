@@ -10,7 +10,7 @@
 #include <octomap/OcTree.h>
 #include <sstream>
 
-#include "../support/temp_dir.hpp"
+#include "cli_support.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
@@ -20,49 +20,12 @@
 namespace sightline {
 namespace {
 
-const std::filesystem::path kExample =
-    std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "examples" / "s_panel";
-
-struct RunResult {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-class Cli : public ::testing::Test {
- protected:
-  RunResult run(const std::string& args) {
-    const std::string command = std::string("'") + SIGHTLINE_CLI + "' " + args + " > '" +
-                                (dir_.path() / ".stdout").string() + "' 2> '" +
-                                (dir_.path() / ".stderr").string() + "'";
-    const int status = std::system(command.c_str());
-    RunResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_.path() / ".stdout"),
-          slurp(dir_.path() / ".stderr")};
-    std::filesystem::remove(dir_.path() / ".stdout");
-    std::filesystem::remove(dir_.path() / ".stderr");
-    return r;
-  }
-  std::string panel() const { return "'" + (kExample / "panel.ply").string() + "'"; }
-  std::string points() const { return "'" + (kExample / "points.csv").string() + "'"; }
-  std::string out(const std::string& name) const { return "'" + dir_.file(name).string() + "'"; }
-
-  // Exit non-zero, one line on stderr containing `message`, and no file written.
-  void expect_refused(const std::string& args, const std::string& message) {
-    SCOPED_TRACE(args);
-    const RunResult r = run(args);
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(dir_.file_count(), 0u) << "a partial output file was left behind";
-  }
-
-  test::TempDir dir_;     // outputs (and nothing else, so leftovers are seen)
-  test::TempDir inputs_;  // inputs a test writes
-};
+using test::Cli;
+using test::RobotCli;
+using test::kExample;
+using test::kCrs;
+using test::slurp;
+using test::RunResult;
 
 TEST_F(Cli, BoundaryWritesAColouredMeshAndJsonCounts) {
   const RunResult r = run("boundary --mesh " + panel() + " --target 0.02,0.01,1.8 --out " + out("b.ply") + " --json");
@@ -175,14 +138,6 @@ TEST_F(Cli, RefusesBadInputWithAClearMessageAndNoOutputFile) {
   expect_refused("", "subcommand");
 }
 
-const std::filesystem::path kCrs = std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "robots" / "crs_a465";
-
-class RobotCli : public Cli {
- protected:
-  std::string robot() const {
-    return "--robot '" + (kCrs / "crs_a465.urdf").string() + "' --mount '" + (kCrs / "mount.yaml").string() + "' ";
-  }
-};
 
 TEST_F(RobotCli, FkPrintsTheSensorPoseOfTheLibrary) {
   const RunResult r = run("fk " + robot() + "--q 0.1,0.2,0.3,0.4,0.5,0.6 --json");
