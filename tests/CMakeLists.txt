@@ -27,7 +27,8 @@ target_link_libraries(make_examples PRIVATE sightline_test_scenes sightline::per
 sightline_configure_target(make_examples)
 
 find_package(nlohmann_json 3 REQUIRED)
-sightline_add_test_program(apps_tests apps/cli_test.cpp apps/evaluation_test.cpp apps/pictures_test.cpp)
+sightline_add_test_program(apps_tests apps/bad_input_test.cpp apps/cli_test.cpp apps/determinism_test.cpp
+  apps/evaluation_test.cpp apps/pictures_test.cpp)
 target_link_libraries(apps_tests PRIVATE sightline::eval nlohmann_json::nlohmann_json)
 target_compile_definitions(apps_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>"
   SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
