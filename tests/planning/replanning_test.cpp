@@ -17,20 +17,6 @@ namespace {
 using Eigen::Vector3d;
 using geometry::Occluder;
 
-// The gantry of robots.hpp with a 5 cm ball around the camera, so obstacles can block it.
-constexpr const char* kBallGantryUrdf = R"(<?xml version="1.0"?>
-<robot name="ball_gantry">
-  <link name="base"/><link name="x"/><link name="y"/>
-  <link name="camera"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
-  <joint name="jx" type="prismatic"><parent link="base"/><child link="x"/><axis xyz="1 0 0"/>
-    <limit lower="-2" upper="2" velocity="0.5" effort="1"/></joint>
-  <joint name="jy" type="prismatic"><parent link="x"/><child link="y"/><axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" velocity="0.5" effort="1"/></joint>
-  <joint name="jz" type="prismatic"><parent link="y"/><child link="camera"/><axis xyz="0 0 1"/>
-    <limit lower="-0.5" upper="0.8" velocity="0.5" effort="1"/></joint>
-</robot>
-)";
-
 Occluder box(const std::string& id, const Vector3d& centre, const Vector3d& half) {
   return {id, geometry::make_box(centre - half, centre + half)};
 }
@@ -79,12 +65,8 @@ bool same_result(const MotionVisibility& a, const MotionVisibility& b) {
 class ReplanningTest : public ::testing::Test {
  protected:
   ReplanningTest()
-      : robot_(RobotModel::from_urdf_string(kBallGantryUrdf, "ball_gantry.urdf", ".", [] {
-          SensorMount m;
-          m.sensor_link = "camera";
-          m.field_of_view = {.horizontal_fov = 2.5, .vertical_fov = 2.5};
-          return m;
-        }())),
+      // A 5 cm ball around the camera, so obstacles can block it.
+      : robot_(test::gantry_robot({.xy_range = 2.0, .z_lower = -0.5, .z_upper = 0.8, .camera_ball = 0.05})),
         occluders_{box("a", {-0.8, 0.0, 1.2}, {0.2, 0.2, 0.05}), box("b", {0.8, 0.5, 1.2}, {0.2, 0.2, 0.05}),
                    box("c", {0.0, -0.9, 1.3}, {0.3, 0.1, 0.05})} {
     const CollisionChecker free(robot_, {}, {});

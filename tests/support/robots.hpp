@@ -51,23 +51,39 @@ inline const char* kInlineUrdf = R"(<?xml version="1.0"?>
 
 /// A gantry: three prismatic joints move the camera (looking up, +z) in x, y and z; with a
 /// wide field of view so that only occlusion matters.
-inline const char* kGantryUrdf = R"(<?xml version="1.0"?>
+struct GantrySpec {
+  double xy_range = 3.0;                     ///< x and y joints in [-xy_range, xy_range] [m]
+  double z_lower = -3.0, z_upper = 3.0;      ///< [m]
+  double camera_ball = 0.0;                  ///< radius of a collision sphere at the camera [m]; 0: none
+};
+
+inline std::string gantry_urdf(const GantrySpec& spec = {}) {
+  const auto limit = [](double lower, double upper) {
+    return "<limit lower=\"" + std::to_string(lower) + "\" upper=\"" + std::to_string(upper) +
+           "\" velocity=\"0.5\" effort=\"1\"/>";
+  };
+  const std::string camera =
+      spec.camera_ball > 0.0 ? "<link name=\"camera\"><collision><geometry><sphere radius=\"" +
+                                   std::to_string(spec.camera_ball) + "\"/></geometry></collision></link>"
+                             : "<link name=\"camera\"/>";
+  return R"(<?xml version="1.0"?>
 <robot name="gantry">
-  <link name="base"/><link name="x"/><link name="y"/><link name="camera"/>
-  <joint name="jx" type="prismatic"><parent link="base"/><child link="x"/><axis xyz="1 0 0"/>
-    <limit lower="-3" upper="3" velocity="0.5" effort="1"/></joint>
-  <joint name="jy" type="prismatic"><parent link="x"/><child link="y"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" velocity="0.5" effort="1"/></joint>
-  <joint name="jz" type="prismatic"><parent link="y"/><child link="camera"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" velocity="0.5" effort="1"/></joint>
+  <link name="base"/><link name="x"/><link name="y"/>)" + camera + R"(
+  <joint name="jx" type="prismatic"><parent link="base"/><child link="x"/><axis xyz="1 0 0"/>)" +
+         limit(-spec.xy_range, spec.xy_range) + R"(</joint>
+  <joint name="jy" type="prismatic"><parent link="x"/><child link="y"/><axis xyz="0 1 0"/>)" +
+         limit(-spec.xy_range, spec.xy_range) + R"(</joint>
+  <joint name="jz" type="prismatic"><parent link="y"/><child link="camera"/><axis xyz="0 0 1"/>)" +
+         limit(spec.z_lower, spec.z_upper) + R"(</joint>
 </robot>
 )";
+}
 
-inline planning::RobotModel gantry_robot() {
+inline planning::RobotModel gantry_robot(const GantrySpec& spec = {}) {
   planning::SensorMount m;
   m.sensor_link = "camera";
   m.field_of_view = {.horizontal_fov = 2.5, .vertical_fov = 2.5};
-  return planning::RobotModel::from_urdf_string(kGantryUrdf, "gantry.urdf", ".", m);
+  return planning::RobotModel::from_urdf_string(gantry_urdf(spec), "gantry.urdf", ".", m);
 }
 
 inline planning::SensorMount mount_on(const std::string& sensor_link, const std::string& base_link = "") {
