@@ -105,7 +105,10 @@ struct CollisionChecker::Impl {
   std::vector<EnvObject> env;
   std::vector<std::pair<std::size_t, std::size_t>> self_pairs;  // indices into links
 
+  // fcl::collide has no bounding-box test of its own between two objects (only its broad-phase
+  // managers do), and fits a bounding volume to a primitive on every call: the box test first.
   static bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+    if (!a.getAABB().overlap(b.getAABB())) return false;
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     return fcl::collide(&a, &b, request, result) > 0;
@@ -125,7 +128,8 @@ struct CollisionChecker::Impl {
     std::vector<fcl::CollisionObjectd> objects;
     std::vector<std::size_t> first;      // objects of links[l]: [first[l], first[l + 1])
     std::vector<Eigen::Vector3d> origin;  // per entry of links: the link frame's origin
-    std::vector<double> env_exact, pair_exact;  // NaN until computed
+    std::vector<double> env_exact;   // per (link, environment object): links[l] x env[e]; NaN until computed
+    std::vector<double> pair_exact;  // per self pair; NaN until computed
   };
 
   State evaluate(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -139,7 +143,7 @@ struct CollisionChecker::Impl {
     }
     s.first.push_back(s.objects.size());
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    s.env_exact.assign(links.size(), nan);
+    s.env_exact.assign(links.size() * env.size(), nan);
     s.pair_exact.assign(self_pairs.size(), nan);
     for (std::size_t p = 0; p < self_pairs.size() && !s.contact.collision; ++p) {
       const auto [a, b] = self_pairs[p];
@@ -165,25 +169,35 @@ struct CollisionChecker::Impl {
     return s;
   }
 
-  double env_lower_bound(const State& s, std::size_t l) const {
-    double d = std::numeric_limits<double>::infinity();
-    for (const auto& e : env) {
-      const auto& box = e.object->getAABB();
-      const Eigen::Vector3d gap = (box.min_ - s.origin[l]).cwiseMax(s.origin[l] - box.max_).cwiseMax(0.0);
-      d = std::min(d, std::max(0.0, gap.norm() - links[l].radius));
+  // Link l's bounding sphere against environment object e's bounding box.
+  double env_lower_bound(const State& s, std::size_t l, std::size_t e) const {
+    const auto& box = env[e].object->getAABB();
+    const Eigen::Vector3d gap = (box.min_ - s.origin[l]).cwiseMax(s.origin[l] - box.max_).cwiseMax(0.0);
+    return std::max(0.0, gap.norm() - links[l].radius);
+  }
+
+  double env_clearance(State& s, std::size_t l, std::size_t e) const {
+    double& d = s.env_exact[l * env.size() + e];
+    if (std::isnan(d)) {
+      d = std::numeric_limits<double>::infinity();
+      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) d = std::min(d, distance(s.objects[i], *env[e].object));
     }
     return d;
   }
 
-  double env_clearance(State& s, std::size_t l) const {
-    if (std::isnan(s.env_exact[l])) {
-      double d = std::numeric_limits<double>::infinity();
-      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) {
-        for (const auto& e : env) d = std::min(d, distance(s.objects[i], *e.object));
-      }
-      s.env_exact[l] = d;
+  // Whether link l keeps clear of every environment object while each of its points moves by at
+  // most `moved` between states s1 and s2. Per object: touching object e somewhere in between
+  // needs the link to cover its distance to e from both ends, d_e(s1) + d_e(s2) <= moved. That
+  // test is sharper than one on the clearances (the minimum over the objects, possibly two
+  // different ones at the two ends), and the bounding-box bound spares the exact distance to
+  // objects far away.
+  bool env_clear(State& s1, State& s2, std::size_t l, double moved) const {
+    for (std::size_t e = 0; e < env.size(); ++e) {
+      if (env_lower_bound(s1, l, e) + env_lower_bound(s2, l, e) > moved) continue;
+      if (env_clearance(s1, l, e) + env_clearance(s2, l, e) > moved) continue;
+      return false;
     }
-    return s.env_exact[l];
+    return true;
   }
 
   double pair_lower_bound(const State& s, std::size_t p) const {
@@ -286,7 +300,9 @@ double CollisionChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) c
   auto s = impl_->evaluate(q);
   if (s.contact.collision) return 0.0;
   double d = std::numeric_limits<double>::infinity();
-  for (std::size_t l = 0; l < impl_->links.size(); ++l) d = std::min(d, impl_->env_clearance(s, l));
+  for (std::size_t l = 0; l < impl_->links.size(); ++l) {
+    for (std::size_t e = 0; e < impl_->env.size(); ++e) d = std::min(d, impl_->env_clearance(s, l, e));
+  }
   return d;
 }
 
@@ -329,8 +345,7 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(const Eigen::Ref<c
     if (!m.env.empty()) {
       for (std::size_t l = 0; l < m.links.size(); ++l) {
         const double moved = m.robot.link_displacement_bound(m.links[l].link, m.links[l].radius, q1, q2);
-        if (m.env_lower_bound(s1, l) + m.env_lower_bound(s2, l) > moved) continue;
-        if (m.env_clearance(s1, l) + m.env_clearance(s2, l) > moved) continue;
+        if (m.env_clear(s1, s2, l, moved)) continue;
         free = false;
         largest = std::max(largest, moved);
       }
