@@ -301,7 +301,10 @@ double CollisionChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) c
   if (s.contact.collision) return 0.0;
   double d = std::numeric_limits<double>::infinity();
   for (std::size_t l = 0; l < impl_->links.size(); ++l) {
-    for (std::size_t e = 0; e < impl_->env.size(); ++e) d = std::min(d, impl_->env_clearance(s, l, e));
+    for (std::size_t e = 0; e < impl_->env.size(); ++e) {
+      // Branch and bound: an object whose box is farther than the nearest found cannot be nearer.
+      if (impl_->env_lower_bound(s, l, e) < d) d = std::min(d, impl_->env_clearance(s, l, e));
+    }
   }
   return d;
 }
