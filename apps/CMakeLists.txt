@@ -18,9 +18,11 @@ sightline_add_library(eval
   src/perception_commands.cpp
   src/pictures.cpp
   src/plan_commands.cpp
+  src/progress.cpp
   src/robot_commands.cpp
   src/robot_files.cpp
   src/scene_commands.cpp
+  src/staged_outputs.cpp
   src/statistics.cpp
   src/scene_folder.cpp
   src/text_input.cpp

@@ -4,6 +4,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <ostream>
 
 #include "sightline/apps/scene_folder.hpp"
@@ -19,6 +20,17 @@ LoadedRobot load_robot(const RobotArguments& args, std::ostream& diagnostics) {
     mount.packages[name] = dir;
   }
   auto model = planning::RobotModel::from_urdf_file(args.urdf, mount.mount, mount.packages);
+  // A misspelt link would otherwise allow nothing, silently.
+  for (std::size_t i = 0; i < mount.allowed_collisions.size(); ++i) {
+    for (const auto& link :
+         {mount.allowed_collisions[i].first, mount.allowed_collisions[i].second}) {
+      const auto& links = model.links();
+      if (std::none_of(links.begin(), links.end(), [&](const auto& l) { return l.name == link; })) {
+        throw InputError(args.mount.string() + ": field 'allowed_collisions[" + std::to_string(i) +
+                         "]': link '" + link + "' is not in " + args.urdf.string());
+      }
+    }
+  }
   for (const auto& d : model.diagnostics()) diagnostics << "warning: " << d << '\n';
   return {std::move(model), std::move(mount)};
 }

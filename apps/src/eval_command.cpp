@@ -1,17 +1,44 @@
 // sightline eval: runs datasets' experiments and prints a summary of each.
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "progress.hpp"
 #include "sightline/apps/commands.hpp"
 #include "sightline/apps/evaluation.hpp"
 #include "sightline/apps/experiment.hpp"
 #include "sightline/geometry/error.hpp"
 
 namespace sightline::apps {
+namespace {
+
+// The outermost folder of `dir` that does not exist yet, or empty when `dir` exists.
+std::filesystem::path first_missing(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::path missing;
+  for (std::filesystem::path p = std::filesystem::absolute(dir, ec);
+       !p.empty() && !std::filesystem::exists(p, ec); p = p.parent_path()) {
+    missing = p;
+    if (p == p.parent_path()) break;
+  }
+  return missing;
+}
+
+// Removes `dir` and the folders below it that hold no file.
+void remove_empty_folders(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (dir.empty() || !std::filesystem::is_directory(dir, ec)) return;
+  std::vector<std::filesystem::path> folders;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.is_directory(ec)) folders.push_back(entry.path());
+  }
+  for (const auto& folder : folders) remove_empty_folders(folder);
+  if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
+}
+
+}  // namespace
 
 int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics) {
   std::vector<std::filesystem::path> datasets = args.datasets;
@@ -31,7 +58,10 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
   if (datasets.empty()) throw InputError("give a DATASET folder or --all");
   // Read every experiment first, so a bad file stops the run before hours of work.
   std::vector<Experiment> experiments;
-  for (const auto& d : datasets) experiments.push_back(read_experiment(d));
+  for (const auto& d : datasets) {
+    experiments.push_back(read_experiment(d));
+    check_experiment_files(experiments.back());
+  }
 
   const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
   nlohmann::json summary = nlohmann::json::array();
@@ -45,20 +75,25 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     options.pictures = args.pictures;
     options.threads = args.threads;
     if (args.progress) {
-      options.progress = [&diagnostics, &x, last = std::string()](std::string_view stage, std::size_t done,
-                                                                 std::size_t total) mutable {
-        const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
-        const std::string line = "\r" + x.name + ": " + std::string(stage) + " " + std::to_string(done) + "/" +
-                                 std::to_string(total) + " (" + std::to_string(percent) + "%)";
-        if (line == last) return;
-        if (last.size() > line.size()) diagnostics << '\r' << std::string(last.size(), ' ');
-        last = line;
-        diagnostics << line << std::flush;
-        if (done == total) diagnostics << '\n';
+      options.progress = [&x, line = internal::ProgressLine(diagnostics)](
+                             std::string_view stage, std::size_t done, std::size_t total) mutable {
+        line.update(x.name + ": " + std::string(stage), done, total);
       };
     }
+    // Folders this run creates are removed again if it fails before writing into them (a
+    // roadmap or weights cache it wrote is kept for the next run).
+    const auto created = first_missing(options.out_dir);
+    const auto created_cache =
+        options.cache_dir.empty() ? std::filesystem::path() : first_missing(options.cache_dir);
     std::filesystem::create_directories(options.out_dir);
-    const EvaluationResult r = evaluate(x, options);
+    EvaluationResult r;
+    try {
+      r = evaluate(x, options);
+    } catch (...) {
+      remove_empty_folders(created);
+      remove_empty_folders(created_cache);
+      throw;
+    }
     nlohmann::json trials = nlohmann::json::array();
     if (!args.json) {
       out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s << " s\n";

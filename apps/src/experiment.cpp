@@ -15,10 +15,10 @@ class ExperimentReader : public internal::YamlReader {
   std::vector<SceneMesh> meshes(const YAML::Node& node, const std::string& field) const {
     if (!node.IsSequence() || node.size() == 0) fail(field, "expected a list of {id, mesh}", &node);
     std::vector<SceneMesh> out;
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string f = field + "[" + std::to_string(i) + "]";
-      out.push_back({text(child(node[i], "id", f + ".id", true), f + ".id"),
-                     file(child(node[i], "mesh", f + ".mesh", true), f + ".mesh")});
+    for (const auto& [item, f] : items(node, field)) {
+      allow_only(item, f, {"id", "mesh"});
+      out.push_back({text(child(item, "id", f + ".id", true), f + ".id"),
+                     file(child(item, "mesh", f + ".mesh", true), f + ".mesh")});
     }
     return out;
   }
@@ -45,11 +45,14 @@ class ExperimentReader : public internal::YamlReader {
 
   ExperimentTrial trial(const YAML::Node& node, const std::string& field) const {
     ExperimentTrial t;
+    allow_only(
+        node, field,
+        {"name", "occluders", "scans", "queries", "iterations", "seed", "endpoints", "thesis"});
     t.name = text(child(node, "name", field + ".name", true), field + ".name");
     t.occluders = meshes(child(node, "occluders", field + ".occluders", true), field + ".occluders");
     if (const auto scans = child(node, "scans", field + ".scans", false)) {
       if (!scans.IsSequence()) fail(field + ".scans", "expected a list of PCD files", &scans);
-      for (std::size_t i = 0; i < scans.size(); ++i) t.scans.push_back(file(scans[i], field + ".scans"));
+      for (const auto& [item, f] : items(scans, field + ".scans")) t.scans.push_back(file(item, f));
     }
     if (const auto q = child(node, "queries", field + ".queries", false)) t.queries = count(q, field + ".queries");
     if (const auto it = child(node, "iterations", field + ".iterations", false)) {
@@ -74,19 +77,26 @@ class ExperimentReader : public internal::YamlReader {
 
   Experiment read() const {
     const YAML::Node root = load("experiment file");
+    allow_only(root, "",
+               {"name", "title", "robot", "target", "obstacles", "roadmap", "visibility", "planner",
+                "trials", "perception", "quick"});
     Experiment x;
     x.file = path();
     x.name = text(child(root, "name", "name", true), "name");
     x.title = text(child(root, "title", "title", true), "title");
     const auto robot = child(root, "robot", "robot", true);
+    allow_only(robot, "robot", {"urdf", "mount"});
     x.urdf = file(child(robot, "urdf", "robot.urdf", true), "robot.urdf");
     x.mount = file(child(robot, "mount", "robot.mount", true), "robot.mount");
     x.target_W = triple(child(root, "target", "target", true), "target");
     if (const auto o = child(root, "obstacles", "obstacles", false)) x.obstacles = meshes(o, "obstacles");
 
     const auto r = child(root, "roadmap", "roadmap", true);
+    allow_only(r, "roadmap", {"nodes", "k", "neighbours", "screen", "seed"});
     x.roadmap.nodes = count(child(r, "nodes", "roadmap.nodes", true), "roadmap.nodes");
-    x.roadmap.k = count(child(r, "k", "roadmap.k", true), "roadmap.k");
+    const auto k = child(r, "k", "roadmap.k", true);
+    x.roadmap.k = count(k, "roadmap.k");
+    if (x.roadmap.k >= x.roadmap.nodes) fail("roadmap.k", "must be less than roadmap.nodes", &k);
     x.roadmap.neighbours = text(child(r, "neighbours", "roadmap.neighbours", true), "roadmap.neighbours");
     if (x.roadmap.neighbours != "task" && x.roadmap.neighbours != "pose" && x.roadmap.neighbours != "joint") {
       fail("roadmap.neighbours", "'" + x.roadmap.neighbours + "': expected task, pose or joint", &r);
@@ -100,51 +110,56 @@ class ExperimentReader : public internal::YamlReader {
     }
 
     const auto v = child(root, "visibility", "visibility", true);
+    allow_only(v, "visibility", {"field_of_view", "epsilon", "merge", "lambda"});
     x.visibility.field_of_view = boolean(child(v, "field_of_view", "visibility.field_of_view", true),
                                          "visibility.field_of_view");
-    x.visibility.epsilon = number(child(v, "epsilon", "visibility.epsilon", true), "visibility.epsilon");
-    x.visibility.merge = number(child(v, "merge", "visibility.merge", true), "visibility.merge");
-    x.visibility.lambda = number(child(v, "lambda", "visibility.lambda", true), "visibility.lambda");
-    if (!(x.visibility.epsilon > 0.0)) fail("visibility.epsilon", "must be positive", &v);
+    x.visibility.epsilon =
+        positive(child(v, "epsilon", "visibility.epsilon", true), "visibility.epsilon");
+    x.visibility.merge =
+        non_negative(child(v, "merge", "visibility.merge", true), "visibility.merge");
+    x.visibility.lambda =
+        number(child(v, "lambda", "visibility.lambda", true), "visibility.lambda");
     if (!(x.visibility.lambda >= 0.0 && x.visibility.lambda < 1.0)) fail("visibility.lambda", "must be in [0, 1)", &v);
 
     const auto p = child(root, "planner", "planner", true);
+    allow_only(p, "planner", {"kind", "psi_max"});
     const std::string kind = text(child(p, "kind", "planner.kind", true), "planner.kind");
     if (kind == "static") {
       x.planner = Experiment::Planner::static_planner;
     } else if (kind == "dynamic") {
       x.planner = Experiment::Planner::dynamic_planner;
-      x.psi_max = number(child(p, "psi_max", "planner.psi_max", true), "planner.psi_max");
-      if (x.psi_max < 0.0) fail("planner.psi_max", "must not be negative", &p);
+      x.psi_max = non_negative(child(p, "psi_max", "planner.psi_max", true), "planner.psi_max");
     } else {
       fail("planner.kind", "'" + kind + "': expected static or dynamic", &p);
     }
 
     const auto trials = child(root, "trials", "trials", true);
     if (!trials.IsSequence() || trials.size() == 0) fail("trials", "expected a list of trials", &trials);
-    for (std::size_t i = 0; i < trials.size(); ++i) x.trials.push_back(trial(trials[i], "trials[" + std::to_string(i) + "]"));
+    for (const auto& [item, f] : items(trials, "trials")) x.trials.push_back(trial(item, f));
 
     if (const auto c = child(root, "perception", "perception", false)) {
       auto& o = x.perception;
-      if (const auto e = child(c, "voxel", "perception.voxel", false)) o.voxel = number(e, "perception.voxel");
-      if (const auto e = child(c, "cluster_tolerance", "perception.cluster_tolerance", false)) {
-        o.cluster_tolerance = number(e, "perception.cluster_tolerance");
-      }
+      allow_only(c, "perception",
+                 {"voxel", "cluster_tolerance", "min_cluster_size", "remove_planes",
+                  "split_planar_clusters"});
+      optional(c, "perception", "voxel", o.voxel, &YamlReader::positive);
+      optional(c, "perception", "cluster_tolerance", o.cluster_tolerance, &YamlReader::positive);
       if (const auto e = child(c, "min_cluster_size", "perception.min_cluster_size", false)) {
         o.min_cluster_size = count(e, "perception.min_cluster_size");
       }
-      if (const auto e = child(c, "remove_planes", "perception.remove_planes", false)) {
-        o.remove_planes = boolean(e, "perception.remove_planes");
-      }
-      if (const auto e = child(c, "split_planar_clusters", "perception.split_planar_clusters", false)) {
-        o.split_planar_clusters = boolean(e, "perception.split_planar_clusters");
-      }
-      if (!(o.voxel > 0.0) || !(o.cluster_tolerance > 0.0)) fail("perception", "voxel and cluster_tolerance must be positive", &c);
+      optional(c, "perception", "remove_planes", o.remove_planes, &YamlReader::boolean);
+      optional(c, "perception", "split_planar_clusters", o.split_planar_clusters,
+               &YamlReader::boolean);
     }
     if (const auto q = child(root, "quick", "quick", false)) {
-      if (const auto n = child(q, "nodes", "quick.nodes", false)) x.quick.nodes = count(n, "quick.nodes");
-      if (const auto k = child(q, "k", "quick.k", false)) x.quick.k = count(k, "quick.k");
+      allow_only(q, "quick", {"nodes", "k", "queries"});
+      if (const auto n = child(q, "nodes", "quick.nodes", false))
+        x.quick.nodes = count(n, "quick.nodes");
       if (const auto n = child(q, "queries", "quick.queries", false)) x.quick.queries = count(n, "quick.queries");
+      if (const auto quick_k = child(q, "k", "quick.k", false)) {
+        x.quick.k = count(quick_k, "quick.k");
+        if (x.quick.k >= x.quick.nodes) fail("quick.k", "must be less than quick.nodes", &quick_k);
+      }
     }
     return x;
   }
@@ -156,6 +171,30 @@ std::optional<double> ThesisFigures::get(const std::string& key) const {
   const auto it = values.find(key);
   if (it == values.end()) return std::nullopt;
   return it->second;
+}
+
+void check_experiment_files(const Experiment& x) {
+  auto check = [&](const std::filesystem::path& file, const std::string& field) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      throw FileError(x.file.string() + ": field '" + field + "': " + file.string() +
+                      ": no such file");
+    }
+  };
+  check(x.urdf, "robot.urdf");
+  check(x.mount, "robot.mount");
+  for (std::size_t i = 0; i < x.obstacles.size(); ++i)
+    check(x.obstacles[i].mesh, "obstacles[" + std::to_string(i) + "].mesh");
+  for (std::size_t t = 0; t < x.trials.size(); ++t) {
+    const std::string trial = "trials[" + std::to_string(t) + "]";
+    const auto& occluders = x.trials[t].occluders;
+    for (std::size_t i = 0; i < occluders.size(); ++i) {
+      check(occluders[i].mesh, trial + ".occluders[" + std::to_string(i) + "].mesh");
+    }
+    const auto& scans = x.trials[t].scans;
+    for (std::size_t i = 0; i < scans.size(); ++i)
+      check(scans[i], trial + ".scans[" + std::to_string(i) + "]");
+  }
 }
 
 Experiment read_experiment(const std::filesystem::path& path) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "option_checks.hpp"
 #include "perception_cli.hpp"
 #include "sightline/apps/commands.hpp"
 #include "sightline/apps/interrupt.hpp"
@@ -18,6 +19,11 @@
 namespace {
 
 using namespace sightline;
+
+using apps::internal::kBelowOne;
+using apps::internal::kNonNegative;
+using apps::internal::kPositive;
+using apps::internal::whole_number;
 
 // Raw option values; converted after parsing so that errors name the option.
 struct SceneOptions {
@@ -31,8 +37,9 @@ void add_scene_options(CLI::App& command, SceneOptions& o) {
   command.add_option("--mesh", o.meshes, "Occluder mesh (OFF, PLY, OBJ or STL); repeat for several")
       ->required();
   command.add_option("--target", o.targets, "Target point X,Y,Z [m]; repeat for several")->required();
-  command.add_option("--radius", o.radius, "Separating faces reach this far beyond the occluders [m]")
-      ->check(CLI::PositiveNumber)
+  command
+      .add_option("--radius", o.radius, "Separating faces reach this far beyond the occluders [m]")
+      ->check(kPositive)
       ->capture_default_str();
   command.add_flag("--caps", o.caps, "Close each shadow volume with a cap");
 }
@@ -69,8 +76,10 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
   command.add_option("--env", a.environment, "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
   command.add_option("--scene", a.scene, "Scene folder (sightline scene build): occluders, obstacles, octree");
   command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
-  x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I");
-  x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J");
+  x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I")
+                       ->check(whole_number(0));
+  x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J")
+                      ->check(whole_number(0));
   command.add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
       ->excludes(x.start_option);
   command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
@@ -78,14 +87,17 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
       ->check(CLI::IsMember({"static", "dynamic", "shortest"}))
       ->capture_default_str();
   command.add_option("--psi-max", a.psi_max, "Dynamic: longest acceptable loss of sight [m]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(kNonNegative)
       ->capture_default_str();
-  command.add_option("--iterations", a.iterations, "Dynamic: iteration limit")->capture_default_str();
+  command.add_option("--iterations", a.iterations, "Dynamic: iteration limit")
+      ->check(whole_number(1))
+      ->capture_default_str();
   command.add_option("--lambda", a.lambda, "Penalty mixing, in [0, 1)")
-      ->check(CLI::Range(0.0, 0.999999))
+      ->check(kBelowOne)
       ->capture_default_str();
   command.add_option("--fov", x.fov, "Field of view: on or off")->check(CLI::IsMember({"on", "off"}));
-  command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)");
+  command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)")
+      ->check(whole_number(0));
   command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
   command.add_flag("--no-cache", a.no_cache, "Neither read nor write the edge weights file");
   command.add_option("-o,--out", a.out, "Path file to write (JSON)")->required();
@@ -153,21 +165,31 @@ int main(int argc, char** argv) {
   build->add_option("--scene", build_args.scene, "Scene folder (sightline scene build): its objects and octree are obstacles");
   build->add_option("--unknown", build_unknown, "The octree's unknown space: free or occupied")
       ->check(CLI::IsMember({"free", "occupied"}));
-  build->add_option("--nodes", build_args.nodes, "Number of nodes")->capture_default_str();
-  build->add_option("--k", build_args.k, "Neighbours per node")->capture_default_str();
+  build->add_option("--nodes", build_args.nodes, "Number of nodes")
+      ->check(whole_number(0))
+      ->capture_default_str();
+  build->add_option("--k", build_args.k, "Neighbours per node")
+      ->check(whole_number(0))
+      ->capture_default_str();
   build->add_option("--neighbours", build_args.neighbours, "Neighbour metric: task, pose or joint")
       ->check(CLI::IsMember({"task", "pose", "joint"}))
       ->capture_default_str();
-  build->add_option("--orientation-weight", build_args.orientation_weight, "Pose metric weight [m/rad]")
-      ->check(CLI::NonNegativeNumber)
+  build
+      ->add_option("--orientation-weight", build_args.orientation_weight,
+                   "Pose metric weight [m/rad]")
+      ->check(kNonNegative)
       ->capture_default_str();
   build->add_option("--screen", build_args.screen, "Node screen: fov, visible or none")
       ->check(CLI::IsMember({"fov", "visible", "none"}))
       ->capture_default_str();
   build->add_option("--target", build_args.target, "Target X,Y,Z for the screen [m]");
   build->add_option("--require", build_args.required, "A node to add first, Q1,Q2,...; repeat for several");
-  build->add_option("--seed", build_args.seed, "Random seed")->capture_default_str();
-  build->add_option("--threads", build_args.threads, "Threads for edge checks (0: all cores)")->capture_default_str();
+  build->add_option("--seed", build_args.seed, "Random seed")
+      ->check(whole_number(0))
+      ->capture_default_str();
+  build->add_option("--threads", build_args.threads, "Threads for edge checks (0: all cores)")
+      ->check(whole_number(0))
+      ->capture_default_str();
   build->add_option("-o,--out", build_args.out, "Roadmap file to write")->required();
   build->add_flag("--json", build_args.json, "Print JSON");
 
@@ -192,10 +214,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"pose", "worst"}))
       ->capture_default_str();
   motion->add_option("--epsilon", motion_args.epsilon, "Sampling parameter [m]")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->capture_default_str();
   motion->add_option("--lambda", motion_args.lambda, "Penalty mixing, in [0, 1)")
-      ->check(CLI::Range(0.0, 0.999999))
+      ->check(kBelowOne)
       ->capture_default_str();
   motion->add_flag("--json", motion_args.json, "Print JSON");
 
@@ -223,12 +245,14 @@ int main(int argc, char** argv) {
   eval->add_option("--datasets", eval_args.datasets_root, "Where --all looks")->capture_default_str();
   eval->add_option("-o,--out", eval_args.out, "Report folder (several datasets: their parent; default out/NAME)");
   eval->add_option("--cache", eval_args.cache, "Roadmap and weights cache (default OUT/cache)");
-  auto* queries_option = eval->add_option("--queries", eval_queries, "Queries per trial (default: the experiment's)")
-                             ->check(CLI::PositiveNumber);
+  auto* queries_option =
+      eval->add_option("--queries", eval_queries, "Queries per trial (default: the experiment's)")
+          ->check(whole_number(1));
   eval->add_flag("--quick", eval_args.quick, "Small roadmaps and few queries (the experiments' quick settings)");
   eval->add_flag("--ground-truth", eval_args.ground_truth, "Occluders from the dataset's meshes instead of its scans");
   eval->add_flag("--no-pictures", no_pictures, "Skip the PNG pictures");
-  eval->add_option("--threads", eval_args.threads, "Threads (0: all cores)");
+  eval->add_option("--threads", eval_args.threads, "Threads (0: all cores)")
+      ->check(whole_number(0));
   eval->add_flag("--json", eval_args.json, "Print a JSON summary");
 
   apps::PerceptionCommands perception(app);

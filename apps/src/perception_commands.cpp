@@ -8,22 +8,26 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <set>
 #include <sstream>
 
+#include "option_checks.hpp"
 #include "perception_cli.hpp"
+#include "progress.hpp"
 #include "sightline/apps/scene_folder.hpp"
 #include "sightline/apps/text_input.hpp"
-#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 #include "sightline/perception/scan.hpp"
 #include "sightline/perception/scene_build.hpp"
 #include "sightline/perception/scene_change.hpp"
 #include "sightline/perception/simulator.hpp"
+#include "staged_outputs.hpp"
+#include "yaml_reader.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -35,165 +39,164 @@ nlohmann::json to_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()};
 
 // ---- build options from YAML ----------------------------------------------------------------
 
-std::string at(const std::string& source, const YAML::Node& node) {
-  const YAML::Mark m = node.Mark();
-  return source + (m.line >= 0 ? ":" + std::to_string(m.line + 1) : std::string()) + ": ";
-}
-
-template <typename T>
-T get(const std::string& source, const YAML::Node& node, const std::string& field) {
-  if (!node.IsScalar()) throw InputError(at(source, node) + "'" + field + "' must be a scalar");
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(at(source, node) + "'" + field + "' has the wrong type ('" + node.Scalar() +
-                     "')");
-  }
-}
-
-double positive(const std::string& source, const YAML::Node& node, const std::string& field) {
-  const auto v = get<double>(source, node, field);
-  if (!(v > 0.0) || !std::isfinite(v))
-    throw InputError(at(source, node) + "'" + field + "' must be positive");
-  return v;
-}
-
-Eigen::Vector3d vec3(const std::string& source, const YAML::Node& node, const std::string& field) {
-  if (!node.IsSequence() || node.size() != 3)
-    throw InputError(at(source, node) + "'" + field + "' must be [x, y, z]");
-  Eigen::Vector3d p;
-  for (std::size_t k = 0; k < 3; ++k)
-    p[static_cast<Eigen::Index>(k)] = get<double>(source, node[k], field);
-  if (!p.allFinite()) throw InputError(at(source, node) + "'" + field + "' is not finite");
-  return p;
-}
-
-perception::Box box(const std::string& source, const YAML::Node& node, const std::string& field) {
-  if (!node.IsMap() || !node["min"] || !node["max"])
-    throw InputError(at(source, node) + "'" + field + "' needs min and max");
-  perception::Box b{vec3(source, node["min"], field + ".min"),
-                    vec3(source, node["max"], field + ".max")};
-  if (!(b.min_W.array() < b.max_W.array()).all())
-    throw InputError(at(source, node) + "'" + field + "' needs min < max");
-  return b;
-}
-
-void require_keys(const std::string& source, const YAML::Node& node,
-                  const std::set<std::string>& keys, const std::string& what) {
-  if (!node.IsMap()) throw InputError(at(source, node) + "'" + what + "' must be a map");
-  for (const auto& kv : node) {
-    const auto key = kv.first.as<std::string>();
-    if (!keys.contains(key))
-      throw InputError(at(source, kv.first) + "unknown key '" + key + "' in " + what);
-  }
-}
-
 struct BuildConfig {
   SceneBuildOptions options;
   std::vector<std::string> scans;  // FILE[@POSE], relative to the config file's folder
   std::vector<Eigen::Vector3d> targets;
 };
 
-BuildConfig parse_config(const YAML::Node& root, const std::string& source, const fs::path& base) {
-  BuildConfig c;
-  SceneBuildOptions& o = c.options;
-  if (!root || root.IsNull()) return c;
-  require_keys(source, root,
+class ConfigReader : public internal::YamlReader {
+ public:
+  using YamlReader::YamlReader;
+  explicit ConfigReader(YamlReader reader) : YamlReader(std::move(reader)) {}
+
+  BuildConfig read(const YAML::Node& root) const {
+    BuildConfig c;
+    SceneBuildOptions& o = c.options;
+    allow_only(root, "",
                {"scans", "targets", "crop", "voxel", "outliers", "planes", "clusters", "method",
                 "methods", "thin_ratio", "max_slab_thickness", "min_slab_thickness",
-                "slab_cell_factor", "octree", "non_occluding", "self_filter", "id_prefix"},
-               "the build configuration");
-  if (const auto n = root["scans"]) {
-    for (const auto& s : n) {
-      const auto text = get<std::string>(source, s, "scans");
-      const auto arg = perception::parse_scan_argument(text);
-      const fs::path file = arg.file.is_absolute() ? arg.file : base / arg.file;
-      const auto at_pos = text.rfind('@');
-      c.scans.push_back(file.string() + (arg.X_WS ? text.substr(at_pos) : std::string()));
+                "slab_cell_factor", "octree", "non_occluding", "self_filter", "id_prefix"});
+    if (const auto n = child(root, "scans", "scans", false)) {
+      for (const auto& [item, field] : items(n, "scans")) {
+        const std::string text = this->text(item, field);
+        perception::ScanArgument arg;
+        try {
+          arg = perception::parse_scan_argument(text);
+        } catch (const InputError& e) {
+          fail(field, without_prefix(e.what(), "--scan "), &item);
+        }
+        const fs::path file = arg.file.is_absolute() ? arg.file : path().parent_path() / arg.file;
+        c.scans.push_back(file.string() +
+                          (arg.X_WS ? text.substr(text.rfind('@')) : std::string()));
+      }
+    }
+    if (const auto n = child(root, "targets", "targets", false)) {
+      for (const auto& [item, field] : items(n, "targets"))
+        c.targets.push_back(triple(item, field));
+    }
+    if (const auto n = child(root, "crop", "crop", false)) o.crop = box(n, "crop");
+    optional(root, "", "voxel", o.voxel, &YamlReader::positive);
+    if (const auto n = child(root, "outliers", "outliers", false)) {
+      allow_only(n, "outliers", {"mean_k", "stddev"});
+      if (const auto e = child(n, "mean_k", "outliers.mean_k", false)) {
+        o.outlier_mean_k = static_cast<int>(integer(e, "outliers.mean_k", 0, 100'000));
+      }
+      optional(n, "outliers", "stddev", o.outlier_stddev, &YamlReader::positive);
+    }
+    if (const auto n = child(root, "planes", "planes", false)) {
+      allow_only(n, "planes", {"enabled", "distance", "min_inliers", "min_area", "max"});
+      optional(n, "planes", "enabled", o.remove_planes, &YamlReader::boolean);
+      optional(n, "planes", "distance", o.plane_distance, &YamlReader::positive);
+      if (const auto e = child(n, "min_inliers", "planes.min_inliers", false)) {
+        o.plane_min_inliers = count(e, "planes.min_inliers", 0);
+      }
+      optional(n, "planes", "min_area", o.plane_min_area, &YamlReader::non_negative);
+      if (const auto e = child(n, "max", "planes.max", false))
+        o.max_planes = count(e, "planes.max", 0);
+    }
+    if (const auto n = child(root, "clusters", "clusters", false)) {
+      allow_only(n, "clusters", {"tolerance", "min_size", "max_size"});
+      optional(n, "clusters", "tolerance", o.cluster_tolerance, &YamlReader::positive);
+      if (const auto e = child(n, "min_size", "clusters.min_size", false))
+        o.min_cluster_size = count(e, "clusters.min_size", 1);
+      if (const auto e = child(n, "max_size", "clusters.max_size", false))
+        o.max_cluster_size = count(e, "clusters.max_size", 1);
+      if (o.max_cluster_size < o.min_cluster_size)
+        fail("clusters.max_size", "must be at least clusters.min_size", &n);
+    }
+    if (const auto n = child(root, "method", "method", false)) o.method = method(n, "method");
+    if (const auto n = child(root, "methods", "methods", false)) {
+      for (const auto& [item, field] : items(n, "methods")) {
+        allow_only(item, field, {"index", "region", "method"});
+        const auto m = method(child(item, "method", field + ".method", true), field + ".method");
+        const auto index = child(item, "index", field + ".index", false);
+        const auto region = child(item, "region", field + ".region", false);
+        if (!index && !region) fail(field, "needs index or region", &item);
+        if (index) o.method_by_index.emplace_back(count(index, field + ".index", 0), m);
+        if (region) o.method_by_region.push_back({box(region, field + ".region"), m});
+      }
+    }
+    optional(root, "", "thin_ratio", o.thin_ratio, &YamlReader::positive);
+    optional(root, "", "max_slab_thickness", o.max_slab_thickness, &YamlReader::positive);
+    optional(root, "", "min_slab_thickness", o.min_slab_thickness, &YamlReader::positive);
+    if (const auto n = child(root, "slab_cell_factor", "slab_cell_factor", false)) {
+      o.slab_cell_factor = number(n, "slab_cell_factor");
+      if (o.slab_cell_factor < 1.0) fail("slab_cell_factor", "must be at least 1", &n);
+    }
+    if (const auto n = child(root, "octree", "octree", false)) {
+      allow_only(n, "octree", {"resolution", "max_range"});
+      if (const auto e = child(n, "resolution", "octree.resolution", false)) {
+        // OctoMap addresses 2^16 cells an axis: finer cells leave the scans' rays outside the tree.
+        o.octree_resolution = number(e, "octree.resolution");
+        if (!(o.octree_resolution >= 0.001 && o.octree_resolution <= 10.0)) {
+          fail("octree.resolution", "must be between 0.001 and 10 m", &e);
+        }
+      }
+      optional(n, "octree", "max_range", o.octree_max_range, &YamlReader::number);
+    }
+    if (const auto n = child(root, "non_occluding", "non_occluding", false)) {
+      for (const auto& [item, field] : items(n, "non_occluding"))
+        o.non_occluding.push_back(box(item, field));
+    }
+    if (const auto n = child(root, "self_filter", "self_filter", false)) {
+      allow_only(n, "self_filter", {"boxes", "spheres"});
+      if (const auto boxes = child(n, "boxes", "self_filter.boxes", false)) {
+        for (const auto& [item, field] : items(boxes, "self_filter.boxes"))
+          o.drop_boxes.push_back(box(item, field));
+      }
+      if (const auto spheres = child(n, "spheres", "self_filter.spheres", false)) {
+        for (const auto& [item, field] : items(spheres, "self_filter.spheres")) {
+          allow_only(item, field, {"centre", "radius"});
+          o.drop_spheres.push_back(
+              {triple(child(item, "centre", field + ".centre", true), field + ".centre"),
+               positive(child(item, "radius", field + ".radius", true), field + ".radius")});
+        }
+      }
+    }
+    if (const auto n = child(root, "id_prefix", "id_prefix", false)) {
+      o.id_prefix = text(n, "id_prefix");
+      if (o.id_prefix.find_first_of("/\\") != std::string::npos)
+        fail("id_prefix", "must not hold / or \\", &n);
+    }
+    return c;
+  }
+
+ private:
+  // A perception message without the option name it starts with (the field names it here).
+  static std::string without_prefix(const std::string& message, const std::string& prefix) {
+    const auto colon = message.find(": ");
+    if (message.rfind(prefix, 0) != 0 || colon == std::string::npos) return message;
+    return message.substr(colon + 2);
+  }
+
+  std::size_t count(const YAML::Node& node, const std::string& field, long long minimum) const {
+    return static_cast<std::size_t>(
+        integer(node, field, minimum, std::numeric_limits<long long>::max()));
+  }
+
+  perception::ReconstructionMethod method(const YAML::Node& node, const std::string& field) const {
+    const std::string name = text(node, field);
+    try {
+      return perception::parse_reconstruction_method(name, field);
+    } catch (const InputError& e) {
+      fail(field, without_prefix(e.what(), field), &node);
     }
   }
-  if (const auto n = root["targets"]) {
-    for (const auto& t : n) c.targets.push_back(vec3(source, t, "targets"));
+
+  perception::Box box(const YAML::Node& node, const std::string& field) const {
+    allow_only(node, field, {"min", "max"});
+    perception::Box b{triple(child(node, "min", field + ".min", true), field + ".min"),
+                      triple(child(node, "max", field + ".max", true), field + ".max")};
+    if (!(b.min_W.array() < b.max_W.array()).all())
+      fail(field, "needs min < max in x, y and z", &node);
+    return b;
   }
-  if (const auto n = root["crop"]) o.crop = box(source, n, "crop");
-  if (const auto n = root["voxel"]) o.voxel = positive(source, n, "voxel");
-  if (const auto n = root["outliers"]) {
-    require_keys(source, n, {"mean_k", "stddev"}, "outliers");
-    if (n["mean_k"]) o.outlier_mean_k = get<int>(source, n["mean_k"], "outliers.mean_k");
-    if (n["stddev"]) o.outlier_stddev = positive(source, n["stddev"], "outliers.stddev");
-  }
-  if (const auto n = root["planes"]) {
-    require_keys(source, n, {"enabled", "distance", "min_inliers", "min_area", "max"}, "planes");
-    if (n["enabled"]) o.remove_planes = get<bool>(source, n["enabled"], "planes.enabled");
-    if (n["distance"]) o.plane_distance = positive(source, n["distance"], "planes.distance");
-    if (n["min_inliers"])
-      o.plane_min_inliers = get<std::size_t>(source, n["min_inliers"], "planes.min_inliers");
-    if (n["min_area"]) o.plane_min_area = get<double>(source, n["min_area"], "planes.min_area");
-    if (n["max"]) o.max_planes = get<std::size_t>(source, n["max"], "planes.max");
-  }
-  if (const auto n = root["clusters"]) {
-    require_keys(source, n, {"tolerance", "min_size", "max_size"}, "clusters");
-    if (n["tolerance"])
-      o.cluster_tolerance = positive(source, n["tolerance"], "clusters.tolerance");
-    if (n["min_size"])
-      o.min_cluster_size = get<std::size_t>(source, n["min_size"], "clusters.min_size");
-    if (n["max_size"])
-      o.max_cluster_size = get<std::size_t>(source, n["max_size"], "clusters.max_size");
-  }
-  if (const auto n = root["method"])
-    o.method = perception::parse_reconstruction_method(get<std::string>(source, n, "method"),
-                                                       at(source, n) + "method");
-  if (const auto n = root["methods"]) {
-    for (const auto& m : n) {
-      require_keys(source, m, {"index", "region", "method"}, "methods");
-      if (!m["method"]) throw InputError(at(source, m) + "each of 'methods' needs 'method'");
-      const auto method = perception::parse_reconstruction_method(
-          get<std::string>(source, m["method"], "method"), at(source, m["method"]) + "method");
-      if (m["index"])
-        o.method_by_index.emplace_back(get<std::size_t>(source, m["index"], "methods.index"),
-                                       method);
-      if (m["region"])
-        o.method_by_region.push_back({box(source, m["region"], "methods.region"), method});
-    }
-  }
-  if (const auto n = root["thin_ratio"]) o.thin_ratio = positive(source, n, "thin_ratio");
-  if (const auto n = root["max_slab_thickness"])
-    o.max_slab_thickness = positive(source, n, "max_slab_thickness");
-  if (const auto n = root["min_slab_thickness"])
-    o.min_slab_thickness = positive(source, n, "min_slab_thickness");
-  if (const auto n = root["slab_cell_factor"])
-    o.slab_cell_factor = positive(source, n, "slab_cell_factor");
-  if (const auto n = root["octree"]) {
-    require_keys(source, n, {"resolution", "max_range"}, "octree");
-    if (n["resolution"])
-      o.octree_resolution = positive(source, n["resolution"], "octree.resolution");
-    if (n["max_range"])
-      o.octree_max_range = get<double>(source, n["max_range"], "octree.max_range");
-  }
-  if (const auto n = root["non_occluding"]) {
-    for (const auto& b : n) o.non_occluding.push_back(box(source, b, "non_occluding"));
-  }
-  if (const auto n = root["self_filter"]) {
-    require_keys(source, n, {"boxes", "spheres"}, "self_filter");
-    for (const auto& b : n["boxes"]) o.drop_boxes.push_back(box(source, b, "self_filter.boxes"));
-    for (const auto& s : n["spheres"]) {
-      require_keys(source, s, {"centre", "radius"}, "self_filter.spheres");
-      o.drop_spheres.push_back(
-          {vec3(source, s["centre"], "centre"), positive(source, s["radius"], "radius")});
-    }
-  }
-  if (const auto n = root["id_prefix"]) o.id_prefix = get<std::string>(source, n, "id_prefix");
-  return c;
-}
+};
 
 BuildConfig read_config(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw FileError(file.string() + ": no such file");
-  try {
-    return parse_config(YAML::LoadFile(file.string()), file.string(), file.parent_path());
-  } catch (const YAML::ParserException& e) {
-    throw InputError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const ConfigReader reader(file);
+  return reader.read(reader.load("build options file"));
 }
 
 // The options as the YAML text parse_config reads back (stored in the scene's provenance, so
@@ -278,11 +281,8 @@ std::vector<perception::Scan> load_scans(const std::vector<std::string>& argumen
 
 perception::BuildProgress progress_printer(std::ostream& diagnostics, bool enabled) {
   if (!enabled) return {};
-  return [&diagnostics](std::string_view stage, double fraction) {
-    diagnostics << "\r" << std::setw(3) << static_cast<int>(std::lround(100.0 * fraction)) << "% "
-                << stage << "                " << std::flush;
-    if (fraction >= 1.0) diagnostics << '\n';
-  };
+  return [line = internal::ProgressLine(diagnostics)](
+             std::string_view stage, double fraction) mutable { line.update(stage, fraction); };
 }
 
 SceneFolder to_folder(const perception::BuiltScene& built,
@@ -391,18 +391,16 @@ int run_scene_build(const SceneBuildArguments& args, std::ostream& out, std::ost
 int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::ostream& diagnostics,
                      bool progress) {
   const SceneFolder old = read_scene_folder(args.scene);
+  const std::unique_ptr<octomap::OcTree> before =
+      old.octree.empty() ? nullptr : read_octree(old.octree);
   BuildConfig config;
   if (args.config) {
     config = read_config(*args.config);
   } else if (const auto it = old.provenance.parameters.find("build_options");
              it != old.provenance.parameters.end()) {
-    const std::string source =
-        (args.scene / "scene.yaml").string() + " (provenance.parameters.build_options)";
-    try {
-      config = parse_config(YAML::Load(it->second), source, args.scene);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(source + ": " + e.msg);
-    }
+    const ConfigReader reader(internal::YamlReader::embedded(
+        args.scene / "scene.yaml", "provenance.parameters.build_options"));
+    config = reader.read(reader.parse(it->second, "build options"));
     config.scans.clear();
   }
   std::vector<std::string> scan_args = config.scans;
@@ -420,10 +418,7 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
     fresh_index.push_back(k);
   }
   auto change = perception::compare_objects(old.occluders, fresh);
-  if (!old.octree.empty()) {
-    const auto before = read_octree(old.octree);
-    perception::compare_octrees(*before, *built.octree, {}, change);
-  }
+  if (before) perception::compare_octrees(*before, *built.octree, {}, change);
 
   // The updated scene: unchanged objects keep mesh and id, moved ones keep the id with the new
   // mesh, added ones get fresh ids.
@@ -463,7 +458,8 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
   updated.provenance.parameters["created_by"] = "sightline scene update";
   updated.provenance.parameters["updated_from"] = fs::absolute(args.scene).string();
 
-  // The change list first (atomically), then the scene: a failure leaves no partial output.
+  // The change list is staged first, then the scene written (atomically), then the change list
+  // moved into place: a failure leaves neither.
   YAML::Emitter e;
   e << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "sightline-changes 1";
   e << YAML::Key << "scene" << YAML::Value << fs::absolute(args.out.value_or(args.scene)).string();
@@ -488,9 +484,10 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
   }
   e << YAML::EndSeq << YAML::EndMap;
   const std::string changes_text = std::string(e.c_str()) + "\n";
+  internal::StagedOutputs outputs;
+  if (args.changes) outputs.write(*args.changes, [&](std::ostream& s) { s << changes_text; });
   write_scene_folder(args.out.value_or(args.scene), updated, built.octree.get());
-  if (args.changes)
-    write_file_atomically(*args.changes, [&](std::ostream& s) { s << changes_text; });
+  outputs.commit();
 
   if (args.json) {
     nlohmann::json moved = nlohmann::json::array();
@@ -530,6 +527,13 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
 int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
                       std::ostream& /*diagnostics*/) {
   if (args.out.empty()) throw InputError("no output file given (-o FILE.pcd)");
+  // PCL throws an untyped exception for a file it cannot create; name the problem first.
+  if (const fs::path folder = args.out.parent_path(); !folder.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec))
+      throw FileError(args.out.string() + ": cannot open for writing (no folder " +
+                      folder.string() + ")");
+  }
   std::vector<geometry::TriangleMesh> scene;
   for (const auto& p : args.scene) {
     std::error_code ec;
@@ -568,6 +572,11 @@ int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
   camera.seed = args.seed;
   const auto X_WC = perception::parse_pose(args.camera, "--camera");
   auto scan = perception::simulate_scan(scene, camera, X_WC);
+  // A scan without a return is no use, and load_pcd refuses it.
+  if (scan.finite_points() == 0) {
+    throw InputError("--camera '" + args.camera +
+                     "': no ray of the camera hits the scene; nothing written");
+  }
   const auto format = args.format == "ascii" ? perception::PcdFormat::ascii
                       : args.format == "binary_compressed"
                           ? perception::PcdFormat::binary_compressed
@@ -631,14 +640,16 @@ PerceptionCommands::PerceptionCommands(CLI::App& app) {
       ->required();
   simulate_->add_option("--range", simulate_args_.range, "MIN,MAX depth [m] (default 0.1,6)");
   simulate_->add_option("--noise", simulate_args_.noise, "Depth noise sigma [m]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(internal::kNonNegative);
   simulate_
       ->add_option("--noise-quadratic", simulate_args_.noise_quadratic,
                    "Extra sigma per depth^2 [1/m]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(internal::kNonNegative);
   simulate_->add_option("--dropout", simulate_args_.dropout, "Probability of a missing return")
-      ->check(CLI::Range(0.0, 1.0));
-  simulate_->add_option("--seed", simulate_args_.seed, "Random seed")->capture_default_str();
+      ->check(internal::kProbability);
+  simulate_->add_option("--seed", simulate_args_.seed, "Random seed")
+      ->check(internal::whole_number(0))
+      ->capture_default_str();
   simulate_->add_option("--format", simulate_args_.format, "ascii, binary or binary_compressed")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
       ->capture_default_str();

@@ -1,23 +1,23 @@
 // Planning subcommands: plan, replan.
 
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <ostream>
 
 #include "command_support.hpp"
+#include "progress.hpp"
 #include "sightline/apps/commands.hpp"
 #include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/apps/text_input.hpp"
-#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/planning/edge_weights.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
 #include "sightline/planning/roadmap.hpp"
+#include "staged_outputs.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -42,13 +42,10 @@ planning::WeighOptions weigh_options(const PlanArguments& args, std::ostream& di
   planning::WeighOptions options;
   options.motion = motion_options(args);
   options.threads = args.threads;
-  options.progress = [&diagnostics, show = args.progress, last = -1](std::size_t done, std::size_t total) mutable {
+  options.progress = [show = args.progress, line = internal::ProgressLine(diagnostics)](
+                         std::size_t done, std::size_t total) mutable {
     throw_if_interrupted();
-    const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
-    if (!show || percent == last) return;
-    last = percent;
-    diagnostics << "\rweighting edges: " << done << "/" << total << " (" << percent << "%)"
-                << (done == total ? "\n" : "") << std::flush;
+    if (show) line.update("weighting edges", done, total);
   };
   return options;
 }
@@ -57,17 +54,35 @@ std::filesystem::path weights_file(const PlanArguments& args) {
   return args.weights.empty() ? std::filesystem::path(args.roadmap.string() + ".weights") : args.weights;
 }
 
-// A node index, or a configuration connected into the roadmap as a new node.
-std::uint32_t query_node(planning::Roadmap& roadmap, const LoadedRobot& robot, const planning::CollisionChecker& checker,
-                         const std::optional<std::uint32_t>& node, const std::string& q_text, const std::string& what) {
+// Refuses a start or goal that names no node of the roadmap or no valid configuration (before
+// any edge is weighed).
+void check_endpoint(const planning::Roadmap& roadmap, const LoadedRobot& robot,
+                    const std::optional<std::uint32_t>& node, const std::string& q_text,
+                    const std::string& what) {
   if (node) {
     if (*node >= roadmap.nodes().size()) {
       throw InputError("--" + what + "-node " + std::to_string(*node) + ": the roadmap has " +
                        std::to_string(roadmap.nodes().size()) + " nodes");
     }
-    return *node;
+    return;
   }
   if (q_text.empty()) throw InputError("give --" + what + "-node I or --" + what + " Q");
+  (void)configuration(robot.model, q_text, "--" + what);
+}
+
+void check_query(const PlanArguments& args, const planning::Roadmap& roadmap,
+                 const LoadedRobot& robot) {
+  check_endpoint(roadmap, robot, args.start_node, args.start, "start");
+  check_endpoint(roadmap, robot, args.goal_node, args.goal, "goal");
+}
+
+// A node index, or a configuration connected into the roadmap as a new node.
+std::uint32_t query_node(planning::Roadmap& roadmap, const LoadedRobot& robot,
+                         const planning::CollisionChecker& checker,
+                         const std::optional<std::uint32_t>& node, const std::string& q_text,
+                         const std::string& what) {
+  check_endpoint(roadmap, robot, node, q_text, what);
+  if (node) return *node;
   const Eigen::VectorXd q = configuration(robot.model, q_text, "--" + what);
   const auto contact = checker.check(q);
   if (contact.collision) {
@@ -143,8 +158,10 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
   return a;
 }
 
-// Writes the path file and prints the summary; returns the exit code.
-int write_answer(const Query& query, const Answer& a, nlohmann::json extra, std::ostream& out) {
+// Writes the path file with the other staged outputs and prints the summary; returns the exit
+// code.
+int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
+                 internal::StagedOutputs& outputs, std::ostream& out) {
   const auto& args = query.args;
   const auto& robot = query.robot.model;
   const auto& path = a.path;
@@ -186,7 +203,8 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra, std:
                         {"edges", edges},
                         {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
   for (auto& [key, value] : extra.items()) result[key] = value;
-  write_file_atomically(args.out, [&](std::ostream& os) { os << result.dump(2) << '\n'; });
+  outputs.write(args.out, [&](std::ostream& os) { os << result.dump(2) << '\n'; });
+  outputs.commit();
   if (args.json) {
     result.erase("trajectory");
     result.erase("edges");
@@ -207,6 +225,7 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const planning::Roadmap roadmap =
       planning::load_roadmap(args.roadmap, planning::roadmap_fingerprint(robot.model, env));
   const Eigen::Vector3d target = parse_point(args.target, "--target");
+  check_query(args, roadmap, robot);
   const std::vector<geometry::Occluder> occluders = internal::occluders_of(args.meshes, args.scene, diagnostics);
   const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
   const geometry::OcclusionBoundary boundary(occluders, {target}, {});
@@ -215,6 +234,7 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const Query query{args, robot, checker, visibility, diagnostics};
 
   // The static planner's weights: from the cache when they match, else computed (and cached).
+  internal::StagedOutputs outputs;
   std::optional<planning::EdgeWeights> weights;
   nlohmann::json cache{{"file", nullptr}, {"reused", false}, {"seconds", 0.0}};
   const auto file = weights_file(args);
@@ -231,7 +251,11 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
     const auto begin = Clock::now();
     weights = planning::EdgeWeights{planning::roadmap_digest(roadmap), target, motion_options(args), occluders,
                                     planning::weigh_edges(roadmap, robot.model, visibility, weigh_options(args, diagnostics))};
-    if (!args.no_cache) planning::save_edge_weights(file, *weights);
+    if (!args.no_cache) {
+      outputs.write_to(file, [&](const std::filesystem::path& staged) {
+        planning::save_edge_weights(staged, *weights);
+      });
+    }
     cache = {{"file", args.no_cache ? nlohmann::json(nullptr) : nlohmann::json(file.string())},
              {"reused", false},
              {"seconds", seconds_since(begin)}};
@@ -239,7 +263,7 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const std::size_t weighed_now = weights && !cache["reused"].get<bool>() ? weights->edges.size() : 0;
   Answer a = answer(query, roadmap, weights ? &weights->edges : nullptr);
   a.path.evaluated_edges += weighed_now;
-  return write_answer(query, a, {{"weights", cache}}, out);
+  return write_answer(query, a, {{"weights", cache}}, outputs, out);
 }
 
 int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics) {
@@ -258,6 +282,7 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   }
   const planning::EdgeWeights weights = planning::load_edge_weights(file);
   const Eigen::Vector3d target = parse_point(plan.target, "--target");
+  check_query(plan, before, robot);
   if (target != weights.target_W) {
     throw InputError("--target differs from the target of " + file.string() + "; plan from scratch for a new target");
   }
@@ -292,8 +317,17 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   update.roadmap = planning::Roadmap(update.roadmap.parameters(), planning::roadmap_fingerprint(robot.model, env),
                                      update.roadmap.nodes(), update.roadmap.edges());
   update.weights.roadmap_digest = planning::roadmap_digest(update.roadmap);
-  if (args.save_roadmap) planning::save_roadmap(*args.save_roadmap, update.roadmap);
-  if (args.save_weights) planning::save_edge_weights(*args.save_weights, update.weights);
+  internal::StagedOutputs outputs;
+  if (args.save_roadmap) {
+    outputs.write_to(*args.save_roadmap, [&](const std::filesystem::path& staged) {
+      planning::save_roadmap(staged, update.roadmap);
+    });
+  }
+  if (args.save_weights) {
+    outputs.write_to(*args.save_weights, [&](const std::filesystem::path& staged) {
+      planning::save_edge_weights(staged, update.weights);
+    });
+  }
 
   const auto& s = update.stats;
   const std::size_t components = boundary.components().size();
@@ -320,7 +354,7 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   const Query query{plan, robot, checker, visibility, diagnostics};
   Answer a = answer(query, update.roadmap, &update.weights.edges);
   if (plan.planner != "dynamic") a.path.evaluated_edges += s.edges_reweighed;
-  return write_answer(query, a, {{"replan", report}}, out);
+  return write_answer(query, a, {{"replan", report}}, outputs, out);
 }
 
 }  // namespace sightline::apps

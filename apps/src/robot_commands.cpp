@@ -1,19 +1,20 @@
 // Robot-side subcommands: fk, check, roadmap build, roadmap info, motion.
 
-#include <nlohmann/json.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <ostream>
 
 #include "command_support.hpp"
+#include "progress.hpp"
 #include "sightline/apps/commands.hpp"
 #include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/apps/text_input.hpp"
-#include "sightline/geometry/error.hpp"
 #include "sightline/geometry/atomic_file.hpp"
+#include "sightline/geometry/error.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/roadmap.hpp"
@@ -122,6 +123,10 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
   if (args.unknown_occupied) treat_unknown_as_occupied(env);
   if (args.nodes == 0) throw InputError("--nodes must be at least 1");
   if (args.k == 0) throw InputError("--k must be at least 1");
+  if (args.k >= args.nodes) {
+    throw InputError("--k " + std::to_string(args.k) + " must be less than --nodes " +
+                     std::to_string(args.nodes));
+  }
   planning::RoadmapBuildOptions options;
   options.parameters.nodes = args.nodes;
   options.parameters.k = args.k;
@@ -148,16 +153,10 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
       throw InputError("--screen '" + args.screen + "': expected fov, visible or none");
     }
   }
-  options.progress = [&diagnostics, show = args.progress, last = std::string()](std::string_view stage, std::size_t done,
-                                                                               std::size_t total) mutable {
+  options.progress = [show = args.progress, line = internal::ProgressLine(diagnostics)](
+                         std::string_view stage, std::size_t done, std::size_t total) mutable {
     throw_if_interrupted();
-    if (!show) return;
-    const int percent = total == 0 ? 100 : static_cast<int>(100 * done / total);
-    std::ostringstream line;
-    line << "\r" << stage << ": " << done << "/" << total << " (" << percent << "%)";
-    if (line.str() == last) return;
-    last = line.str();
-    diagnostics << last << (done == total ? "\n" : "") << std::flush;
+    if (show) line.update(stage, done, total);
   };
   const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);

@@ -3,33 +3,13 @@
 #include <octomap/OcTree.h>
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
-#include <iostream>
-#include <sstream>
-
+#include "sightline/apps/scene_folder.hpp"
 #include "sightline/geometry/error.hpp"
-#include "yaml_reader.hpp"
 #include "sightline/geometry/mesh_io.hpp"
+#include "yaml_reader.hpp"
 
 namespace sightline::apps {
 namespace {
-
-// OctoMap reports read errors on std::cerr; keep them for our one-line message instead.
-class CapturedCerr {
- public:
-  CapturedCerr() : previous_(std::cerr.rdbuf(captured_.rdbuf())) {}
-  ~CapturedCerr() { std::cerr.rdbuf(previous_); }
-  CapturedCerr(const CapturedCerr&) = delete;
-  CapturedCerr& operator=(const CapturedCerr&) = delete;
-  [[nodiscard]] std::string first_line() const {
-    const std::string text = captured_.str();
-    return text.substr(0, text.find('\n'));
-  }
-
- private:
-  std::ostringstream captured_;
-  std::streambuf* previous_;
-};
 
 class MountReader : public internal::YamlReader {
  public:
@@ -37,11 +17,15 @@ class MountReader : public internal::YamlReader {
 
   MountFile read() const {
     const YAML::Node root = load("mount file");
+    allow_only(root, "",
+               {"base_link", "sensor_link", "camera_origin", "field_of_view", "range",
+                "allowed_collisions", "packages"});
     MountFile out;
     auto& m = out.mount;
     if (const auto base = child(root, "base_link", "base_link", false)) m.base_link = text(base, "base_link");
     m.sensor_link = text(child(root, "sensor_link", "sensor_link", true), "sensor_link");
     const auto origin = child(root, "camera_origin", "camera_origin", true);
+    allow_only(origin, "camera_origin", {"xyz", "rpy"});
     const Eigen::Vector3d xyz = triple(child(origin, "xyz", "camera_origin.xyz", true), "camera_origin.xyz");
     const Eigen::Vector3d rpy = triple(child(origin, "rpy", "camera_origin.rpy", true), "camera_origin.rpy");
     m.X_LC = Eigen::Isometry3d::Identity();
@@ -51,11 +35,13 @@ class MountReader : public internal::YamlReader {
                        Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
                           .toRotationMatrix();
     const auto fov = child(root, "field_of_view", "field_of_view", true);
+    allow_only(fov, "field_of_view", {"horizontal", "vertical"});
     m.field_of_view.horizontal_fov = number(child(fov, "horizontal", "field_of_view.horizontal", true), "field_of_view.horizontal");
     m.field_of_view.vertical_fov = number(child(fov, "vertical", "field_of_view.vertical", true), "field_of_view.vertical");
     if (const auto range = child(root, "range", "range", false)) {
-      if (const auto near = child(range, "near", "range.near", false)) m.field_of_view.near = number(near, "range.near");
-      if (const auto far = child(range, "far", "range.far", false)) m.field_of_view.far = number(far, "range.far");
+      allow_only(range, "range", {"near", "far"});
+      optional(range, "range", "near", m.field_of_view.near, &YamlReader::number);
+      optional(range, "range", "far", m.field_of_view.far, &YamlReader::number);
     }
     try {
       (void)geometry::CameraFrustum(m.field_of_view);
@@ -64,9 +50,7 @@ class MountReader : public internal::YamlReader {
     }
     if (const auto allowed = child(root, "allowed_collisions", "allowed_collisions", false)) {
       if (!allowed.IsSequence()) fail("allowed_collisions", "expected a list of [link, link] pairs", &allowed);
-      for (std::size_t i = 0; i < allowed.size(); ++i) {
-        const std::string field = "allowed_collisions[" + std::to_string(i) + "]";
-        const auto pair = allowed[i];
+      for (const auto& [pair, field] : items(allowed, "allowed_collisions")) {
         if (!pair.IsSequence() || pair.size() != 2) fail(field, "expected [link, link]", &pair);
         out.allowed_collisions.emplace_back(text(pair[0], field), text(pair[1], field));
       }
@@ -100,17 +84,7 @@ planning::Environment read_environment(const std::vector<std::filesystem::path>&
   for (const auto& file : files) {
     if (file.extension() == ".bt") {
       if (env.octree) throw InputError(file.string() + ": only one octree (.bt) may be given");
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(file, ec)) throw FileError(file.string() + ": no such file");
-      auto tree = std::make_shared<octomap::OcTree>(0.1);
-      std::ifstream in(file, std::ios::binary);
-      CapturedCerr log;
-      if (!in || !tree->readBinary(in) || tree->size() == 0) {
-        const std::string why = log.first_line();
-        throw InputError(file.string() + ": not a readable OctoMap binary octree (.bt)" +
-                         (why.empty() ? std::string() : ": " + why));
-      }
-      env.octree = std::move(tree);
+      env.octree = read_octree(file);
       continue;
     }
     env.meshes.push_back({file.stem().string(), geometry::read_mesh(file).mesh});

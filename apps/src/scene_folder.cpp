@@ -6,6 +6,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <atomic>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -15,6 +17,7 @@
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
+#include "yaml_reader.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -23,60 +26,104 @@ namespace fs = std::filesystem;
 
 constexpr const char* kFormat = "sightline-scene 1";
 
-std::string at(const fs::path& file, const YAML::Node& node) {
-  const YAML::Mark m = node.Mark();
-  return file.string() + (m.line >= 0 ? ":" + std::to_string(m.line + 1) : std::string()) + ": ";
-}
-
-template <typename T>
-T scalar(const fs::path& file, const YAML::Node& node, const std::string& field) {
-  if (!node || !node.IsScalar())
-    throw InputError(at(file, node) + "'" + field + "' must be a scalar");
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(at(file, node) + "'" + field + "' has the wrong type ('" + node.Scalar() +
-                     "')");
-  }
-}
-
-Eigen::Vector3d point(const fs::path& file, const YAML::Node& node, const std::string& field) {
-  if (!node.IsSequence() || node.size() != 3)
-    throw InputError(at(file, node) + "'" + field + "' must be [x, y, z]");
-  Eigen::Vector3d p;
-  for (std::size_t k = 0; k < 3; ++k)
-    p[static_cast<Eigen::Index>(k)] = scalar<double>(file, node[k], field);
-  if (!p.allFinite()) throw InputError(at(file, node) + "'" + field + "' is not finite");
-  return p;
-}
-
-void check_id(const std::string& id, std::set<std::string>& seen, const std::string& where) {
+// Why `id` cannot name an object (its mesh file is meshes/<id>.ply), or empty.
+std::string id_problem(const std::string& id) {
   if (id.empty() || id.find_first_of("/\\\0", 0, 3) != std::string::npos || id == "." ||
       id == "..") {
-    throw InputError(where + "object id '" + id + "' is empty or not usable as a file name");
+    return "object id '" + id + "' is empty or not usable as a file name";
   }
-  if (!seen.insert(id).second) throw InputError(where + "duplicate object id '" + id + "'");
+  return {};
 }
 
-std::vector<geometry::Occluder> read_objects(const fs::path& dir, const fs::path& file,
-                                             const YAML::Node& list, const std::string& field,
-                                             std::set<std::string>& seen) {
-  std::vector<geometry::Occluder> out;
-  if (!list) return out;
-  if (!list.IsSequence()) throw InputError(at(file, list) + "'" + field + "' must be a list");
-  for (const auto& item : list) {
-    if (!item.IsMap())
-      throw InputError(at(file, item) + "each of '" + field + "' needs id and mesh");
-    const auto id = scalar<std::string>(file, item["id"], field + ".id");
-    check_id(id, seen, at(file, item));
-    const fs::path mesh = dir / scalar<std::string>(file, item["mesh"], field + ".mesh");
-    auto validated = geometry::read_mesh(mesh);
-    if (!validated.closed)
-      throw InputError(mesh.string() + ": the mesh of '" + id + "' is not closed");
-    out.push_back({id, std::move(validated.mesh)});
+class SceneReader : public internal::YamlReader {
+ public:
+  explicit SceneReader(fs::path dir) : YamlReader(dir / "scene.yaml"), dir_(std::move(dir)) {}
+
+  SceneFolder read() const {
+    const YAML::Node root = load("scene file");
+    allow_only(root, "", {"format", "occluders", "obstacles", "octree", "targets", "provenance"});
+    const auto format = child(root, "format", "format", true);
+    if (text(format, "format") != kFormat)
+      fail("format", "expected '" + std::string(kFormat) + "'", &format);
+    SceneFolder scene;
+    std::set<std::string> seen;
+    scene.occluders = objects(root, "occluders", seen, scene.provenance);
+    scene.obstacles = objects(root, "obstacles", seen, scene.provenance);
+    if (const auto octree = child(root, "octree", "octree", false)) {
+      scene.octree = fs::absolute(file(octree, "octree"));
+      std::error_code ec;
+      if (!fs::is_regular_file(scene.octree, ec))
+        fail("octree", scene.octree.string() + ": no such file", &octree);
+    }
+    if (const auto targets = child(root, "targets", "targets", false)) {
+      for (const auto& [item, field] : items(targets, "targets"))
+        scene.targets_W.push_back(triple(item, field));
+    }
+    if (const auto provenance = child(root, "provenance", "provenance", false)) {
+      allow_only(provenance, "provenance", {"scans", "parameters"});
+      if (const auto scans = child(provenance, "scans", "provenance.scans", false)) {
+        for (const auto& [item, field] : items(scans, "provenance.scans")) {
+          allow_only(item, field, {"file", "pose"});
+          scene.provenance.scans.push_back(
+              {text(child(item, "file", field + ".file", true), field + ".file"),
+               pose(child(item, "pose", field + ".pose", true), field + ".pose")});
+        }
+      }
+      if (const auto parameters = child(provenance, "parameters", "provenance.parameters", false)) {
+        if (!parameters.IsMap())
+          fail("provenance.parameters", "expected a mapping of names to values", &parameters);
+        for (const auto& entry : parameters) {
+          const std::string key = text(entry.first, "provenance.parameters");
+          if (!entry.second.IsScalar())
+            fail("provenance.parameters." + key, "expected a value", &entry.second);
+          scene.provenance.parameters[key] = entry.second.Scalar();
+        }
+      }
+    }
+    return scene;
   }
-  return out;
-}
+
+ private:
+  std::vector<geometry::Occluder> objects(const YAML::Node& root, const std::string& field,
+                                          std::set<std::string>& seen,
+                                          SceneProvenance& provenance) const {
+    std::vector<geometry::Occluder> out;
+    const auto list = child(root, field, field, false);
+    if (!list) return out;
+    for (const auto& [item, f] : items(list, field)) {
+      allow_only(item, f, {"id", "mesh", "method"});
+      const std::string id = text(child(item, "id", f + ".id", true), f + ".id");
+      if (const std::string problem = id_problem(id); !problem.empty())
+        fail(f + ".id", problem, &item);
+      if (!seen.insert(id).second) fail(f + ".id", "duplicate object id '" + id + "'", &item);
+      if (const auto method = child(item, "method", f + ".method", false)) {
+        provenance.methods[id] = text(method, f + ".method");
+      }
+      const fs::path mesh = dir_ / text(child(item, "mesh", f + ".mesh", true), f + ".mesh");
+      auto validated = geometry::read_mesh(mesh);
+      if (!validated.closed)
+        throw InputError(mesh.string() + ": the mesh of '" + id + "' is not closed");
+      out.push_back({id, std::move(validated.mesh)});
+    }
+    return out;
+  }
+
+  Eigen::Isometry3d pose(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 7)
+      fail(field, "expected [x, y, z, qw, qx, qy, qz]", &node);
+    double v[7];
+    for (std::size_t k = 0; k < 7; ++k)
+      v[k] = number(node[k], field + "[" + std::to_string(k) + "]");
+    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (q.norm() < 1e-9) fail(field, "the quaternion is zero", &node);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = q.normalized().toRotationMatrix();
+    X.translation() << v[0], v[1], v[2];
+    return X;
+  }
+
+  fs::path dir_;
+};
 
 // Runs f with standard error discarded: OctoMap's binary reader and writer report progress there
 // (std::cerr and fprintf(stderr)), and a command prints only its own output. Redirecting file
@@ -112,20 +159,6 @@ YAML::Node pose_node(const Eigen::Isometry3d& X) {
     n.push_back(v);
   }
   return n;
-}
-
-Eigen::Isometry3d read_pose(const fs::path& file, const YAML::Node& node) {
-  if (!node.IsSequence() || node.size() != 7) {
-    throw InputError(at(file, node) + "'pose' must be [x, y, z, qw, qx, qy, qz]");
-  }
-  double v[7];
-  for (std::size_t k = 0; k < 7; ++k) v[k] = scalar<double>(file, node[k], "pose");
-  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-  if (q.norm() < 1e-9) throw InputError(at(file, node) + "'pose' has a zero quaternion");
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = q.normalized().toRotationMatrix();
-  X.translation() << v[0], v[1], v[2];
-  return X;
 }
 
 std::string yaml_text(const SceneFolder& scene, bool has_octree) {
@@ -178,87 +211,143 @@ std::string yaml_text(const SceneFolder& scene, bool has_octree) {
 }  // namespace
 
 SceneFolder read_scene_folder(const fs::path& dir) {
-  const fs::path file = dir / "scene.yaml";
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec))
-    throw FileError(file.string() + ": no such file (not a scene folder?)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::ParserException& e) {
-    throw InputError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw FileError(file.string() + ": " + e.what());
+  if (!fs::is_regular_file(dir / "scene.yaml", ec)) {
+    throw FileError((dir / "scene.yaml").string() + ": no such file (not a scene folder?)");
   }
-  if (!root.IsMap()) throw InputError(file.string() + ": the top level must be a map");
-  if (!root["format"] || scalar<std::string>(file, root["format"], "format") != kFormat) {
-    throw InputError(at(file, root["format"]) + "'format' must be '" + kFormat + "'");
-  }
-  SceneFolder scene;
-  std::set<std::string> seen;
-  scene.occluders = read_objects(dir, file, root["occluders"], "occluders", seen);
-  scene.obstacles = read_objects(dir, file, root["obstacles"], "obstacles", seen);
-  if (root["octree"]) {
-    scene.octree = fs::absolute(dir / scalar<std::string>(file, root["octree"], "octree"));
-    if (!fs::is_regular_file(scene.octree, ec))
-      throw FileError(at(file, root["octree"]) + scene.octree.string() + ": no such file");
-  }
-  if (const auto targets = root["targets"]) {
-    if (!targets.IsSequence()) throw InputError(at(file, targets) + "'targets' must be a list");
-    for (const auto& t : targets) scene.targets_W.push_back(point(file, t, "targets"));
-  }
-  if (const auto provenance = root["provenance"]) {
-    if (const auto scans = provenance["scans"]) {
-      for (const auto& s : scans) {
-        scene.provenance.scans.push_back(
-            {scalar<std::string>(file, s["file"], "provenance.scans.file"),
-             read_pose(file, s["pose"])});
-      }
-    }
-    if (const auto parameters = provenance["parameters"]) {
-      for (const auto& kv : parameters) {
-        scene.provenance.parameters[kv.first.as<std::string>()] =
-            scalar<std::string>(file, kv.second, "parameters");
-      }
-    }
-  }
-  for (const char* field : {"occluders", "obstacles"}) {
-    for (const auto& item : root[field]) {
-      if (item["method"])
-        scene.provenance.methods[item["id"].as<std::string>()] = item["method"].as<std::string>();
-    }
-  }
-  return scene;
+  return SceneReader(dir).read();
 }
 
+namespace {
+
+// OctoMap's binary format (.bt): a text header, then the tree depth first, two bytes a node
+// holding two bits a child (10 free leaf, 01 occupied leaf, 11 inner node, 00 none).
+// OcTree::readBinaryData trusts the bytes: it recurses without a depth limit and reads on past
+// the end of the data. So the bytes are checked here first, and their node count against the
+// header's.
+// Whether all of `text` is a number, stored in `value`.
+template <typename T>
+bool whole_text(const std::string& text, T& value) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc() && end == text.data() + text.size();
+}
+
+class OctreeData {
+ public:
+  explicit OctreeData(const std::string& bytes) : bytes_(bytes) {}
+
+  // The number of nodes of the tree; empty `problem` when the bytes hold exactly one tree.
+  std::size_t count(std::string& problem) {
+    nodes_ = 1;  // the root
+    if (!node(0)) {
+      problem = too_deep_ ? "corrupted octree data (deeper than 16 levels)"
+                          : "truncated or corrupted octree data";
+    } else if (at_ != bytes_.size()) {
+      problem = "corrupted octree data (" + std::to_string(bytes_.size() - at_) +
+                " bytes after the tree)";
+    }
+    return nodes_;
+  }
+
+ private:
+  static constexpr int kDepth = 16;  // OcTree's fixed depth: nodes at depth 16 are leaves
+
+  bool node(int depth) {
+    if (at_ + 2 > bytes_.size()) return false;
+    const auto low = static_cast<unsigned char>(bytes_[at_]);
+    const auto high = static_cast<unsigned char>(bytes_[at_ + 1]);
+    at_ += 2;
+    const unsigned bits = low | (static_cast<unsigned>(high) << 8);
+    int inner = 0;
+    for (int child = 0; child < 8; ++child) {
+      const unsigned code = (bits >> (2 * child)) & 3u;
+      if (code != 0) ++nodes_;
+      if (code == 3) ++inner;
+    }
+    if (inner > 0 && depth + 1 >= kDepth) {
+      too_deep_ = true;
+      return false;
+    }
+    for (int i = 0; i < inner; ++i) {
+      if (!node(depth + 1)) return false;
+    }
+    return true;
+  }
+
+  const std::string& bytes_;
+  std::size_t at_ = 0;
+  std::size_t nodes_ = 0;
+  bool too_deep_ = false;
+};
+
+}  // namespace
+
 std::unique_ptr<octomap::OcTree> read_octree(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw FileError(file.string() + ": no such file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw FileError(file.string() + ": cannot open for reading");
-  // The header is parsed here (rather than by OcTree::readBinary) to name the problem.
+  const std::string source = file.string();
+  auto bad = [&](std::size_t line, const std::string& problem) {
+    throw InputError(source + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+                     problem);
+  };
+  // The header, parsed here (rather than by OcTree::readBinary) to name the problem.
   std::string line;
-  double resolution = 0.0;
-  bool data = false;
   std::size_t number = 0;
-  while (!data && std::getline(in, line) && ++number < 64) {
-    std::istringstream words(line);
-    std::string key;
-    words >> key;
-    if (key == "res") words >> resolution;
-    if (key == "id") {
-      std::string id;
-      words >> id;
-      if (id != "OcTree") {
-        throw InputError(file.string() + ":" + std::to_string(number) + ": octree type '" + id +
-                         "' is not OcTree");
-      }
-    }
-    data = key == "data";
+  if (!std::getline(in, line) || line.rfind("# Octomap OcTree binary file", 0) != 0) {
+    bad(0,
+        "not a readable OctoMap binary octree (.bt): no '# Octomap OcTree binary file' on the "
+        "first line");
   }
-  if (!data || !(resolution > 0.0))
-    throw InputError(file.string() + ": not an OctoMap binary (.bt) file");
+  ++number;
+  double resolution = 0.0;
+  long long size = -1;
+  bool has_id = false, data = false;
+  while (!data && std::getline(in, line)) {
+    ++number;
+    std::istringstream words(line);
+    std::string key, value, rest;
+    if (!(words >> key) || key[0] == '#') continue;
+    if (key == "data") {
+      data = true;
+      break;
+    }
+    if (!(words >> value) || (words >> rest))
+      bad(number, "'" + key.substr(0, 40) + "' needs one value");
+    if (key == "id") {
+      if (value != "OcTree") bad(number, "octree type '" + value.substr(0, 40) + "' is not OcTree");
+      has_id = true;
+    } else if (key == "size") {
+      if (!whole_text(value, size) || size < 0)
+        bad(number, "size '" + value.substr(0, 40) + "' is not a node count");
+    } else if (key == "res") {
+      if (!whole_text(value, resolution) || !std::isfinite(resolution) || !(resolution > 0.0) ||
+          resolution > 1000.0) {
+        bad(number, "resolution '" + value.substr(0, 40) + "' is not a number in (0, 1000] m");
+      }
+    } else {
+      bad(number, "unknown header entry '" + key.substr(0, 40) + "'");
+    }
+    if (number > 64) break;
+  }
+  if (!data || !has_id || size < 0 || resolution == 0.0) {
+    bad(0, "not a readable OctoMap binary octree (.bt): the header needs id, size, res and data");
+  }
+  if (size == 0) bad(0, "the octree is empty");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(source + ": read error");
+  std::string problem;
+  const std::size_t nodes = OctreeData(bytes).count(problem);
+  if (!problem.empty()) bad(0, problem);
+  if (nodes != static_cast<std::size_t>(size)) {
+    bad(0, "corrupted octree data (" + std::to_string(nodes) + " nodes, the header says " +
+               std::to_string(size) + ")");
+  }
   auto tree = std::make_unique<octomap::OcTree>(resolution);
-  without_stderr([&] { tree->readBinaryData(in); });
-  if (!in) throw InputError(file.string() + ": truncated octree data");
+  std::istringstream stream(bytes);
+  without_stderr([&] { tree->readBinaryData(stream); });
+  if (!stream || tree->size() != nodes) bad(0, "truncated or corrupted octree data");
   return tree;
 }
 
@@ -266,7 +355,12 @@ void write_scene_folder(const fs::path& dir, const SceneFolder& scene,
                         const octomap::OcTree* octree) {
   std::set<std::string> seen;
   for (const auto* list : {&scene.occluders, &scene.obstacles}) {
-    for (const auto& o : *list) check_id(o.id, seen, dir.string() + ": ");
+    for (const auto& o : *list) {
+      if (const std::string problem = id_problem(o.id); !problem.empty())
+        throw InputError(dir.string() + ": " + problem);
+      if (!seen.insert(o.id).second)
+        throw InputError(dir.string() + ": duplicate object id '" + o.id + "'");
+    }
   }
   static std::atomic<unsigned> counter{0};
   const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();

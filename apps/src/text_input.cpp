@@ -34,6 +34,9 @@ std::string parse_numbers(std::string_view text, std::vector<double>& out) {
   for (const std::string_view f : split(text, ',')) {
     double value = 0.0;
     const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
+    if (!f.empty() && ec == std::errc::result_out_of_range && end == f.data() + f.size()) {
+      return "'" + std::string(f) + "' is out of range";
+    }
     if (f.empty() || ec != std::errc() || end != f.data() + f.size()) {
       return "'" + std::string(f) + "' is not a number";
     }

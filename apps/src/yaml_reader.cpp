@@ -6,32 +6,97 @@
 
 namespace sightline::apps::internal {
 
+YamlReader YamlReader::embedded(std::filesystem::path path, std::string prefix) {
+  YamlReader reader(std::move(path));
+  reader.prefix_ = std::move(prefix);
+  return reader;
+}
+
+YAML::Node YamlReader::root(const YAML::Node& root, const std::string& what) const {
+  const std::string where =
+      prefix_.empty() ? path_.string() : path_.string() + ": field '" + prefix_ + "'";
+  if (!root || root.IsNull()) throw InputError(where + ": empty " + what);
+  if (!root.IsMap()) throw InputError(where + ": expected a mapping of " + what + " fields");
+  return root;
+}
+
 YAML::Node YamlReader::load(const std::string& what) const {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path_, ec)) throw FileError(path_.string() + ": no such file");
-  YAML::Node root;
+  YAML::Node node;
   try {
-    root = YAML::LoadFile(path_.string());
+    node = YAML::LoadFile(path_.string());
+  } catch (const YAML::BadFile&) {
+    throw FileError(path_.string() + ": cannot open for reading");
   } catch (const YAML::Exception& e) {
     throw InputError(path_.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  if (!root || root.IsNull()) throw InputError(path_.string() + ": empty " + what);
-  if (!root.IsMap()) throw InputError(path_.string() + ": expected a mapping of " + what + " fields");
-  return root;
+  return root(node, what);
+}
+
+YAML::Node YamlReader::parse(const std::string& text, const std::string& what) const {
+  YAML::Node node;
+  try {
+    node = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    fail("", "not valid YAML: " + e.msg);
+  }
+  if (!node || node.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  return root(node, what);
 }
 
 void YamlReader::fail(const std::string& field, const std::string& problem, const YAML::Node* node) const {
   std::string where = path_.string();
-  if (node != nullptr && node->Mark().line >= 0) where += ":" + std::to_string(node->Mark().line + 1);
-  throw InputError(where + ": field '" + field + "': " + problem);
+  // Lines of embedded text count inside the text, not the file.
+  if (prefix_.empty() && node != nullptr && node->Mark().line >= 0)
+    where += ":" + std::to_string(node->Mark().line + 1);
+  const std::string name = prefix_.empty() ? field
+                           : field.empty() ? prefix_
+                                           : prefix_ + "." + field;
+  throw InputError(where + (name.empty() ? "" : ": field '" + name + "'") + ": " + problem);
 }
 
 YAML::Node YamlReader::child(const YAML::Node& parent, const std::string& key, const std::string& field,
                              bool required) const {
-  if (!parent.IsMap()) fail(field, "expected a mapping", &parent);
+  if (!parent.IsMap()) {
+    const auto dot = field.rfind('.');
+    fail(dot == std::string::npos ? field : field.substr(0, dot), "expected a mapping", &parent);
+  }
   const YAML::Node node = parent[key];
   if (!node && required) fail(field, "missing", &parent);
   return node;
+}
+
+void YamlReader::allow_only(const YAML::Node& node, const std::string& field,
+                            std::initializer_list<const char*> keys) const {
+  if (!node.IsMap()) fail(field, "expected a mapping", &node);
+  for (const auto& entry : node) {
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
+    bool known = false;
+    for (const char* k : keys) known = known || key == k;
+    if (known) continue;
+    std::string expected;
+    std::size_t i = 0;
+    for (const char* k : keys) {
+      expected += (i == 0 ? "" : i + 1 == keys.size() ? " or " : ", ") + std::string(k);
+      ++i;
+    }
+    fail(field.empty() ? key : field + "." + key, "unknown key (expected " + expected + ")",
+         &entry.first);
+  }
+}
+
+YAML::Node YamlReader::sequence(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsSequence()) fail(field, "expected a list", &node);
+  return node;
+}
+
+std::vector<YamlReader::Item> YamlReader::items(const YAML::Node& node,
+                                                const std::string& field) const {
+  std::vector<Item> out;
+  for (std::size_t i = 0; i < sequence(node, field).size(); ++i)
+    out.push_back({node[i], field + "[" + std::to_string(i) + "]"});
+  return out;
 }
 
 double YamlReader::number(const YAML::Node& node, const std::string& field) const {
@@ -40,6 +105,18 @@ double YamlReader::number(const YAML::Node& node, const std::string& field) cons
   if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
     fail(field, "'" + node.Scalar() + "' is not a finite number", &node);
   }
+  return value;
+}
+
+double YamlReader::positive(const YAML::Node& node, const std::string& field) const {
+  const double value = number(node, field);
+  if (!(value > 0.0)) fail(field, "must be positive", &node);
+  return value;
+}
+
+double YamlReader::non_negative(const YAML::Node& node, const std::string& field) const {
+  const double value = number(node, field);
+  if (value < 0.0) fail(field, "must not be negative", &node);
   return value;
 }
 

@@ -44,14 +44,18 @@ class Cli : public ::testing::Test {
   std::string points() const { return "'" + (kExample / "points.csv").string() + "'"; }
   std::string out(const std::string& name) const { return "'" + dir_.file(name).string() + "'"; }
 
-  // Exit non-zero, one line on stderr containing `message`, and no file written.
+  // Exit non-zero, one line on stderr containing `message`, and nothing written: no file, no
+  // folder, no temporary file in the output folder.
   void expect_refused(const std::string& args, const std::string& message) {
     SCOPED_TRACE(args);
     const RunResult r = run(args);
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(dir_.file_count(), 0u) << "a partial output file was left behind";
+    std::string left;
+    for (const auto& e : std::filesystem::directory_iterator(dir_.path()))
+      left += " " + e.path().filename().string();
+    EXPECT_TRUE(left.empty()) << "partial output left behind:" << left;
   }
 
   TempDir dir_;     // outputs (and nothing else, so leftovers are seen)

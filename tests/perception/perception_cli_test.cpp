@@ -92,7 +92,7 @@ TEST(SceneFolder, ErrorsNameFileAndLine) {
   std::ofstream(dir.path() / "s" / "scene.yaml")
       << "format: sightline-scene 1\ntargets:\n  - [1, 2]\n";
   EXPECT_THROWS_MESSAGE(read_scene_folder(dir.path() / "s"), InputError,
-                        "scene.yaml:3: 'targets' must be [x, y, z]");
+                        "scene.yaml:3: field 'targets[0]': expected a list of three numbers");
   EXPECT_THROWS_MESSAGE(read_scene_folder(dir.path() / "none"), FileError, "not a scene folder");
   SceneFolder dup;
   dup.occluders = {{"a", geometry::make_box({0, 0, 0}, {1, 1, 1})},
@@ -287,7 +287,7 @@ TEST_F(PerceptionCli, BadScansLeaveNoSceneFolder) {
   const auto config = dir_.write("bad.yaml", "voxel: 0.01\nplanes:\n  distanse: 0.02\n");
   EXPECT_THROWS_MESSAGE(
       run({"scene", "build", "--scan", good, "--config", config.string(), "-o", out.string()}),
-      InputError, "bad.yaml:3: unknown key 'distanse' in planes");
+      InputError, "bad.yaml:3: field 'planes.distanse': unknown key");
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -78,4 +78,8 @@ struct Experiment {
 /// InputError / FileError naming the file, the field and the line.
 [[nodiscard]] Experiment read_experiment(const std::filesystem::path& path);
 
+/// Checks that every file the experiment names (robot, meshes, scans) exists, so that a run
+/// stops before any work. Throws FileError naming the experiment file and the field.
+void check_experiment_files(const Experiment& experiment);
+
 }  // namespace sightline::apps
