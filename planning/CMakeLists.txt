@@ -3,6 +3,9 @@ find_package(fcl 0.7 REQUIRED)
 find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)
 find_package(TBB REQUIRED)
+# tinyxml2 checks URDF text before urdfdom's own XML parser (tinyxml 2.6.2) sees it
+# (robot_model.cpp).
+find_package(tinyxml2 REQUIRED)
 
 sightline_add_library(planning
   src/binary_io.cpp
@@ -19,4 +22,4 @@ target_include_directories(sightline_planning SYSTEM PRIVATE ${urdfdom_INCLUDE_D
   ${OMPL_INCLUDE_DIRS})
 target_link_libraries(sightline_planning
   PUBLIC sightline::geometry
-  PRIVATE ${urdfdom_LIBRARIES} fcl ${OCTOMAP_LIBRARIES} ${OMPL_LIBRARIES} TBB::tbb)
+  PRIVATE ${urdfdom_LIBRARIES} tinyxml2::tinyxml2 fcl ${OCTOMAP_LIBRARIES} ${OMPL_LIBRARIES} TBB::tbb)

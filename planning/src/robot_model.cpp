@@ -3,14 +3,19 @@
 #include "sightline/planning/robot_model.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <cstddef>
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 #include "sightline/geometry/error.hpp"
 
@@ -33,6 +38,84 @@ class CapturedLog : public console_bridge::OutputHandler {
  private:
   std::string first_error_;
 };
+
+// The first character that XML 1.0 does not allow: a byte sequence that is not UTF-8 (also
+// overlong forms, surrogates and code points past U+10FFFF), or a control character other than
+// tab, newline and carriage return. Returns a description and the byte offset, or an empty one.
+struct BadCharacter {
+  std::string what;
+  std::size_t offset = 0;
+};
+BadCharacter bad_character(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned char c = byte(i);
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
+        constexpr const char* kHex = "0123456789abcdef";
+        return {std::string("control character 0x") + kHex[c >> 4] + kHex[c & 0xfu], i};
+      }
+      ++i;
+      continue;
+    }
+    const std::size_t length = c >= 0xf8 ? 0 : c >= 0xf0 ? 4 : c >= 0xe0 ? 3 : c >= 0xc0 ? 2 : 0;
+    char32_t code = length == 4 ? c & 0x07u : length == 3 ? c & 0x0fu : c & 0x1fu;
+    bool valid = length != 0 && i + length <= text.size();
+    for (std::size_t k = 1; valid && k < length; ++k) {
+      valid = (byte(i + k) & 0xc0u) == 0x80u;
+      code = (code << 6) | (byte(i + k) & 0x3fu);
+    }
+    constexpr char32_t kSmallest[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (!valid || code < kSmallest[length] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) {
+      return {"bytes that are not UTF-8 text", i};
+    }
+    i += length;
+  }
+  return {};
+}
+
+// urdfdom parses with tinyxml 2.6.2, which reads past the end of its buffer on some malformed
+// XML (a heap overflow in TiXmlBase::ReadName, found by tests/fuzz/fuzz_urdf; its UTF-8 reader
+// also steps over the terminating NUL after a truncated multi-byte character). So the text must
+// be clean UTF-8 and well-formed XML by tinyxml2 first, and urdfdom gets the document as tinyxml2
+// prints it: canonical XML only.
+std::string canonical_xml(const std::string& xml, const std::string& src) {
+  const std::string prefix = src + ": not a valid URDF: ";
+  if (const auto bad = bad_character(xml); !bad.what.empty()) {
+    const auto line = std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(bad.offset), '\n') + 1;
+    throw InputError(prefix + "line " + std::to_string(line) + ": " + bad.what);
+  }
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
+    // "XML_ERROR_MISMATCHED_ELEMENT" -> "mismatched element", and ErrorStr()'s detail after
+    // "Line number=N: ", such as "XMLElement name=link".
+    std::string problem = doc.ErrorName();
+    for (const char* name_prefix : {"XML_ERROR_", "XML_"}) {
+      if (problem.rfind(name_prefix, 0) == 0) {
+        problem.erase(0, std::char_traits<char>::length(name_prefix));
+        break;
+      }
+    }
+    for (char& c : problem) {
+      c = c == '_' ? ' ' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    }
+    const std::string text = doc.ErrorStr();
+    if (const auto detail = text.find(": "); detail != std::string::npos) {
+      problem += " (" + text.substr(detail + 2) + ")";
+    }
+    const int line = doc.ErrorLineNum();
+    throw InputError(prefix + (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) +
+                     "malformed XML: " + problem);
+  }
+  tinyxml2::XMLPrinter printer(nullptr, /*compact=*/true);
+  doc.Print(&printer);
+  std::string canonical = printer.CStr();
+  // Character references are resolved now; they may name what the text itself could not hold.
+  if (const auto bad = bad_character(canonical); !bad.what.empty()) {
+    throw InputError(prefix + "a character reference (&#...;) gives " + bad.what);
+  }
+  return canonical;
+}
 
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -94,7 +177,7 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
   urdf::ModelInterfaceSharedPtr model;
   {
     CapturedLog log;
-    model = urdf::parseURDF(xml);
+    model = urdf::parseURDF(canonical_xml(xml, src));
     if (!model) {
       throw InputError(src + ": not a valid URDF" +
                        (log.first_error().empty() ? std::string() : ": " + log.first_error()));

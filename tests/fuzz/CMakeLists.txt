@@ -1,6 +1,12 @@
 # libFuzzer targets for our parsers and loaders (clang only; SIGHTLINE_FUZZ=ON). Each gets a
-# bounded smoke run in ctest, starting from its seed corpus in corpus/<name>/.
+# bounded smoke run in ctest (smoke.cmake), starting from its seed corpus in corpus/<name>/.
 set(SIGHTLINE_FUZZ_RUNS 3000 CACHE STRING "Inputs per fuzz target in the ctest smoke run")
+# The parsers under test live in our libraries, so those need libFuzzer's coverage
+# instrumentation too (-fsanitize=fuzzer only instruments the target's own file, and without
+# this the fuzzer is blind past the harness). Third-party libraries stay uninstrumented.
+foreach(library sightline_geometry sightline_planning sightline_perception sightline_eval)
+  target_compile_options(${library} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
 function(sightline_add_fuzzer name)
   cmake_parse_arguments(fuzz "NO_SMOKE" "" "" ${ARGN})
   add_executable(${name} ${name}.cpp)
@@ -11,20 +17,28 @@ function(sightline_add_fuzzer name)
   if(fuzz_NO_SMOKE)
     return()
   endif()
-  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus/${name})
   add_test(NAME fuzz_smoke_${name}
-    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
-      $<TARGET_FILE:${name}> -runs=${SIGHTLINE_FUZZ_RUNS} -max_len=4096 -seed=1 ${corpus}
-      ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    COMMAND ${CMAKE_COMMAND} -DFUZZER=$<TARGET_FILE:${name}> -DRUNS=${SIGHTLINE_FUZZ_RUNS}
+      -DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/corpus/${name}
+      -DARTIFACTS=${CMAKE_CURRENT_BINARY_DIR}/artifacts/${name} -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
   set_tests_properties(fuzz_smoke_${name} PROPERTIES TIMEOUT 600)
-  file(MAKE_DIRECTORY ${corpus})
 endfunction()
 
 sightline_add_fuzzer(fuzz_mesh sightline::geometry)
 sightline_add_fuzzer(fuzz_points_csv sightline::eval)
 sightline_add_fuzzer(fuzz_mount sightline::eval)
+sightline_add_fuzzer(fuzz_scene sightline::eval)
+sightline_add_fuzzer(fuzz_experiment sightline::eval)
+# Built but not in the smoke run until perception/src/pcd_io.cpp checks PCD headers before PCL
+# reads them: PCL 1.13 crashes, throws std::out_of_range / std::length_error, or allocates
+# gigabytes on malformed headers (found within the first 3000 inputs). Run it by hand:
+# build/fuzz/tests/fuzz/fuzz_pcd -max_len=4096 tests/fuzz/corpus/fuzz_pcd
+sightline_add_fuzzer(fuzz_pcd sightline::perception NO_SMOKE)
 sightline_add_fuzzer(fuzz_roadmap sightline::planning)
-# Built but not in the smoke run: within seconds it finds a heap overflow inside tinyxml 2.6.2
-# (TiXmlBase::ReadName), the XML parser under Debian's urdfdom, on malformed XML; not ours to
-# fix here. Run it by hand: build/fuzz/tests/fuzz/fuzz_urdf tests/fuzz/corpus/fuzz_urdf
-sightline_add_fuzzer(fuzz_urdf sightline::planning NO_SMOKE)
+sightline_add_fuzzer(fuzz_weights sightline::planning)
+sightline_add_fuzzer(fuzz_urdf sightline::planning)
+
+# Writes the generated seeds of corpus/ (see corpus/README.md); built on request only.
+add_executable(fuzz_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)
+target_link_libraries(fuzz_make_seeds PRIVATE sightline::eval)
+sightline_configure_target(fuzz_make_seeds)
