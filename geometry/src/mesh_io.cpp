@@ -17,9 +17,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -35,8 +38,10 @@ using internal::Point3;
 using SurfaceMesh = CGAL::Surface_mesh<Point3>;
 using Polygons = std::vector<std::vector<std::size_t>>;
 
-std::string plural(std::size_t n, const char* word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+std::string plural(std::size_t n, const std::string& word) {
+  if (n == 1) return "1 " + word;
+  const bool ex = word.size() >= 2 && word.compare(word.size() - 2, 2, "ex") == 0;  // vertex -> vertices
+  return std::to_string(n) + " " + (ex ? word.substr(0, word.size() - 2) + "ices" : word + "s");
 }
 
 void add(ValidatedMesh& out, MeshDiagnostic::Kind kind, std::string_view source,
@@ -65,6 +70,60 @@ SurfaceMesh to_surface_mesh(const std::vector<Point3>& points, const Polygons& p
 // CGAL 5.5's PLY reader trusts the header (a malformed one leads it into undefined behaviour,
 // found by tests/fuzz/fuzz_mesh), so the header grammar is checked first; the stream is left
 // where it was. Returns what is wrong, or an empty string.
+// CGAL's OFF scanner reads counts and vertex indices as doubles and converts them to size_t,
+// undefined for negative or huge values (File_scanner_OFF.h): the counts and every face's
+// indices are checked here first, on the text as CGAL will read it (ASCII OFF; binary OFF is
+// refused). Returns the problem, or "" when CGAL may read it; the stream is rewound.
+std::string off_problem(std::istream& in) {
+  const auto start = in.tellg();
+  std::vector<std::pair<std::size_t, std::vector<std::string>>> lines;  // (line number, words), comments dropped
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string t; words >> t;) w.push_back(t);
+    if (!w.empty()) lines.emplace_back(number, std::move(w));
+  }
+  in.clear();
+  in.seekg(start);
+  const auto count = [](const std::string& word, std::uint64_t limit) -> std::optional<std::uint64_t> {
+    std::uint64_t v = 0;
+    const auto [end, error] = std::from_chars(word.data(), word.data() + word.size(), v);
+    if (error != std::errc() || end != word.data() + word.size() || v > limit) return std::nullopt;
+    return v;
+  };
+  if (lines.empty()) return "";  // empty: CGAL fails and the caller says so
+  std::size_t at = 0;
+  std::vector<std::string> header = lines[0].second;
+  if (header[0].size() < 3 || header[0].compare(header[0].size() - 3, 3, "OFF") != 0) return "";  // CGAL refuses it
+  if (std::find(header.begin(), header.end(), "BINARY") != header.end()) return "binary OFF is not supported";
+  header.erase(header.begin());
+  if (header.empty()) {
+    if (++at >= lines.size()) return "OFF file without counts";
+    header = lines[at].second;
+  }
+  const std::string where = "OFF line " + std::to_string(lines[at].first) + ": ";
+  if (header.size() < 2) return where + "expected vertex and face counts";
+  const std::uint64_t limit = lines.size();
+  const auto vertices = count(header[0], limit), faces = count(header[1], limit);
+  if (!vertices || !faces) return where + "counts '" + header[0] + " " + header[1] + "' are not counts that fit the file";
+  if (at + 1 + *vertices + *faces > lines.size()) return "truncated OFF file (fewer lines than the counts say)";
+  for (std::size_t f = at + 1 + *vertices; f < at + 1 + *vertices + *faces; ++f) {
+    const auto& [number, w] = lines[f];
+    const std::string face = "OFF line " + std::to_string(number) + ": ";
+    const auto k = count(w[0], 1u << 16);
+    if (!k || w.size() < 1 + *k) return face + "malformed face";
+    for (std::size_t i = 1; i <= *k; ++i) {
+      const auto index = count(w[i], std::numeric_limits<std::uint64_t>::max());
+      if (!index || *index >= *vertices) {
+        return face + "vertex index '" + w[i] + "' is not in [0, " + std::to_string(*vertices) + ")";
+      }
+    }
+  }
+  return "";
+}
+
 std::string ply_header_problem(std::istream& in) {
   const auto start = in.tellg();
   std::string line;
@@ -296,7 +355,13 @@ ValidatedMesh read_mesh(std::istream& in, MeshFormat format, std::string_view so
   const auto quiet = CGAL::parameters::verbose(false);
   bool ok = false;
   switch (format) {
-    case MeshFormat::off: ok = CGAL::IO::read_OFF(in, points, polygons, quiet); break;
+    case MeshFormat::off: {
+      if (const std::string problem = off_problem(in); !problem.empty()) {
+        throw InputError(std::string(source) + ": " + problem);
+      }
+      ok = CGAL::IO::read_OFF(in, points, polygons, quiet);
+      break;
+    }
     case MeshFormat::ply: {
       if (const std::string problem = ply_header_problem(in); !problem.empty()) {
         throw InputError(std::string(source) + ": " + problem);

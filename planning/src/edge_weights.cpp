@@ -180,7 +180,7 @@ EdgeWeights load_edge_weights(const std::filesystem::path& path) {
   weights.roadmap_digest = r.pod<std::uint64_t>();
   weights.target_W = read_vector(r);
   weights.options = read_options(r, source);
-  weights.occluders.resize(read_count(r, 12, source));
+  weights.occluders.resize(read_count(r, 20, source));  // id length, two counts
   for (auto& o : weights.occluders) {
     o.id = r.text();
     o.mesh.vertices.resize(read_count(r, 24, source));
@@ -193,7 +193,7 @@ EdgeWeights load_edge_weights(const std::filesystem::path& path) {
       }
     }
   }
-  weights.edges.resize(read_count(r, 16, source));
+  weights.edges.resize(read_count(r, 96, source));  // two counts, six doubles, four counters
   for (auto& m : weights.edges) m = read_motion(r, source);
   if (r.remaining() != 0) throw InputError(source + ": corrupted edge weights file (trailing bytes)");
   return weights;

@@ -78,6 +78,7 @@ class NodeIndex {
 
 constexpr char kMagic[8] = {'S', 'L', 'R', 'O', 'A', 'D', 'M', 'P'};
 constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kMaxDof = 1024;  // a sanity bound on the joints of a stored roadmap
 
 }  // namespace
 
@@ -469,7 +470,8 @@ Roadmap load_roadmap(const std::filesystem::path& path, std::uint64_t expected_f
   p.screen = r.text();
   const auto dof = r.pod<std::uint32_t>();
   const auto node_count = r.pod<std::uint64_t>();
-  if (node_count > r.remaining() / (sizeof(double) * (dof + 16))) throw InputError(source + ": truncated roadmap file");
+  if (dof == 0 || dof > kMaxDof) throw InputError(source + ": corrupted roadmap file (" + std::to_string(dof) + " joints)");
+  if (node_count > r.remaining() / (sizeof(double) * (std::size_t{dof} + 16))) throw InputError(source + ": truncated roadmap file");
   std::vector<RoadmapNode> nodes(node_count);
   for (auto& n : nodes) {
     n.q.resize(dof);

@@ -175,6 +175,27 @@ TEST(MeshIo, RefusesNonFiniteAndOutOfRangeAndAllDegenerate) {
       "flat.off: every face is degenerate");
 }
 
+// CGAL's OFF scanner converts counts and indices from double to size_t: negative and huge
+// values are refused before it sees them (found by fuzz_mesh).
+TEST(MeshIo, RefusesOffCountsAndIndicesCgalCannotRead) {
+  test::TempDir dir;
+  const std::string corner = "0 0 0\n1 0 0\n0 1 0\n";
+  for (const auto& [content, message] : std::vector<std::pair<std::string, std::string>>{
+           {"OFF\n-3 1 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '-3 1'"},
+           {"OFF\n3 1e26 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '3 1e26'"},
+           {"OFF\n3 1 0\n" + corner + "3 0 -1 2\n", "OFF line 6: vertex index '-1' is not in [0, 3)"},
+           {"OFF\n3 1 0\n" + corner + "3 0 1 2.5\n", "OFF line 6: vertex index '2.5'"},
+           {"OFF\n3 1 0\n" + corner + "-3 0 1 2\n", "OFF line 6: malformed face"},
+           {"OFF\n3 2 0\n" + corner + "3 0 1 2\n", "truncated OFF file"},
+           {"OFF BINARY\n", "binary OFF is not supported"}}) {
+    SCOPED_TRACE(content);
+    EXPECT_THROWS_MESSAGE(read_mesh(dir.write("bad.off", content)), InputError, "bad.off: " + message);
+  }
+  // Comments, counts on the keyword's line and colours after the indices stay readable.
+  const auto m = read_mesh(dir.write("ok.off", "OFF 3 1 0 # counts here\n# a comment\n" + corner + "3 0 1 2 255 0 0\n"));
+  EXPECT_EQ(m.mesh.triangles.size(), 1u);
+}
+
 TEST(MeshIo, WriteIsAtomicAndLeavesNoPartialFile) {
   test::TempDir dir;
   EXPECT_THROW(write_mesh(dir.path() / "no_such_dir" / "m.off", make_box({0, 0, 0}, {1, 1, 1})),

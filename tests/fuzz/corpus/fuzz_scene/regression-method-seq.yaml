@@ -1,0 +1,3 @@
+format: sightline-scene 1
+occluders:
+  - {id: wall, mesh: meshes/wall.ply, method: [x]}

@@ -1,0 +1,2 @@
+format: sightline-scene 1
+provenance: 5

@@ -1,0 +1,3 @@
+format: sightline-scene 1
+provenance:
+  scans: [5]
