@@ -161,7 +161,7 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
 // Writes the path file with the other staged outputs and prints the summary; returns the exit
 // code.
 int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
-                 internal::StagedOutputs& outputs, std::ostream& out) {
+                 internal::StagedOutputs& outputs, std::ostream& out, std::ostream& diagnostics) {
   const auto& args = query.args;
   const auto& robot = query.robot.model;
   const auto& path = a.path;
@@ -214,7 +214,11 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
         << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi << " m, " << path.evaluated_edges
         << " edges evaluated, " << a.seconds << " s\nwrote " << args.out.string() << '\n';
   }
-  return path.status == planning::PlanStatus::no_path ? 1 : 0;
+  if (path.status != planning::PlanStatus::no_path) return 0;
+  // An answer, not an error: the path file says so too; one line for whoever reads the terminal.
+  diagnostics << "sightline: no path: start and goal are in different components of the roadmap (wrote "
+              << args.out.string() << ")\n";
+  return 1;
 }
 
 }  // namespace
@@ -263,7 +267,7 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const std::size_t weighed_now = weights && !cache["reused"].get<bool>() ? weights->edges.size() : 0;
   Answer a = answer(query, roadmap, weights ? &weights->edges : nullptr);
   a.path.evaluated_edges += weighed_now;
-  return write_answer(query, a, {{"weights", cache}}, outputs, out);
+  return write_answer(query, a, {{"weights", cache}}, outputs, out, diagnostics);
 }
 
 int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics) {
@@ -354,7 +358,7 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   const Query query{plan, robot, checker, visibility, diagnostics};
   Answer a = answer(query, update.roadmap, &update.weights.edges);
   if (plan.planner != "dynamic") a.path.evaluated_edges += s.edges_reweighed;
-  return write_answer(query, a, {{"replan", report}}, outputs, out);
+  return write_answer(query, a, {{"replan", report}}, outputs, out, diagnostics);
 }
 
 }  // namespace sightline::apps

@@ -88,8 +88,10 @@ using Clock = std::chrono::steady_clock;
 void check_options(const SceneBuildOptions& o) {
   auto bad = [](const std::string& what) { throw InputError("scene build options: " + what); };
   if (!(o.voxel > 0.0) || !std::isfinite(o.voxel)) bad("voxel must be positive");
-  if (!(o.octree_resolution > 0.0) || !std::isfinite(o.octree_resolution))
-    bad("octree resolution must be positive");
+  if (!(o.octree_resolution >= 1e-3) || !(o.octree_resolution <= 10.0))
+    bad("octree resolution " + std::to_string(o.octree_resolution) + " m is outside [0.001, 10] m");
+  if (std::isnan(o.octree_max_range)) bad("octree max range is not a number");
+  if (!(o.plane_min_area >= 0.0) || !std::isfinite(o.plane_min_area)) bad("plane min area must be finite and >= 0");
   if (o.outlier_mean_k < 0 || !(o.outlier_stddev > 0.0))
     bad("outlier mean_k must be >= 0 and stddev positive");
   if (!(o.plane_distance > 0.0) || !(o.cluster_tolerance > 0.0))
