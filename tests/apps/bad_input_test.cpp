@@ -791,7 +791,7 @@ TEST_F(BadInput, OptionValues) {
 
 // Bugs in perception/src/pcd_io.cpp that the matrix finds (see the report of the change that
 // added this file); enable when fixed.
-TEST_F(BadInput, DISABLED_PcdValuesThePcdReaderAccepts) {
+TEST_F(BadInput, PcdValuesThePcdReaderAccepts) {
   const std::string valid = slurp(kExp3 / "scans" / "view_1.pcd");
   auto build = [&](const std::string& file) {
     return "scene build --scan " + file + " -o " + out("scene");

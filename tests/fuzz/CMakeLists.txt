@@ -29,11 +29,10 @@ sightline_add_fuzzer(fuzz_points_csv sightline::eval)
 sightline_add_fuzzer(fuzz_mount sightline::eval)
 sightline_add_fuzzer(fuzz_scene sightline::eval)
 sightline_add_fuzzer(fuzz_experiment sightline::eval)
-# Built but not in the smoke run until perception/src/pcd_io.cpp checks PCD headers before PCL
-# reads them: PCL 1.13 crashes, throws std::out_of_range / std::length_error, or allocates
-# gigabytes on malformed headers (found within the first 3000 inputs). Run it by hand:
-# build/fuzz/tests/fuzz/fuzz_pcd -max_len=4096 tests/fuzz/corpus/fuzz_pcd
-sightline_add_fuzzer(fuzz_pcd sightline::perception NO_SMOKE)
+# PCL 1.13 crashes, throws std::out_of_range / std::length_error, or allocates gigabytes on
+# malformed headers; pcd_io.cpp checks the whole header and the data size first (the crashes
+# are regression-* seeds).
+sightline_add_fuzzer(fuzz_pcd sightline::perception)
 sightline_add_fuzzer(fuzz_roadmap sightline::planning)
 sightline_add_fuzzer(fuzz_weights sightline::planning)
 sightline_add_fuzzer(fuzz_urdf sightline::planning)

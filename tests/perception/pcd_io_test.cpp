@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "expect_throws.hpp"
 #include "perception_test_support.hpp"
@@ -126,6 +129,15 @@ TEST(LoadPcd, BadInputNamesTheFileAndTheProblem) {
   EXPECT_THROWS_MESSAGE(load_pcd(short_ascii), InputError, "short.pcd: ");
 }
 
+TEST(SavePcd, UnwritablePathIsAFileError) {
+  const TempDir dir;
+  // PCL throws pcl::IOException here for some formats and returns -1 for others.
+  for (const auto format : {PcdFormat::ascii, PcdFormat::binary, PcdFormat::binary_compressed}) {
+    EXPECT_THROWS_MESSAGE(save_pcd(dir.file("no/such/dir/s.pcd"), small_scan(), format), FileError,
+                          "s.pcd: cannot write the PCD file");
+  }
+}
+
 TEST(LoadPcd, TruncatedBinaryFilesAreRefused) {
   const TempDir dir;
   Scan s = small_scan();
@@ -136,6 +148,162 @@ TEST(LoadPcd, TruncatedBinaryFilesAreRefused) {
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const auto cut = dir.write("cut.pcd", bytes.substr(0, bytes.size() - 10));
     EXPECT_THROWS_MESSAGE(load_pcd(cut), InputError, "cut.pcd: ");
+  }
+}
+
+// A valid two-point ASCII file; each case below breaks one thing in it.
+const std::string kValidAscii =
+    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+struct BadHeader {
+  const char* name;
+  std::string contents;
+  const char* message;
+};
+
+TEST(LoadPcd, HeaderChecksRefuseWhatPclWouldMisread) {
+  const TempDir dir;
+  ASSERT_NO_THROW(static_cast<void>(load_pcd(dir.write("valid.pcd", kValidAscii))));
+  const std::string& v = kValidAscii;
+  const std::vector<BadHeader> cases{
+      {"twice", replaced(v, "WIDTH 2\n", "WIDTH 2\nWIDTH 2\n"), "line 7: WIDTH appears twice"},
+      {"order", replaced(v, "FIELDS x y z\nSIZE 4 4 4\n", "SIZE 4 4 4\nFIELDS x y z\n"),
+       "line 2: SIZE has 3 values for 0 FIELDS"},
+      {"order2", replaced(v, "WIDTH 2\nHEIGHT 1\n", "HEIGHT 1\nWIDTH 2\n"),
+       "line 7: WIDTH comes after HEIGHT"},
+      {"blank", replaced(v, "WIDTH 2\n", "\t \r\nWIDTH 2\n"), "line 6: a blank line of whitespace"},
+      {"nosize", replaced(v, "SIZE 4 4 4\n", ""), "line 3: TYPE before SIZE"},
+      {"notype", replaced(v, "TYPE F F F\n", ""), "no TYPE line"},
+      {"nowidth", replaced(v, "WIDTH 2\n", ""), "no WIDTH line"},
+      {"nopoints", replaced(v, "POINTS 2\n", ""), "no POINTS line"},
+      {"sizelen", replaced(v, "SIZE 4 4 4", "SIZE 4 4"), "line 3: SIZE has 2 values for 3 FIELDS"},
+      {"typelen", replaced(v, "TYPE F F F", "TYPE F F F F"), "line 4: TYPE has 4 values"},
+      {"countlen", replaced(v, "COUNT 1 1 1", "COUNT 1"), "line 5: COUNT has 1 values"},
+      {"size3", replaced(v, "SIZE 4 4 4", "SIZE 4 3 4"), "line 3: SIZE '3' is not 1, 2, 4 or 8"},
+      {"typeq", replaced(v, "TYPE F F F", "TYPE F Q F"), "line 4: TYPE 'Q' is not I, U or F"},
+      {"f2", replaced(v, "SIZE 4 4 4", "SIZE 4 2 4"),
+       "line 4: field 'y' of TYPE F needs SIZE 4 or 8"},
+      {"count0", replaced(v, "COUNT 1 1 1", "COUNT 0 1 1"), "line 5: COUNT '0' is not an integer"},
+      {"manyfields",
+       replaced(
+           v, "FIELDS x y z",
+           "FIELDS x y z" +
+               [] {
+                 std::string f;
+                 for (int i = 0; i < 300; ++i) f += " f" + std::to_string(i);
+                 return f;
+               }()),
+       "line 2: more than 256 FIELDS"},
+      {"widthabc", replaced(v, "WIDTH 2", "WIDTH abc"), "line 6: WIDTH needs a non-negative"},
+      {"widthneg", replaced(v, "WIDTH 2", "WIDTH -1"), "line 6: WIDTH needs a non-negative"},
+      {"width15", replaced(v, "WIDTH 2", "WIDTH 1.5"), "line 6: WIDTH needs a non-negative"},
+      {"huge", replaced(v, "POINTS 2", "POINTS 99999999999"),
+       "line 9: POINTS 99999999999 is above"},
+      {"product", replaced(v, "HEIGHT 1", "HEIGHT 2"),
+       "WIDTH * HEIGHT (2 * 2) differs from POINTS 2"},
+      {"overflow",
+       replaced(replaced(v, "WIDTH 2", "WIDTH 4611686018427387904"), "HEIGHT 1", "HEIGHT 4"),
+       "line 6: WIDTH 4611686018427387904 is above"},
+      {"vp6", replaced(v, "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 1 0 0"),
+       "VIEWPOINT is not a valid pose (line 8: needs 7 numbers"},
+      {"vpnan", replaced(v, "VIEWPOINT 0 0 0 1", "VIEWPOINT nan 0 0 1"),
+       "VIEWPOINT is not a valid pose (line 8: value 'nan' is not a finite number)"},
+      {"vpbig", replaced(v, "VIEWPOINT 0 0 0 1", "VIEWPOINT 1e39 0 0 1"),
+       "VIEWPOINT is not a valid pose (line 8: value '1e39'"},
+      {"vpzero", replaced(v, "VIEWPOINT 0 0 0 1", "VIEWPOINT 0 0 0 0"),
+       "VIEWPOINT is not a valid pose (line 8: zero quaternion)"},
+      {"data", replaced(v, "DATA ascii", "DATA asci"),
+       "PCL cannot read the data (truncated or malformed file): line 10: DATA must be ascii, "
+       "binary"},
+      {"control", replaced(v, "FIELDS x y z", std::string("FIELDS x y\0 z", 13)),
+       "line 2: control or non-ASCII byte"},
+      {"row", replaced(v, "4 5 6\n", "4 5\n"),
+       "PCL cannot read the data (truncated or malformed file): line 12: data row has 2 values, "
+       "the header needs 3"},
+      {"token", replaced(v, "4 5 6\n", "4 5x 6\n"),
+       "PCL cannot read the data (truncated or malformed file): line 12: data value '5x' is not a "
+       "number"},
+      {"extra", v + "7 8 9\n",
+       "PCL cannot read the data (truncated or malformed file): line 13: more data rows than "
+       "POINTS 2"},
+      {"fewer", replaced(v, "4 5 6\n", ""),
+       "PCL cannot read the data (truncated or malformed file): ascii data has 1 rows, POINTS is "
+       "2"},
+      {"lines", replaced(replaced(v, "WIDTH 2", "WIDTH 1000000"), "POINTS 2", "POINTS 1000000"),
+       "PCL cannot read the data (truncated or malformed file): POINTS 1000000 but only 3 data "
+       "lines"},
+      {"binary", replaced(v, "DATA ascii", "DATA binary"),
+       "PCL cannot read the data (truncated or malformed file): binary data is 12 bytes, POINTS "
+       "needs 24"},
+      {"nowords", replaced(v, "DATA ascii\n1 2 3\n4 5 6\n", "DATA binary_compressed\n1234"),
+       "PCL cannot read the data (truncated or malformed file): binary_compressed data has no size "
+       "words"},
+      {"uncompressed",
+       replaced(v, "DATA ascii\n1 2 3\n4 5 6\n",
+                std::string("DATA binary_compressed\n\x04\0\0\0\x19\0\0\0abcd", 35)),
+       "PCL cannot read the data (truncated or malformed file): binary_compressed uncompressed "
+       "size 25 differs from POINTS * point size 24"},
+      {"compressed",
+       replaced(v, "DATA ascii\n1 2 3\n4 5 6\n",
+                std::string("DATA binary_compressed\n\x05\0\0\0\x18\0\0\0abcd", 35)),
+       "PCL cannot read the data (truncated or malformed file): binary_compressed compressed size "
+       "5 does not fit the 4 bytes"},
+      {"afterdata",
+       replaced(v, "DATA ascii\n1 2 3\n4 5 6\n", "DATA binary\nCOLUMNS a b c\n0123456789ab"),
+       "PCL cannot read the data (truncated or malformed file): the binary data after DATA starts "
+       "like a header line"},
+  };
+  for (const auto& c : cases) {
+    const std::string name = std::string(c.name) + ".pcd";
+    const auto file = dir.write(name, c.contents);
+    const std::string expected = name + ": " + c.message;
+    try {
+      static_cast<void>(load_pcd(file));
+      ADD_FAILURE() << c.name << ": loaded";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos)
+          << "expected: " << expected << "\n  actual: " << e.what();
+    }
+  }
+}
+
+TEST(LoadPcd, HeaderLeniencyMatchesPclsWriter) {
+  const TempDir dir;
+  // COUNT and VERSION may be left out (COUNT means 1 each); comments are skipped.
+  std::string no_count = replaced(kValidAscii, "COUNT 1 1 1\n", "");
+  no_count = replaced(no_count, "VERSION 0.7\n", "# a comment\n");
+  EXPECT_EQ(load_pcd(dir.write("nocount.pcd", no_count)).points_in, 2u);
+  // COUNT 2 doubles the values per row.
+  const std::string count2 =
+      replaced(replaced(kValidAscii, "FIELDS x y z", "FIELDS x y z n"), "1 1 1\n", "1 1 1 2\n");
+  const std::string count2_full = replaced(
+      replaced(replaced(count2, "SIZE 4 4 4", "SIZE 4 4 4 4"), "TYPE F F F", "TYPE F F F U"),
+      "1 2 3\n4 5 6\n", "1 2 3 7 8\n4 5 6 7 8\n");
+  EXPECT_EQ(load_pcd(dir.write("count2.pcd", count2_full)).points_W[1].z(), 6.0f);
+}
+
+TEST(LoadPcd, CheckedInScansStillLoad) {
+  std::vector<std::filesystem::path> files;
+  const std::filesystem::path root = SIGHTLINE_SOURCE_DIR;
+  for (const auto& d : std::filesystem::directory_iterator(root / "datasets")) {
+    if (!std::filesystem::is_directory(d.path() / "scans")) continue;
+    for (const auto& f : std::filesystem::directory_iterator(d.path() / "scans")) {
+      if (f.path().extension() == ".pcd") files.push_back(f.path());
+    }
+  }
+  for (const auto& f : std::filesystem::directory_iterator(root / "tests/fuzz/corpus/fuzz_pcd")) {
+    files.push_back(f.path());
+  }
+  ASSERT_GE(files.size(), 10u);
+  for (const auto& f : files) {
+    EXPECT_NO_THROW(static_cast<void>(load_pcd(f, Eigen::Isometry3d::Identity()))) << f;
   }
 }
 
