@@ -298,9 +298,17 @@ TEST(LoadPcd, CheckedInScansStillLoad) {
       if (f.path().extension() == ".pcd") files.push_back(f.path());
     }
   }
+  // The fuzz seeds load, and the inputs that once crashed PCL (regression-*) are refused.
+  std::size_t regressions = 0;
   for (const auto& f : std::filesystem::directory_iterator(root / "tests/fuzz/corpus/fuzz_pcd")) {
-    files.push_back(f.path());
+    if (f.path().filename().string().starts_with("regression-")) {
+      ++regressions;
+      EXPECT_THROW(static_cast<void>(load_pcd(f.path(), Eigen::Isometry3d::Identity())), InputError) << f.path();
+    } else {
+      files.push_back(f.path());
+    }
   }
+  EXPECT_GE(regressions, 10u);
   ASSERT_GE(files.size(), 10u);
   for (const auto& f : files) {
     EXPECT_NO_THROW(static_cast<void>(load_pcd(f, Eigen::Isometry3d::Identity()))) << f;
