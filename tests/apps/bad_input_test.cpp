@@ -10,7 +10,6 @@
 // are not repeated.
 
 #include <memory>
-#include <regex>
 #include <vector>
 
 #include "cli_support.hpp"
@@ -48,6 +47,22 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// Every occurrence (no <regex>: GCC 12 gives false -Wmaybe-uninitialized in it under ASan).
+std::string replaced_all(std::string text, const std::string& from, const std::string& to) {
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) {
+    text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+// The line that starts with `key`, replaced by `line`.
+std::string with_line(std::string text, const std::string& key, const std::string& line) {
+  const auto at = text.find(key);
+  EXPECT_NE(at, std::string::npos) << key;
+  if (at != std::string::npos) text.replace(at, text.find('\n', at) - at, line);
   return text;
 }
 
@@ -523,8 +538,7 @@ TEST_F(BadInput, PcdScans) {
        "type.pcd: field 'x' must be of type F"},
       {build(bad("key.pcd", replaced(valid, "VERSION 0.7", "VERSION 0.7\nCOLOUR red"))),
        "key.pcd: line 3: unknown header entry 'COLOUR'"},
-      {build(bad("zero.pcd", std::regex_replace(valid, std::regex("VIEWPOINT [^\n]*"),
-                                                "VIEWPOINT 0 0 0 0 0 0 0"))),
+      {build(bad("zero.pcd", with_line(valid, "VIEWPOINT ", "VIEWPOINT 0 0 0 0 0 0 0"))),
        "zero.pcd: VIEWPOINT is not a valid pose"},
       {build(bad("data.pcd", replaced(valid, "DATA binary_compressed", "DATA zip"))),
        "data.pcd: PCL cannot read the data"},
@@ -612,10 +626,12 @@ TEST_F(BadInput, SceneBuildOptionFiles) {
 TEST_F(BadInput, ExperimentFiles) {
   // exp3's experiment with its paths made absolute, so that it can be written elsewhere.
   std::string valid = slurp(kExp3 / "experiment.yaml");
-  valid = std::regex_replace(valid, std::regex("\\.\\./robots/"),
-                             (kDatasets / "robots").string() + "/");
-  valid = std::regex_replace(valid, std::regex("(mesh: |\\[|, )(scene|scans)/"),
-                             "$1" + kExp3.string() + "/$2/");
+  valid = replaced_all(valid, "../robots/", (kDatasets / "robots").string() + "/");
+  for (const std::string before : {"mesh: ", "[", ", "}) {
+    for (const std::string folder : {"scene/", "scans/"}) {
+      valid = replaced_all(valid, before + folder, before + kExp3.string() + "/" + folder);
+    }
+  }
   auto eval = [&](const std::string& name, const std::string& text) {
     return "eval " + bad(name + "/experiment.yaml", text) +
            " --quick --queries 1 --no-pictures -o " + out("ev");

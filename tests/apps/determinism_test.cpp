@@ -2,9 +2,10 @@
 // files, edge weights, planned and replanned paths, and the evaluation's whole output folder
 // (timings aside).
 
+#include <cctype>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
+#include <string_view>
 
 #include "cli_support.hpp"
 #include "sightline/geometry/mesh_io.hpp"
@@ -35,9 +36,31 @@ nlohmann::json without_timings(nlohmann::json j) {
   return j;
 }
 
+// Without <regex>: GCC 12 gives false -Wmaybe-uninitialized in it under ASan.
 std::string without_timings(const std::string& text) {
-  static const std::regex duration(R"([0-9][0-9.e+-]* (µs|ms|s|h)\b)");
-  return std::regex_replace(text, duration, "<time>");
+  const auto is_word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; };
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    if (std::isdigit(static_cast<unsigned char>(text[i])) && (i == 0 || !is_word(text[i - 1]))) {
+      std::size_t end = i;
+      while (end < text.size() && std::string_view("0123456789.e+-").find(text[end]) != std::string_view::npos) ++end;
+      for (const std::string unit : {" µs", " ms", " s", " h"}) {
+        const std::size_t after = end + unit.size();
+        if (text.compare(end, unit.size(), unit) == 0 && (after == text.size() || !is_word(text[after]))) {
+          out += "<time>";
+          i = after;
+          break;
+        }
+      }
+      if (i < end) {  // not a duration: keep the number
+        out.append(text, i, end - i);
+        i = end;
+      }
+      continue;
+    }
+    out += text[i++];
+  }
+  return out;
 }
 
 // Every regular file under `root`, by its path relative to it.
