@@ -369,7 +369,11 @@ TEST_F(RobotCli, InterruptedRoadmapBuildLeavesNoFile) {
   const auto err = inputs_.file("interrupt.err");
   const std::string command = "'" + std::string(SIGHTLINE_CLI) + "' roadmap build " + robot() + "--env " + panel() +
                               " --nodes 20000 --k 30 -o " + out("big.slr") + " 2> '" + err.string() +
-                              "' & pid=$!; sleep 1.5; kill -INT $pid; wait $pid";
+                              "' & pid=$!; "
+                              // A background job starts with SIGINT ignored: wait until the handler is in
+                              // (SigCgt has bit 1), however slow the start (ASan on a busy machine).
+                              "until grep -qi '^SigCgt:.*[2367abef]$' /proc/$pid/status 2>/dev/null; do sleep 0.1; done; "
+                              "sleep 1; kill -INT $pid; wait $pid";
   const int status = std::system(command.c_str());  // sh -c: $pid is the shell's
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(err);
