@@ -1,10 +1,10 @@
-// Mesh readers, writers and validation. CGAL's polygon-soup readers and soup repair do the
-// work; this file adds the checks and the diagnostics.
+// Mesh readers, writers and validation. CGAL's polygon-soup readers (PLY, OBJ, STL) and soup
+// repair do the work; ASCII OFF is read here (see read_off); this file adds the checks and the
+// diagnostics.
 
 #include "sightline/geometry/mesh_io.hpp"
 
 #include <CGAL/IO/OBJ.h>
-#include <CGAL/IO/OFF.h>
 #include <CGAL/IO/PLY.h>
 #include <CGAL/IO/STL.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -67,16 +67,17 @@ SurfaceMesh to_surface_mesh(const std::vector<Point3>& points, const Polygons& p
   return mesh;
 }
 
-// CGAL 5.5's PLY reader trusts the header (a malformed one leads it into undefined behaviour,
-// found by tests/fuzz/fuzz_mesh), so the header grammar is checked first; the stream is left
-// where it was. Returns what is wrong, or an empty string.
-// CGAL's OFF scanner reads counts and vertex indices as doubles and converts them to size_t,
-// undefined for negative or huge values (File_scanner_OFF.h): the counts and every face's
-// indices are checked here first, on the text as CGAL will read it (ASCII OFF; binary OFF is
-// refused). Returns the problem, or "" when CGAL may read it; the stream is rewound.
-std::string off_problem(std::istream& in) {
-  const auto start = in.tellg();
-  std::vector<std::pair<std::size_t, std::vector<std::string>>> lines;  // (line number, words), comments dropped
+// ASCII OFF is read here rather than by CGAL: CGAL 5.5's OFF scanner converts counts, vertex
+// indices and colours from double to integer types, which is undefined for negative, huge or
+// NaN values (File_scanner_OFF.h; tests/fuzz/fuzz_mesh found three such inputs), and it
+// accepts a keyword followed by any punctuation. OFF is small enough that reading it exactly
+// costs less than re-checking it for CGAL. Accepted: the keyword [ST][C][N]OFF, with the counts
+// on its line or the next; one vertex per line, whose first three numbers are x y z (normals,
+// colours and texture coordinates after them are ignored); one face per line, "k i1 ... ik"
+// with anything after the indices (a colour) ignored; '#' starts a comment.
+PolygonSoup read_off(std::istream& in, std::string_view source) {
+  const std::string file(source);
+  std::vector<std::pair<std::size_t, std::vector<std::string>>> lines;  // (line number, words)
   std::string line;
   for (std::size_t number = 1; std::getline(in, line); ++number) {
     if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
@@ -85,45 +86,82 @@ std::string off_problem(std::istream& in) {
     for (std::string t; words >> t;) w.push_back(t);
     if (!w.empty()) lines.emplace_back(number, std::move(w));
   }
-  in.clear();
-  in.seekg(start);
+  if (lines.empty()) throw InputError(file + ": empty OFF file");
+  const auto at = [&](std::size_t i) { return file + ": OFF line " + std::to_string(lines[i].first) + ": "; };
   const auto count = [](const std::string& word, std::uint64_t limit) -> std::optional<std::uint64_t> {
     std::uint64_t v = 0;
     const auto [end, error] = std::from_chars(word.data(), word.data() + word.size(), v);
     if (error != std::errc() || end != word.data() + word.size() || v > limit) return std::nullopt;
     return v;
   };
-  if (lines.empty()) return "";  // empty: CGAL fails and the caller says so
-  std::size_t at = 0;
   std::vector<std::string> header = lines[0].second;
-  if (header[0].size() < 3 || header[0].compare(header[0].size() - 3, 3, "OFF") != 0) return "";  // CGAL refuses it
-  if (std::find(header.begin(), header.end(), "BINARY") != header.end()) return "binary OFF is not supported";
-  header.erase(header.begin());
-  if (header.empty()) {
-    if (++at >= lines.size()) return "OFF file without counts";
-    header = lines[at].second;
-  }
-  const std::string where = "OFF line " + std::to_string(lines[at].first) + ": ";
-  if (header.size() < 2) return where + "expected vertex and face counts";
-  const std::uint64_t limit = lines.size();
-  const auto vertices = count(header[0], limit), faces = count(header[1], limit);
-  if (!vertices || !faces) return where + "counts '" + header[0] + " " + header[1] + "' are not counts that fit the file";
-  if (at + 1 + *vertices + *faces > lines.size()) return "truncated OFF file (fewer lines than the counts say)";
-  for (std::size_t f = at + 1 + *vertices; f < at + 1 + *vertices + *faces; ++f) {
-    const auto& [number, w] = lines[f];
-    const std::string face = "OFF line " + std::to_string(number) + ": ";
-    const auto k = count(w[0], 1u << 16);
-    if (!k || w.size() < 1 + *k) return face + "malformed face";
-    for (std::size_t i = 1; i <= *k; ++i) {
-      const auto index = count(w[i], std::numeric_limits<std::uint64_t>::max());
-      if (!index || *index >= *vertices) {
-        return face + "vertex index '" + w[i] + "' is not in [0, " + std::to_string(*vertices) + ")";
-      }
+  const std::string& keyword = header[0];
+  static const std::set<std::string> keywords = {"OFF",   "COFF",   "NOFF",   "CNOFF",
+                                                 "STOFF", "STCOFF", "STNOFF", "STCNOFF"};
+  if (!keywords.count(keyword)) {
+    if (keyword.size() >= 3 && keyword.compare(keyword.size() - 3, 3, "OFF") == 0) {
+      throw InputError(at(0) + "OFF variant '" + keyword + "' is not supported");
     }
+    throw InputError(at(0) + "not an OFF file (it must begin with the keyword OFF)");
   }
-  return "";
+  if (std::find(header.begin(), header.end(), "BINARY") != header.end()) {
+    throw InputError(at(0) + "binary OFF is not supported");
+  }
+  header.erase(header.begin());
+  std::size_t h = 0;
+  if (header.empty()) {
+    if (++h >= lines.size()) throw InputError(file + ": OFF file without counts");
+    header = lines[h].second;
+  }
+  const std::uint64_t limit = lines.size();
+  const auto vertices = header.size() == 3 ? count(header[0], limit) : std::nullopt;
+  const auto faces = header.size() == 3 ? count(header[1], limit) : std::nullopt;
+  if (!vertices || !faces || !count(header[2], std::numeric_limits<std::uint32_t>::max())) {
+    std::string words;
+    for (const auto& w : header) words += (words.empty() ? "" : " ") + w;
+    throw InputError(at(h) + "counts '" + words + "' are not 'vertices faces edges' that fit the file");
+  }
+  if (h + 1 + *vertices + *faces > lines.size()) {
+    throw InputError(file + ": truncated OFF file (fewer lines than the counts say)");
+  }
+  PolygonSoup soup;
+  soup.points.reserve(*vertices);
+  for (std::size_t i = h + 1; i < h + 1 + *vertices; ++i) {
+    const auto& w = lines[i].second;
+    Eigen::Vector3d p;
+    for (int c = 0; c < 3; ++c) {
+      const std::string_view word = c < static_cast<int>(w.size()) ? std::string_view(w[c]) : "";
+      const std::string_view digits = !word.empty() && word[0] == '+' ? word.substr(1) : word;
+      double v = 0.0;
+      const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+      if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v)) {
+        throw InputError(at(i) + "a vertex needs three finite coordinates");
+      }
+      p[c] = v;
+    }
+    soup.points.push_back(p);
+  }
+  soup.polygons.reserve(*faces);
+  for (std::size_t i = h + 1 + *vertices; i < h + 1 + *vertices + *faces; ++i) {
+    const auto& w = lines[i].second;
+    const auto k = count(w[0], 1u << 16);
+    if (!k || w.size() < 1 + *k) throw InputError(at(i) + "malformed face");
+    std::vector<std::size_t> polygon;
+    for (std::size_t j = 1; j <= *k; ++j) {
+      const auto index = count(w[j], std::numeric_limits<std::uint64_t>::max());
+      if (!index || *index >= *vertices) {
+        throw InputError(at(i) + "vertex index '" + w[j] + "' is not in [0, " + std::to_string(*vertices) + ")");
+      }
+      polygon.push_back(*index);
+    }
+    soup.polygons.push_back(std::move(polygon));
+  }
+  return soup;
 }
 
+// CGAL 5.5's PLY reader trusts the header (a malformed one leads it into undefined behaviour,
+// found by tests/fuzz/fuzz_mesh), so the header grammar is checked first; the stream is left
+// where it was. Returns what is wrong, or an empty string.
 std::string ply_header_problem(std::istream& in) {
   const auto start = in.tellg();
   std::string line;
@@ -234,6 +272,10 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
     degenerate += before - polygons.size();
   };
   drop_degenerate();
+  // Duplicates go before triangulation too: two copies of one polygon, opposite ways round,
+  // are a valid two-face mesh that triangulate_faces turns into an invalid one (found by
+  // fuzz_mesh).
+  std::size_t duplicates = PMP::merge_duplicate_polygons_in_polygon_soup(points, polygons);
 
   bool consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
   auto orient = [&] {
@@ -257,6 +299,9 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
     SurfaceMesh mesh = to_surface_mesh(points, polygons);
     const std::size_t faces_before = mesh.number_of_faces();
     PMP::triangulate_faces(mesh);
+    if (!CGAL::is_valid_polygon_mesh(mesh)) {
+      throw InputError(std::string(source) + ": its polygons cannot be triangulated into a valid surface");
+    }
     add(out, MeshDiagnostic::Kind::polygons_triangulated, source,
         plural(faces_before, "polygon") + " triangulated into " +
             plural(mesh.number_of_faces(), "triangle"));
@@ -272,7 +317,8 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
     drop_degenerate();
     consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
   }
-  const std::size_t duplicates = PMP::merge_duplicate_polygons_in_polygon_soup(points, polygons);
+  const std::size_t late_duplicates = PMP::merge_duplicate_polygons_in_polygon_soup(points, polygons);
+  duplicates += late_duplicates;
   degenerate += duplicates;
   if (degenerate > 0) {
     add(out, MeshDiagnostic::Kind::degenerate_faces_removed, source,
@@ -281,7 +327,7 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
   if (polygons.empty()) {
     throw InputError(std::string(source) + ": every face is degenerate (zero area)");
   }
-  if (duplicates > 0) consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
+  if (late_duplicates > 0) consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
   if (!consistent) orient();
 
   SurfaceMesh mesh = to_surface_mesh(points, polygons);
@@ -355,13 +401,7 @@ ValidatedMesh read_mesh(std::istream& in, MeshFormat format, std::string_view so
   const auto quiet = CGAL::parameters::verbose(false);
   bool ok = false;
   switch (format) {
-    case MeshFormat::off: {
-      if (const std::string problem = off_problem(in); !problem.empty()) {
-        throw InputError(std::string(source) + ": " + problem);
-      }
-      ok = CGAL::IO::read_OFF(in, points, polygons, quiet);
-      break;
-    }
+    case MeshFormat::off: return validate_mesh(read_off(in, source), source);
     case MeshFormat::ply: {
       if (const std::string problem = ply_header_problem(in); !problem.empty()) {
         throw InputError(std::string(source) + ": " + problem);

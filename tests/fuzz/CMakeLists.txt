@@ -7,9 +7,12 @@ set(SIGHTLINE_FUZZ_RUNS 3000 CACHE STRING "Inputs per fuzz target in the ctest s
 foreach(library sightline_geometry sightline_planning sightline_perception sightline_eval)
   target_compile_options(${library} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
+# All fuzz targets, so CI can build them without the apps (cmake --build ... --target fuzz_targets).
+add_custom_target(fuzz_targets)
 function(sightline_add_fuzzer name)
   cmake_parse_arguments(fuzz "NO_SMOKE" "" "" ${ARGN})
   add_executable(${name} ${name}.cpp)
+  add_dependencies(fuzz_targets ${name})
   target_link_libraries(${name} PRIVATE ${fuzz_UNPARSED_ARGUMENTS})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)

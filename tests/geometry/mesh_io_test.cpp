@@ -104,6 +104,25 @@ TEST(MeshIo, RemovesDegenerateFacesWithADiagnostic) {
   EXPECT_TRUE(m.closed);
 }
 
+TEST(MeshIo, KeepsOneOfAPolygonRepeatedTheOtherWayRound) {
+  // Two copies of a pentagon, opposite ways round, are a valid two-face mesh that CGAL's
+  // triangulate_faces turns into an invalid one. The copy is dropped before triangulating.
+  PolygonSoup soup{{{0, 0, 0}, {2, 0, 0}, {3, 1, 0}, {1, 2, 0}, {-1, 1, 0}}, {{0, 1, 2, 3, 4}, {4, 3, 2, 1, 0}}};
+  const auto m = validate_mesh(soup, "pillow");
+  EXPECT_TRUE(has(m, Kind::degenerate_faces_removed));
+  EXPECT_TRUE(has(m, Kind::polygons_triangulated));
+  EXPECT_EQ(m.mesh.triangles.size(), 3u);
+  EXPECT_FALSE(m.closed);
+}
+
+TEST(MeshIo, RefusesAPolygonThatCannotBeTriangulated) {
+  // This pentagon folds over itself seen along its normal; triangulate_faces returned an invalid
+  // mesh, and reading its faces then never ended (found by fuzz_mesh).
+  PolygonSoup soup{{{0, 5, 0}, {1, 7.8e10, 0}, {1, 7770, 0}, {1, 0, 0}, {0, 0, 1}}, {{0, 1, 3, 4, 2}}};
+  EXPECT_THROWS_MESSAGE(validate_mesh(soup, "folded"), InputError,
+                        "folded: its polygons cannot be triangulated into a valid surface");
+}
+
 TEST(MeshIo, SplitsNonManifoldEdgeWithADiagnostic) {
   // Two cubes sharing one edge: four faces meet at it.
   auto a = make_box({0, 0, 0}, {1, 1, 1});
@@ -175,25 +194,40 @@ TEST(MeshIo, RefusesNonFiniteAndOutOfRangeAndAllDegenerate) {
       "flat.off: every face is degenerate");
 }
 
-// CGAL's OFF scanner converts counts and indices from double to size_t: negative and huge
-// values are refused before it sees them (found by fuzz_mesh).
+// OFF is read by our own reader because CGAL's scanner converts counts, indices and colours
+// from double to integer types (undefined for negative and huge values, found by fuzz_mesh).
 TEST(MeshIo, RefusesOffCountsAndIndicesCgalCannotRead) {
   test::TempDir dir;
   const std::string corner = "0 0 0\n1 0 0\n0 1 0\n";
   for (const auto& [content, message] : std::vector<std::pair<std::string, std::string>>{
-           {"OFF\n-3 1 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '-3 1'"},
-           {"OFF\n3 1e26 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '3 1e26'"},
+           {"OFF\n-3 1 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '-3 1 0'"},
+           {"OFF\n3 1e26 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '3 1e26 0'"},
            {"OFF\n3 1 0\n" + corner + "3 0 -1 2\n", "OFF line 6: vertex index '-1' is not in [0, 3)"},
            {"OFF\n3 1 0\n" + corner + "3 0 1 2.5\n", "OFF line 6: vertex index '2.5'"},
            {"OFF\n3 1 0\n" + corner + "-3 0 1 2\n", "OFF line 6: malformed face"},
            {"OFF\n3 2 0\n" + corner + "3 0 1 2\n", "truncated OFF file"},
-           {"OFF BINARY\n", "binary OFF is not supported"}}) {
+           {"OFF\n3 1\n" + corner + "3 0 1 2\n", "OFF line 2: counts '3 1' are not"},
+           {"OFF 3 1 0 7\n" + corner + "3 0 1 2\n", "OFF line 1: counts '3 1 0 7'"},
+           {"OFF.\n3 1 0\n" + corner + "3 0 1 2\n", "OFF line 1: not an OFF file"},
+           {"4OFF\n3 1 0\n" + corner + "3 0 1 2\n", "OFF line 1: OFF variant '4OFF' is not supported"},
+           {"OFF\n3 1 0\n0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "OFF line 3: a vertex needs three finite coordinates"},
+           {"OFF\n3 1 0\n0 0 inf\n1 0 0\n0 1 0\n3 0 1 2\n", "OFF line 3: a vertex needs three"},
+           {"OFF\n3 1 0\n" + corner + "3 0 1 555555555555555555555555555555555000000000002\n",
+            "OFF line 6: vertex index '5555"},
+           {"OFF BINARY\n", "OFF line 1: binary OFF is not supported"}}) {
     SCOPED_TRACE(content);
     EXPECT_THROWS_MESSAGE(read_mesh(dir.write("bad.off", content)), InputError, "bad.off: " + message);
   }
   // Comments, counts on the keyword's line and colours after the indices stay readable.
   const auto m = read_mesh(dir.write("ok.off", "OFF 3 1 0 # counts here\n# a comment\n" + corner + "3 0 1 2 255 0 0\n"));
   EXPECT_EQ(m.mesh.triangles.size(), 1u);
+  // Colours and normals after the coordinates are ignored, whatever their values (a colour of
+  // 300.0 made CGAL's scanner convert 76500 to unsigned char).
+  const auto c = read_mesh(dir.write("c.off", "CNOFF\n3 1 0\n0 0 0 0 0 1 300.0 -2 1e9\n+1 0 0 0 0 1 1 1 1\n"
+                                              "0 1.0e0 0 0 0 1 0 0 0\n3 0 1 2 1.5 nan 7\n"));
+  ASSERT_EQ(c.mesh.vertices.size(), 3u);
+  EXPECT_EQ(c.mesh.vertices[1], Eigen::Vector3d(1, 0, 0));
+  EXPECT_EQ(c.mesh.triangles.size(), 1u);
 }
 
 TEST(MeshIo, WriteIsAtomicAndLeavesNoPartialFile) {
