@@ -174,9 +174,9 @@ class HeaderChecker {
     fail("line " + std::to_string(line_) + ": " + what);
   }
 
-  // The messages tests and users already know for bad data and a bad pose.
+  // Bad point data (checked here, before PCL reads it) and a bad pose.
   [[noreturn]] void fail_data(const std::string& what) const {
-    fail("PCL cannot read the data (truncated or malformed file): " + what);
+    fail("malformed point data: " + what);
   }
   [[noreturn]] void fail_viewpoint(const std::string& what) const {
     fail("VIEWPOINT is not a valid pose (line " + std::to_string(line_) + ": " + what + ")");
@@ -485,7 +485,7 @@ Scan load_pcd(const std::filesystem::path& path, const std::optional<Eigen::Isom
     }
   }
   if (status < 0)
-    throw InputError(where(path) + "PCL cannot read the data (truncated or malformed file)");
+    throw InputError(where(path) + "malformed point data (PCL cannot read it)");
   const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
   if (n == 0) throw InputError(where(path) + "the scan has zero points");
   if (cloud.data.size() < n * cloud.point_step) throw InputError(where(path) + "truncated data");

@@ -220,44 +220,44 @@ TEST(LoadPcd, HeaderChecksRefuseWhatPclWouldMisread) {
       {"vpzero", replaced(v, "VIEWPOINT 0 0 0 1", "VIEWPOINT 0 0 0 0"),
        "VIEWPOINT is not a valid pose (line 8: zero quaternion)"},
       {"data", replaced(v, "DATA ascii", "DATA asci"),
-       "PCL cannot read the data (truncated or malformed file): line 10: DATA must be ascii, "
+       "malformed point data: line 10: DATA must be ascii, "
        "binary"},
       {"control", replaced(v, "FIELDS x y z", std::string("FIELDS x y\0 z", 13)),
        "line 2: control or non-ASCII byte"},
       {"row", replaced(v, "4 5 6\n", "4 5\n"),
-       "PCL cannot read the data (truncated or malformed file): line 12: data row has 2 values, "
+       "malformed point data: line 12: data row has 2 values, "
        "the header needs 3"},
       {"token", replaced(v, "4 5 6\n", "4 5x 6\n"),
-       "PCL cannot read the data (truncated or malformed file): line 12: data value '5x' is not a "
+       "malformed point data: line 12: data value '5x' is not a "
        "number"},
       {"extra", v + "7 8 9\n",
-       "PCL cannot read the data (truncated or malformed file): line 13: more data rows than "
+       "malformed point data: line 13: more data rows than "
        "POINTS 2"},
       {"fewer", replaced(v, "4 5 6\n", ""),
-       "PCL cannot read the data (truncated or malformed file): ascii data has 1 rows, POINTS is "
+       "malformed point data: ascii data has 1 rows, POINTS is "
        "2"},
       {"lines", replaced(replaced(v, "WIDTH 2", "WIDTH 1000000"), "POINTS 2", "POINTS 1000000"),
-       "PCL cannot read the data (truncated or malformed file): POINTS 1000000 but only 3 data "
+       "malformed point data: POINTS 1000000 but only 3 data "
        "lines"},
       {"binary", replaced(v, "DATA ascii", "DATA binary"),
-       "PCL cannot read the data (truncated or malformed file): binary data is 12 bytes, POINTS "
+       "malformed point data: binary data is 12 bytes, POINTS "
        "needs 24"},
       {"nowords", replaced(v, "DATA ascii\n1 2 3\n4 5 6\n", "DATA binary_compressed\n1234"),
-       "PCL cannot read the data (truncated or malformed file): binary_compressed data has no size "
+       "malformed point data: binary_compressed data has no size "
        "words"},
       {"uncompressed",
        replaced(v, "DATA ascii\n1 2 3\n4 5 6\n",
                 std::string("DATA binary_compressed\n\x04\0\0\0\x19\0\0\0abcd", 35)),
-       "PCL cannot read the data (truncated or malformed file): binary_compressed uncompressed "
+       "malformed point data: binary_compressed uncompressed "
        "size 25 differs from POINTS * point size 24"},
       {"compressed",
        replaced(v, "DATA ascii\n1 2 3\n4 5 6\n",
                 std::string("DATA binary_compressed\n\x05\0\0\0\x18\0\0\0abcd", 35)),
-       "PCL cannot read the data (truncated or malformed file): binary_compressed compressed size "
+       "malformed point data: binary_compressed compressed size "
        "5 does not fit the 4 bytes"},
       {"afterdata",
        replaced(v, "DATA ascii\n1 2 3\n4 5 6\n", "DATA binary\nCOLUMNS a b c\n0123456789ab"),
-       "PCL cannot read the data (truncated or malformed file): the binary data after DATA starts "
+       "malformed point data: the binary data after DATA starts "
        "like a header line"},
   };
   for (const auto& c : cases) {
@@ -303,7 +303,8 @@ TEST(LoadPcd, CheckedInScansStillLoad) {
   for (const auto& f : std::filesystem::directory_iterator(root / "tests/fuzz/corpus/fuzz_pcd")) {
     if (f.path().filename().string().starts_with("regression-")) {
       ++regressions;
-      EXPECT_THROW(static_cast<void>(load_pcd(f.path(), Eigen::Isometry3d::Identity())), InputError) << f.path();
+      EXPECT_THROW(static_cast<void>(load_pcd(f.path(), Eigen::Isometry3d::Identity())), InputError)
+          << f.path();
     } else {
       files.push_back(f.path());
     }
