@@ -12,7 +12,6 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
-#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
@@ -40,7 +39,8 @@ using Polygons = std::vector<std::vector<std::size_t>>;
 
 std::string plural(std::size_t n, const std::string& word) {
   if (n == 1) return "1 " + word;
-  const bool ex = word.size() >= 2 && word.compare(word.size() - 2, 2, "ex") == 0;  // vertex -> vertices
+  const bool ex =
+      word.size() >= 2 && word.compare(word.size() - 2, 2, "ex") == 0;  // vertex -> vertices
   return std::to_string(n) + " " + (ex ? word.substr(0, word.size() - 2) + "ices" : word + "s");
 }
 
@@ -59,6 +59,59 @@ bool clean_polygon(std::vector<std::size_t>& polygon) {
   polygon = std::move(cleaned);
   return std::set<std::size_t>(polygon.begin(), polygon.end()).size() >= 3 &&
          polygon.size() == std::set<std::size_t>(polygon.begin(), polygon.end()).size();
+}
+
+// Ear clipping of one polygon, in the plane of its Newell normal, keeping its winding. Written
+// here because CGAL 5.5's triangulate_faces, given a polygon that folds over itself in its
+// projection, returned invalid meshes and read through a null pointer inside its constrained
+// triangulation (found by fuzz_mesh); ear clipping always ends with n - 2 triangles. Where no
+// ear is left (a self-overlapping remainder) the rest is fanned: the triangles may overlap, and
+// the mesh checks after this see the surface as it is.
+std::vector<std::vector<std::size_t>> triangulate_polygon(const std::vector<Point3>& points,
+                                                          const std::vector<std::size_t>& polygon) {
+  const auto at = [&](std::size_t v) { return internal::to_eigen(points[polygon[v]]); };
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < polygon.size(); ++i)
+    normal += at(i).cross(at((i + 1) % polygon.size()));
+  const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.normalized().cross(u);
+  std::vector<Eigen::Vector2d> flat;
+  for (std::size_t i = 0; i < polygon.size(); ++i) flat.emplace_back(at(i).dot(u), at(i).dot(v));
+  const auto cross = [&](std::size_t a, std::size_t b, std::size_t c) {
+    const Eigen::Vector2d ab = flat[b] - flat[a], ac = flat[c] - flat[a];
+    return ab.x() * ac.y() - ab.y() * ac.x();
+  };
+  std::vector<std::size_t> left(polygon.size());
+  for (std::size_t i = 0; i < left.size(); ++i) left[i] = i;
+  std::vector<std::vector<std::size_t>> triangles;
+  const auto emit = [&](std::size_t a, std::size_t b, std::size_t c) {
+    triangles.push_back({polygon[a], polygon[b], polygon[c]});
+  };
+  while (left.size() > 3) {
+    bool clipped = false;
+    for (std::size_t i = 0; i < left.size() && !clipped; ++i) {
+      const std::size_t a = left[(i + left.size() - 1) % left.size()], b = left[i],
+                        c = left[(i + 1) % left.size()];
+      if (!(cross(a, b, c) > 0.0)) continue;  // reflex or flat (also when the normal is zero)
+      bool empty = true;
+      for (std::size_t p : left) {
+        if (p != a && p != b && p != c && cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 &&
+            cross(c, a, p) >= 0.0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      emit(a, b, c);
+      left.erase(left.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    if (!clipped) {
+      for (std::size_t i = 1; i + 1 < left.size(); ++i) emit(left[0], left[i], left[i + 1]);
+      return triangles;
+    }
+  }
+  emit(left[0], left[1], left[2]);
+  return triangles;
 }
 
 SurfaceMesh to_surface_mesh(const std::vector<Point3>& points, const Polygons& polygons) {
@@ -87,8 +140,11 @@ PolygonSoup read_off(std::istream& in, std::string_view source) {
     if (!w.empty()) lines.emplace_back(number, std::move(w));
   }
   if (lines.empty()) throw InputError(file + ": empty OFF file");
-  const auto at = [&](std::size_t i) { return file + ": OFF line " + std::to_string(lines[i].first) + ": "; };
-  const auto count = [](const std::string& word, std::uint64_t limit) -> std::optional<std::uint64_t> {
+  const auto at = [&](std::size_t i) {
+    return file + ": OFF line " + std::to_string(lines[i].first) + ": ";
+  };
+  const auto count = [](const std::string& word,
+                        std::uint64_t limit) -> std::optional<std::uint64_t> {
     std::uint64_t v = 0;
     const auto [end, error] = std::from_chars(word.data(), word.data() + word.size(), v);
     if (error != std::errc() || end != word.data() + word.size() || v > limit) return std::nullopt;
@@ -119,7 +175,8 @@ PolygonSoup read_off(std::istream& in, std::string_view source) {
   if (!vertices || !faces || !count(header[2], std::numeric_limits<std::uint32_t>::max())) {
     std::string words;
     for (const auto& w : header) words += (words.empty() ? "" : " ") + w;
-    throw InputError(at(h) + "counts '" + words + "' are not 'vertices faces edges' that fit the file");
+    throw InputError(at(h) + "counts '" + words +
+                     "' are not 'vertices faces edges' that fit the file");
   }
   if (h + 1 + *vertices + *faces > lines.size()) {
     throw InputError(file + ": truncated OFF file (fewer lines than the counts say)");
@@ -134,7 +191,8 @@ PolygonSoup read_off(std::istream& in, std::string_view source) {
       const std::string_view digits = !word.empty() && word[0] == '+' ? word.substr(1) : word;
       double v = 0.0;
       const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-      if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v)) {
+      if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() ||
+          !std::isfinite(v)) {
         throw InputError(at(i) + "a vertex needs three finite coordinates");
       }
       p[c] = v;
@@ -150,7 +208,8 @@ PolygonSoup read_off(std::istream& in, std::string_view source) {
     for (std::size_t j = 1; j <= *k; ++j) {
       const auto index = count(w[j], std::numeric_limits<std::uint64_t>::max());
       if (!index || *index >= *vertices) {
-        throw InputError(at(i) + "vertex index '" + w[j] + "' is not in [0, " + std::to_string(*vertices) + ")");
+        throw InputError(at(i) + "vertex index '" + w[j] + "' is not in [0, " +
+                         std::to_string(*vertices) + ")");
       }
       polygon.push_back(*index);
     }
@@ -182,22 +241,26 @@ std::string ply_header_problem(std::istream& in) {
     if (w.empty()) return at + "empty";
     if (w[0] == "comment" || w[0] == "obj_info") continue;
     if (w[0] == "format") {
-      if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian")) {
+      if (w.size() != 3 ||
+          (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian")) {
         return at + "malformed format line";
       }
       format = true;
     } else if (w[0] == "element") {
-      if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos || w[2].size() > 12) {
+      if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos ||
+          w[2].size() > 12) {
         return at + "malformed element line";
       }
       in_element = true;
       ++elements;
     } else if (w[0] == "property") {
       if (!in_element) return at + "property before any element";
-      if (!(w.size() == 3 || (w.size() == 5 && w[1] == "list"))) return at + "malformed property line";
+      if (!(w.size() == 3 || (w.size() == 5 && w[1] == "list")))
+        return at + "malformed property line";
       // CGAL reads vertex coordinates as float or double only (anything else crashes it).
       const bool coordinate = w.size() == 3 && (w[2] == "x" || w[2] == "y" || w[2] == "z");
-      if (coordinate && w[1] != "float" && w[1] != "double" && w[1] != "float32" && w[1] != "float64") {
+      if (coordinate && w[1] != "float" && w[1] != "double" && w[1] != "float32" &&
+          w[1] != "float64") {
         return at + "coordinate '" + w[2] + "' of type '" + w[1] + "' (expected float or double)";
       }
     } else if (w[0] == "end_header") {
@@ -244,8 +307,9 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
     for (std::size_t v : soup.polygons[f]) {
       if (v >= soup.points.size()) {
-        throw InputError(std::string(source) + ": face " + std::to_string(f) + " refers to vertex " +
-                         std::to_string(v) + " of " + std::to_string(soup.points.size()));
+        throw InputError(std::string(source) + ": face " + std::to_string(f) +
+                         " refers to vertex " + std::to_string(v) + " of " +
+                         std::to_string(soup.points.size()));
       }
     }
   }
@@ -272,13 +336,37 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
     degenerate += before - polygons.size();
   };
   drop_degenerate();
-  // Duplicates go before triangulation too: two copies of one polygon, opposite ways round,
-  // are a valid two-face mesh that triangulate_faces turns into an invalid one (found by
-  // fuzz_mesh).
+  // Duplicates are merged before triangulating (two copies of a polygon may be cut along
+  // different diagonals) and after (a quad and a triangle of it).
   std::size_t duplicates = PMP::merge_duplicate_polygons_in_polygon_soup(points, polygons);
 
-  bool consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
-  auto orient = [&] {
+  std::size_t polygons_before = 0;
+  Polygons triangles;
+  for (const auto& polygon : polygons) {
+    if (polygon.size() == 3) {
+      triangles.push_back(polygon);
+    } else {
+      ++polygons_before;
+      for (auto& t : triangulate_polygon(points, polygon)) triangles.push_back(std::move(t));
+    }
+  }
+  if (polygons_before > 0) {
+    add(out, MeshDiagnostic::Kind::polygons_triangulated, source,
+        plural(polygons_before, "polygon") + " triangulated into " +
+            plural(triangles.size() - (polygons.size() - polygons_before), "triangle"));
+    polygons = std::move(triangles);
+    drop_degenerate();
+  }
+  duplicates += PMP::merge_duplicate_polygons_in_polygon_soup(points, polygons);
+  degenerate += duplicates;
+  if (degenerate > 0) {
+    add(out, MeshDiagnostic::Kind::degenerate_faces_removed, source,
+        plural(degenerate, "degenerate or duplicate face") + " removed");
+  }
+  if (polygons.empty()) {
+    throw InputError(std::string(source) + ": every face is degenerate (zero area)");
+  }
+  if (!PMP::is_polygon_soup_a_polygon_mesh(polygons)) {
     const std::size_t before = points.size();
     PMP::orient_polygon_soup(points, polygons);
     if (points.size() > before) {
@@ -289,46 +377,7 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
       add(out, MeshDiagnostic::Kind::orientation_made_consistent, source,
           "inconsistent face orientation repaired");
     }
-    consistent = true;
-  };
-
-  const bool has_polygons = std::any_of(polygons.begin(), polygons.end(),
-                                        [](const auto& p) { return p.size() > 3; });
-  if (has_polygons) {
-    if (!consistent) orient();
-    SurfaceMesh mesh = to_surface_mesh(points, polygons);
-    const std::size_t faces_before = mesh.number_of_faces();
-    PMP::triangulate_faces(mesh);
-    if (!CGAL::is_valid_polygon_mesh(mesh)) {
-      throw InputError(std::string(source) + ": its polygons cannot be triangulated into a valid surface");
-    }
-    add(out, MeshDiagnostic::Kind::polygons_triangulated, source,
-        plural(faces_before, "polygon") + " triangulated into " +
-            plural(mesh.number_of_faces(), "triangle"));
-    points.assign(mesh.points().begin(), mesh.points().end());
-    polygons.clear();
-    for (auto f : mesh.faces()) {
-      std::vector<std::size_t> triangle;
-      for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) triangle.push_back(v.idx());
-      polygons.push_back(std::move(triangle));
-    }
-    // triangulate_faces leaves faces it cannot triangulate (e.g. zero-area polygons).
-    degenerate += static_cast<std::size_t>(std::erase_if(polygons, [](const auto& p) { return p.size() != 3; }));
-    drop_degenerate();
-    consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
   }
-  const std::size_t late_duplicates = PMP::merge_duplicate_polygons_in_polygon_soup(points, polygons);
-  duplicates += late_duplicates;
-  degenerate += duplicates;
-  if (degenerate > 0) {
-    add(out, MeshDiagnostic::Kind::degenerate_faces_removed, source,
-        plural(degenerate, "degenerate or duplicate face") + " removed");
-  }
-  if (polygons.empty()) {
-    throw InputError(std::string(source) + ": every face is degenerate (zero area)");
-  }
-  if (late_duplicates > 0) consistent = PMP::is_polygon_soup_a_polygon_mesh(polygons);
-  if (!consistent) orient();
 
   SurfaceMesh mesh = to_surface_mesh(points, polygons);
   auto component_of = mesh.add_property_map<SurfaceMesh::Face_index, std::size_t>("f:cc", 0).first;
@@ -401,7 +450,8 @@ ValidatedMesh read_mesh(std::istream& in, MeshFormat format, std::string_view so
   const auto quiet = CGAL::parameters::verbose(false);
   bool ok = false;
   switch (format) {
-    case MeshFormat::off: return validate_mesh(read_off(in, source), source);
+    case MeshFormat::off:
+      return validate_mesh(read_off(in, source), source);
     case MeshFormat::ply: {
       if (const std::string problem = ply_header_problem(in); !problem.empty()) {
         throw InputError(std::string(source) + ": " + problem);
@@ -409,8 +459,12 @@ ValidatedMesh read_mesh(std::istream& in, MeshFormat format, std::string_view so
       ok = CGAL::IO::read_PLY(in, points, polygons, quiet);
       break;
     }
-    case MeshFormat::obj: ok = CGAL::IO::read_OBJ(in, points, polygons, quiet); break;
-    case MeshFormat::stl: ok = CGAL::IO::read_STL(in, points, polygons, quiet); break;
+    case MeshFormat::obj:
+      ok = CGAL::IO::read_OBJ(in, points, polygons, quiet);
+      break;
+    case MeshFormat::stl:
+      ok = CGAL::IO::read_STL(in, points, polygons, quiet);
+      break;
   }
   if (!ok) throw InputError(std::string(source) + ": malformed or truncated mesh file");
   PolygonSoup soup;
@@ -443,9 +497,15 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
     const auto precise = CGAL::parameters::stream_precision(17);
     bool ok = false;
     switch (format) {
-      case MeshFormat::off: ok = CGAL::IO::write_OFF(os, points, triangles, precise); break;
-      case MeshFormat::ply: ok = CGAL::IO::write_PLY(os, points, triangles, precise); break;
-      case MeshFormat::obj: ok = CGAL::IO::write_OBJ(os, points, triangles, precise); break;
+      case MeshFormat::off:
+        ok = CGAL::IO::write_OFF(os, points, triangles, precise);
+        break;
+      case MeshFormat::ply:
+        ok = CGAL::IO::write_PLY(os, points, triangles, precise);
+        break;
+      case MeshFormat::obj:
+        ok = CGAL::IO::write_OBJ(os, points, triangles, precise);
+        break;
       case MeshFormat::stl:
         CGAL::IO::set_mode(os, CGAL::IO::BINARY);
         ok = CGAL::IO::write_STL(os, points, triangles);
@@ -474,8 +534,8 @@ void write_coloured_ply(const std::filesystem::path& path, const TriangleMesh& m
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
       const auto& t = mesh.triangles[f];
       const auto& c = face_colours[f];
-      os << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << ' ' << int{c.r} << ' ' << int{c.g}
-         << ' ' << int{c.b} << '\n';
+      os << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << ' ' << int{c.r} << ' ' << int{c.g} << ' '
+         << int{c.b} << '\n';
     }
   });
 }

@@ -96,8 +96,8 @@ TEST(MeshIo, RemovesDegenerateFacesWithADiagnostic) {
   auto box = make_box({0, 0, 0}, {1, 1, 1});
   box.vertices.push_back({0.5, 0, 0});
   const auto mid = static_cast<std::uint32_t>(box.vertices.size() - 1);
-  box.triangles.push_back({0, 0, 1});                                       // repeated vertex
-  box.triangles.push_back({0, mid, 1});                                     // collinear, zero area
+  box.triangles.push_back({0, 0, 1});    // repeated vertex
+  box.triangles.push_back({0, mid, 1});  // collinear, zero area
   const auto m = validate_mesh(box, "sliver");
   EXPECT_TRUE(has(m, Kind::degenerate_faces_removed));
   EXPECT_EQ(m.mesh.triangles.size(), 12u);
@@ -105,9 +105,10 @@ TEST(MeshIo, RemovesDegenerateFacesWithADiagnostic) {
 }
 
 TEST(MeshIo, KeepsOneOfAPolygonRepeatedTheOtherWayRound) {
-  // Two copies of a pentagon, opposite ways round, are a valid two-face mesh that CGAL's
-  // triangulate_faces turns into an invalid one. The copy is dropped before triangulating.
-  PolygonSoup soup{{{0, 0, 0}, {2, 0, 0}, {3, 1, 0}, {1, 2, 0}, {-1, 1, 0}}, {{0, 1, 2, 3, 4}, {4, 3, 2, 1, 0}}};
+  // Two copies of a pentagon, opposite ways round (CGAL's triangulate_faces made an invalid
+  // mesh of them): one is dropped before triangulating.
+  PolygonSoup soup{{{0, 0, 0}, {2, 0, 0}, {3, 1, 0}, {1, 2, 0}, {-1, 1, 0}},
+                   {{0, 1, 2, 3, 4}, {4, 3, 2, 1, 0}}};
   const auto m = validate_mesh(soup, "pillow");
   EXPECT_TRUE(has(m, Kind::degenerate_faces_removed));
   EXPECT_TRUE(has(m, Kind::polygons_triangulated));
@@ -115,12 +116,45 @@ TEST(MeshIo, KeepsOneOfAPolygonRepeatedTheOtherWayRound) {
   EXPECT_FALSE(m.closed);
 }
 
-TEST(MeshIo, RefusesAPolygonThatCannotBeTriangulated) {
-  // This pentagon folds over itself seen along its normal; triangulate_faces returned an invalid
-  // mesh, and reading its faces then never ended (found by fuzz_mesh).
-  PolygonSoup soup{{{0, 5, 0}, {1, 7.8e10, 0}, {1, 7770, 0}, {1, 0, 0}, {0, 0, 1}}, {{0, 1, 3, 4, 2}}};
-  EXPECT_THROWS_MESSAGE(validate_mesh(soup, "folded"), InputError,
-                        "folded: its polygons cannot be triangulated into a valid surface");
+// Polygons are cut by ear clipping (CGAL's triangulate_faces read through a null pointer on a
+// polygon that folds over itself, found by fuzz_mesh). Oracle: the triangles of a simple
+// polygon cover exactly its area, keep its winding, and number n - 2.
+TEST(MeshIo, TriangulatesNonConvexAndFoldedPolygons) {
+  // An L-shaped hexagon and a star-shaped octagon, tilted out of the xy plane.
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const std::vector<std::vector<Eigen::Vector2d>> shapes = {
+      {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}},
+      {{0, -3}, {1, -1}, {3, 0}, {1, 1}, {0, 3}, {-1, 1}, {-3, 0}, {-1, -1}}};
+  for (const auto& shape : shapes) {
+    PolygonSoup soup;
+    double area = 0.0;
+    for (std::size_t i = 0; i < shape.size(); ++i) {
+      soup.points.push_back(tilt * Eigen::Vector3d(shape[i].x(), shape[i].y(), 0.0));
+      const auto& a = shape[i];
+      const auto& b = shape[(i + 1) % shape.size()];
+      area += 0.5 * (a.x() * b.y() - a.y() * b.x());
+    }
+    soup.polygons.push_back({});
+    for (std::size_t i = 0; i < shape.size(); ++i) soup.polygons.back().push_back(i);
+    const auto m = validate_mesh(soup, "polygon");
+    ASSERT_EQ(m.mesh.triangles.size(), shape.size() - 2);
+    Eigen::Vector3d covered = Eigen::Vector3d::Zero();  // sum of signed triangle areas, as vectors
+    for (const auto& t : m.mesh.triangles) {
+      const auto& v = m.mesh.vertices;
+      const Eigen::Vector3d n = 0.5 * (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]);
+      EXPECT_GT(n.dot(tilt.col(2)), 0.0);  // every triangle keeps the polygon's winding
+      covered += n;
+    }
+    EXPECT_NEAR(covered.norm(), area, 1e-9);
+  }
+  // Folded over itself in its projection, with one coordinate 10 orders above the rest: still
+  // n - 2 triangles, and a valid mesh.
+  PolygonSoup folded{{{0, 5, 0}, {1, 7.8e10, 0}, {1, 7770, 0}, {1, 0, 0}, {0, 0, 1}},
+                     {{0, 1, 3, 4, 2}}};
+  const auto m = validate_mesh(folded, "folded");
+  EXPECT_LE(m.mesh.triangles.size(), 3u);
+  EXPECT_GE(m.mesh.triangles.size(), 1u);
 }
 
 TEST(MeshIo, SplitsNonManifoldEdgeWithADiagnostic) {
@@ -144,38 +178,47 @@ TEST(MeshIo, RefusesMissingEmptyMalformedAndUnknownFiles) {
   for (const char* name : {"empty.off", "empty.ply", "empty.obj", "empty.stl"}) {
     EXPECT_THROWS_MESSAGE(read_mesh(dir.write(name, "")), InputError, name);
   }
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("garbage.off", "OFF\nthis is not a mesh\n")), InputError,
-                        "garbage.off");
+  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("garbage.off", "OFF\nthis is not a mesh\n")),
+                        InputError, "garbage.off");
   EXPECT_THROWS_MESSAGE(read_mesh(dir.write("garbage.ply", "ply\nformat ascii 1.0\nbogus\n")),
                         InputError, "garbage.ply");
   EXPECT_THROWS_MESSAGE(read_mesh(dir.write("garbage.stl", std::string(90, '\x01'))), InputError,
                         "garbage.stl");
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("garbage.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n")), InputError,
-                        "garbage.obj");
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("words.obj", "hello world\n")), InputError, "words.obj");
+  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("garbage.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n")),
+                        InputError, "garbage.obj");
+  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("words.obj", "hello world\n")), InputError,
+                        "words.obj");
   // Truncated: the header promises more faces than there are.
   const std::string truncated = std::string(kCubeOff).substr(0, std::string(kCubeOff).size() - 40);
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("truncated.off", truncated)), InputError, "truncated.off");
+  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("truncated.off", truncated)), InputError,
+                        "truncated.off");
   // A binary STL cut short.
   write_mesh(dir.file("full.stl"), make_box({0, 0, 0}, {1, 1, 1}));
   std::ifstream in(dir.file("full.stl"), std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("cut.stl", bytes.substr(0, bytes.size() / 2))), InputError,
-                        "cut.stl");
+  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("cut.stl", bytes.substr(0, bytes.size() / 2))),
+                        InputError, "cut.stl");
 }
 
 TEST(MeshIo, RefusesPlyHeadersCgalWouldMisread) {
   // Both crashed CGAL 5.5's PLY reader (found by tests/fuzz/fuzz_mesh).
   test::TempDir dir;
-  const std::string body = "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string body =
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 "
+      "0 1 2\n";
   EXPECT_THROWS_MESSAGE(
-      read_mesh(dir.write("int.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty int x\nproperty int y\n"
-                                     "property int z\n" + body)),
+      read_mesh(
+          dir.write("int.ply",
+                    "ply\nformat ascii 1.0\nelement vertex 3\nproperty int x\nproperty int y\n"
+                    "property int z\n" +
+                        body)),
       InputError, "int.ply: PLY header line 4: coordinate 'x' of type 'int'");
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("junk.ply", "ply\nformat ascii 1.0\nelement\x01pl vertex 3\n" + body)),
-                        InputError, "junk.ply: PLY header line 3");
-  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("open.ply", "ply\nformat ascii 1.0\nelement vertex 3\n")), InputError,
-                        "no end_header");
+  EXPECT_THROWS_MESSAGE(
+      read_mesh(dir.write("junk.ply", "ply\nformat ascii 1.0\nelement\x01pl vertex 3\n" + body)),
+      InputError, "junk.ply: PLY header line 3");
+  EXPECT_THROWS_MESSAGE(
+      read_mesh(dir.write("open.ply", "ply\nformat ascii 1.0\nelement vertex 3\n")), InputError,
+      "no end_header");
 }
 
 TEST(MeshIo, RefusesNonFiniteAndOutOfRangeAndAllDegenerate) {
@@ -202,29 +245,35 @@ TEST(MeshIo, RefusesOffCountsAndIndicesCgalCannotRead) {
   for (const auto& [content, message] : std::vector<std::pair<std::string, std::string>>{
            {"OFF\n-3 1 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '-3 1 0'"},
            {"OFF\n3 1e26 0\n" + corner + "3 0 1 2\n", "OFF line 2: counts '3 1e26 0'"},
-           {"OFF\n3 1 0\n" + corner + "3 0 -1 2\n", "OFF line 6: vertex index '-1' is not in [0, 3)"},
+           {"OFF\n3 1 0\n" + corner + "3 0 -1 2\n",
+            "OFF line 6: vertex index '-1' is not in [0, 3)"},
            {"OFF\n3 1 0\n" + corner + "3 0 1 2.5\n", "OFF line 6: vertex index '2.5'"},
            {"OFF\n3 1 0\n" + corner + "-3 0 1 2\n", "OFF line 6: malformed face"},
            {"OFF\n3 2 0\n" + corner + "3 0 1 2\n", "truncated OFF file"},
            {"OFF\n3 1\n" + corner + "3 0 1 2\n", "OFF line 2: counts '3 1' are not"},
            {"OFF 3 1 0 7\n" + corner + "3 0 1 2\n", "OFF line 1: counts '3 1 0 7'"},
            {"OFF.\n3 1 0\n" + corner + "3 0 1 2\n", "OFF line 1: not an OFF file"},
-           {"4OFF\n3 1 0\n" + corner + "3 0 1 2\n", "OFF line 1: OFF variant '4OFF' is not supported"},
-           {"OFF\n3 1 0\n0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "OFF line 3: a vertex needs three finite coordinates"},
+           {"4OFF\n3 1 0\n" + corner + "3 0 1 2\n",
+            "OFF line 1: OFF variant '4OFF' is not supported"},
+           {"OFF\n3 1 0\n0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+            "OFF line 3: a vertex needs three finite coordinates"},
            {"OFF\n3 1 0\n0 0 inf\n1 0 0\n0 1 0\n3 0 1 2\n", "OFF line 3: a vertex needs three"},
            {"OFF\n3 1 0\n" + corner + "3 0 1 555555555555555555555555555555555000000000002\n",
             "OFF line 6: vertex index '5555"},
            {"OFF BINARY\n", "OFF line 1: binary OFF is not supported"}}) {
     SCOPED_TRACE(content);
-    EXPECT_THROWS_MESSAGE(read_mesh(dir.write("bad.off", content)), InputError, "bad.off: " + message);
+    EXPECT_THROWS_MESSAGE(read_mesh(dir.write("bad.off", content)), InputError,
+                          "bad.off: " + message);
   }
   // Comments, counts on the keyword's line and colours after the indices stay readable.
-  const auto m = read_mesh(dir.write("ok.off", "OFF 3 1 0 # counts here\n# a comment\n" + corner + "3 0 1 2 255 0 0\n"));
+  const auto m = read_mesh(
+      dir.write("ok.off", "OFF 3 1 0 # counts here\n# a comment\n" + corner + "3 0 1 2 255 0 0\n"));
   EXPECT_EQ(m.mesh.triangles.size(), 1u);
   // Colours and normals after the coordinates are ignored, whatever their values (a colour of
   // 300.0 made CGAL's scanner convert 76500 to unsigned char).
-  const auto c = read_mesh(dir.write("c.off", "CNOFF\n3 1 0\n0 0 0 0 0 1 300.0 -2 1e9\n+1 0 0 0 0 1 1 1 1\n"
-                                              "0 1.0e0 0 0 0 1 0 0 0\n3 0 1 2 1.5 nan 7\n"));
+  const auto c = read_mesh(dir.write("c.off",
+                                     "CNOFF\n3 1 0\n0 0 0 0 0 1 300.0 -2 1e9\n+1 0 0 0 0 1 1 1 1\n"
+                                     "0 1.0e0 0 0 0 1 0 0 0\n3 0 1 2 1.5 nan 7\n"));
   ASSERT_EQ(c.mesh.vertices.size(), 3u);
   EXPECT_EQ(c.mesh.vertices[1], Eigen::Vector3d(1, 0, 0));
   EXPECT_EQ(c.mesh.triangles.size(), 1u);
