@@ -67,6 +67,9 @@ bool clean_polygon(std::vector<std::size_t>& polygon) {
 // triangulation (found by fuzz_mesh); ear clipping always ends with n - 2 triangles. Where no
 // ear is left (a self-overlapping remainder) the rest is fanned: the triangles may overlap, and
 // the mesh checks after this see the surface as it is.
+// Ear clipping costs O(n^2) per polygon; faces beyond this are refused.
+constexpr std::size_t kMaxPolygonVertices = 4096;
+
 std::vector<std::vector<std::size_t>> triangulate_polygon(const std::vector<Point3>& points,
                                                           const std::vector<std::size_t>& polygon) {
   const auto at = [&](std::size_t v) { return internal::to_eigen(points[polygon[v]]); };
@@ -86,28 +89,30 @@ std::vector<std::vector<std::size_t>> triangulate_polygon(const std::vector<Poin
   const auto emit = [&](std::size_t a, std::size_t b, std::size_t c) {
     triangles.push_back({polygon[a], polygon[b], polygon[c]});
   };
-  while (left.size() > 3) {
-    bool clipped = false;
-    for (std::size_t i = 0; i < left.size() && !clipped; ++i) {
-      const std::size_t a = left[(i + left.size() - 1) % left.size()], b = left[i],
-                        c = left[(i + 1) % left.size()];
-      if (!(cross(a, b, c) > 0.0)) continue;  // reflex or flat (also when the normal is zero)
-      bool empty = true;
-      for (std::size_t p : left) {
-        if (p != a && p != b && p != c && cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 &&
-            cross(c, a, p) >= 0.0) {
-          empty = false;
-          break;
-        }
-      }
-      if (!empty) continue;
+  // The scan goes on from the last ear (one step back, as that vertex may have become one), so
+  // a convex polygon costs one emptiness test per triangle.
+  for (std::size_t i = 0, misses = 0; left.size() > 3;) {
+    if (misses == left.size()) {
+      for (std::size_t k = 1; k + 1 < left.size(); ++k) emit(left[0], left[k], left[k + 1]);
+      return triangles;
+    }
+    i %= left.size();
+    const std::size_t a = left[(i + left.size() - 1) % left.size()], b = left[i],
+                      c = left[(i + 1) % left.size()];
+    bool ear = cross(a, b, c) > 0.0;  // not reflex or flat (also false when the normal is zero)
+    for (std::size_t k = 0; ear && k < left.size(); ++k) {
+      const std::size_t p = left[k];
+      ear = p == a || p == b || p == c || cross(a, b, p) < 0.0 || cross(b, c, p) < 0.0 ||
+            cross(c, a, p) < 0.0;
+    }
+    if (ear) {
       emit(a, b, c);
       left.erase(left.begin() + static_cast<std::ptrdiff_t>(i));
-      clipped = true;
-    }
-    if (!clipped) {
-      for (std::size_t i = 1; i + 1 < left.size(); ++i) emit(left[0], left[i], left[i + 1]);
-      return triangles;
+      i += left.size() - 1;
+      misses = 0;
+    } else {
+      ++i;
+      ++misses;
     }
   }
   emit(left[0], left[1], left[2]);
@@ -305,6 +310,11 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
     }
   }
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
+    if (soup.polygons[f].size() > kMaxPolygonVertices) {
+      throw InputError(std::string(source) + ": face " + std::to_string(f) + " has " +
+                       plural(soup.polygons[f].size(), "vertex") + " (at most " +
+                       std::to_string(kMaxPolygonVertices) + " are supported)");
+    }
     for (std::size_t v : soup.polygons[f]) {
       if (v >= soup.points.size()) {
         throw InputError(std::string(source) + ": face " + std::to_string(f) +

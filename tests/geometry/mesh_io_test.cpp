@@ -148,6 +148,22 @@ TEST(MeshIo, TriangulatesNonConvexAndFoldedPolygons) {
     }
     EXPECT_NEAR(covered.norm(), area, 1e-9);
   }
+  // A convex 4096-gon is cut into a fan of 4094; one more vertex is refused.
+  for (const std::size_t n : {4096u, 4097u}) {
+    PolygonSoup circle;
+    circle.polygons.push_back({});
+    for (std::size_t i = 0; i < n; ++i) {
+      const double angle = 2.0 * M_PI * static_cast<double>(i) / static_cast<double>(n);
+      circle.points.emplace_back(std::cos(angle), std::sin(angle), 0.0);
+      circle.polygons.back().push_back(i);
+    }
+    if (n == 4096) {
+      EXPECT_EQ(validate_mesh(circle, "circle").mesh.triangles.size(), n - 2);
+    } else {
+      EXPECT_THROWS_MESSAGE(validate_mesh(circle, "circle"), InputError,
+                            "circle: face 0 has 4097 vertices (at most 4096 are supported)");
+    }
+  }
   // Folded over itself in its projection, with one coordinate 10 orders above the rest: still
   // n - 2 triangles, and a valid mesh.
   PolygonSoup folded{{{0, 5, 0}, {1, 7.8e10, 0}, {1, 7770, 0}, {1, 0, 0}, {0, 0, 1}},
