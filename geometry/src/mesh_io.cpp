@@ -262,6 +262,12 @@ std::string ply_header_problem(std::istream& in) {
       if (!in_element) return at + "property before any element";
       if (!(w.size() == 3 || (w.size() == 5 && w[1] == "list")))
         return at + "malformed property line";
+      // CGAL sizes a list by its count before reading it: a 32-bit count can ask for gigabytes.
+      static const std::set<std::string> small_counts = {"char",  "uchar",  "int8",  "uint8",
+                                                         "short", "ushort", "int16", "uint16"};
+      if (w.size() == 5 && !small_counts.count(w[2])) {
+        return at + "list count of type '" + w[2].substr(0, 32) + "' (expected uchar or ushort)";
+      }
       // CGAL reads vertex coordinates as float or double only (anything else crashes it).
       const bool coordinate = w.size() == 3 && (w[2] == "x" || w[2] == "y" || w[2] == "z");
       if (coordinate && w[1] != "float" && w[1] != "double" && w[1] != "float32" &&
@@ -458,23 +464,21 @@ ValidatedMesh read_mesh(std::istream& in, MeshFormat format, std::string_view so
   std::vector<Point3> points;
   Polygons polygons;
   const auto quiet = CGAL::parameters::verbose(false);
-  bool ok = false;
-  switch (format) {
-    case MeshFormat::off:
-      return validate_mesh(read_off(in, source), source);
-    case MeshFormat::ply: {
-      if (const std::string problem = ply_header_problem(in); !problem.empty()) {
-        throw InputError(std::string(source) + ": " + problem);
-      }
-      ok = CGAL::IO::read_PLY(in, points, polygons, quiet);
-      break;
+  if (format == MeshFormat::off) return validate_mesh(read_off(in, source), source);
+  if (format == MeshFormat::ply) {
+    if (const std::string problem = ply_header_problem(in); !problem.empty()) {
+      throw InputError(std::string(source) + ": " + problem);
     }
-    case MeshFormat::obj:
-      ok = CGAL::IO::read_OBJ(in, points, polygons, quiet);
-      break;
-    case MeshFormat::stl:
-      ok = CGAL::IO::read_STL(in, points, polygons, quiet);
-      break;
+  }
+  // CGAL's readers throw the standard library's exceptions on some malformed data (a negative
+  // list count ends in vector::resize's length_error, found by fuzz_mesh): still bad input.
+  bool ok = false;
+  try {
+    if (format == MeshFormat::ply) ok = CGAL::IO::read_PLY(in, points, polygons, quiet);
+    if (format == MeshFormat::obj) ok = CGAL::IO::read_OBJ(in, points, polygons, quiet);
+    if (format == MeshFormat::stl) ok = CGAL::IO::read_STL(in, points, polygons, quiet);
+  } catch (const std::exception& e) {
+    throw InputError(std::string(source) + ": malformed mesh file (" + e.what() + ")");
   }
   if (!ok) throw InputError(std::string(source) + ": malformed or truncated mesh file");
   PolygonSoup soup;

@@ -235,6 +235,23 @@ TEST(MeshIo, RefusesPlyHeadersCgalWouldMisread) {
   EXPECT_THROWS_MESSAGE(
       read_mesh(dir.write("open.ply", "ply\nformat ascii 1.0\nelement vertex 3\n")), InputError,
       "no end_header");
+  const std::string vertices =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float "
+      "z\n";
+  // A list count of 32 bits can make CGAL allocate gigabytes before it reads the list.
+  EXPECT_THROWS_MESSAGE(
+      read_mesh(dir.write("count.ply", vertices +
+                                           "element face 1\nproperty list uint int vertex_indices\n"
+                                           "end_header\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n")),
+      InputError,
+      "count.ply: PLY header line 8: list count of type 'uint' (expected uchar or ushort)");
+  // A negative list count: CGAL's resize throws std::length_error, reported as bad input (found
+  // by fuzz_mesh).
+  EXPECT_THROWS_MESSAGE(
+      read_mesh(dir.write("negative.ply",
+                          vertices + "element face 1\nproperty list char int vertex_indices\n"
+                                     "end_header\n0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n")),
+      InputError, "negative.ply: malformed");
 }
 
 TEST(MeshIo, RefusesNonFiniteAndOutOfRangeAndAllDegenerate) {
