@@ -61,15 +61,15 @@ bool clean_polygon(std::vector<std::size_t>& polygon) {
          polygon.size() == std::set<std::size_t>(polygon.begin(), polygon.end()).size();
 }
 
+// Ear clipping costs O(n^2) per polygon; faces with more vertices are refused.
+constexpr std::size_t kMaxPolygonVertices = 4096;
+
 // Ear clipping of one polygon, in the plane of its Newell normal, keeping its winding. Written
 // here because CGAL 5.5's triangulate_faces, given a polygon that folds over itself in its
 // projection, returned invalid meshes and read through a null pointer inside its constrained
 // triangulation (found by fuzz_mesh); ear clipping always ends with n - 2 triangles. Where no
 // ear is left (a self-overlapping remainder) the rest is fanned: the triangles may overlap, and
 // the mesh checks after this see the surface as it is.
-// Ear clipping costs O(n^2) per polygon; faces beyond this are refused.
-constexpr std::size_t kMaxPolygonVertices = 4096;
-
 std::vector<std::vector<std::size_t>> triangulate_polygon(const std::vector<Point3>& points,
                                                           const std::vector<std::size_t>& polygon) {
   const auto at = [&](std::size_t v) { return internal::to_eigen(points[polygon[v]]); };
