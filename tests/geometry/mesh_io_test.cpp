@@ -164,8 +164,8 @@ TEST(MeshIo, TriangulatesNonConvexAndFoldedPolygons) {
                             "circle: face 0 has 4097 vertices (at most 4096 are supported)");
     }
   }
-  // Folded over itself in its projection, with one coordinate 10 orders above the rest: still
-  // n - 2 triangles, and a valid mesh.
+  // Folded over itself in its projection, with one coordinate 10 orders above the rest: it
+  // loads, as at most n - 2 triangles (degenerate ones are dropped).
   PolygonSoup folded{{{0, 5, 0}, {1, 7.8e10, 0}, {1, 7770, 0}, {1, 0, 0}, {0, 0, 1}},
                      {{0, 1, 3, 4, 2}}};
   const auto m = validate_mesh(folded, "folded");
