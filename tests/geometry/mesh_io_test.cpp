@@ -220,8 +220,8 @@ TEST(MeshIo, RefusesPlyHeadersCgalWouldMisread) {
   // Both crashed CGAL 5.5's PLY reader (found by tests/fuzz/fuzz_mesh).
   test::TempDir dir;
   const std::string body =
-      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 "
-      "0 1 2\n";
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   EXPECT_THROWS_MESSAGE(
       read_mesh(
           dir.write("int.ply",

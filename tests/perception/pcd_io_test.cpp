@@ -220,45 +220,34 @@ TEST(LoadPcd, HeaderChecksRefuseWhatPclWouldMisread) {
       {"vpzero", replaced(v, "VIEWPOINT 0 0 0 1", "VIEWPOINT 0 0 0 0"),
        "VIEWPOINT is not a valid pose (line 8: zero quaternion)"},
       {"data", replaced(v, "DATA ascii", "DATA asci"),
-       "malformed point data: line 10: DATA must be ascii, "
-       "binary"},
+       "malformed point data: line 10: DATA must be ascii, binary"},
       {"control", replaced(v, "FIELDS x y z", std::string("FIELDS x y\0 z", 13)),
        "line 2: control or non-ASCII byte"},
       {"row", replaced(v, "4 5 6\n", "4 5\n"),
-       "malformed point data: line 12: data row has 2 values, "
-       "the header needs 3"},
+       "malformed point data: line 12: data row has 2 values, the header needs 3"},
       {"token", replaced(v, "4 5 6\n", "4 5x 6\n"),
-       "malformed point data: line 12: data value '5x' is not a "
-       "number"},
-      {"extra", v + "7 8 9\n",
-       "malformed point data: line 13: more data rows than "
-       "POINTS 2"},
+       "malformed point data: line 12: data value '5x' is not a number"},
+      {"extra", v + "7 8 9\n", "malformed point data: line 13: more data rows than POINTS 2"},
       {"fewer", replaced(v, "4 5 6\n", ""),
-       "malformed point data: ascii data has 1 rows, POINTS is "
-       "2"},
+       "malformed point data: ascii data has 1 rows, POINTS is 2"},
       {"lines", replaced(replaced(v, "WIDTH 2", "WIDTH 1000000"), "POINTS 2", "POINTS 1000000"),
-       "malformed point data: POINTS 1000000 but only 3 data "
-       "lines"},
+       "malformed point data: POINTS 1000000 but only 3 data lines"},
       {"binary", replaced(v, "DATA ascii", "DATA binary"),
-       "malformed point data: binary data is 12 bytes, POINTS "
-       "needs 24"},
+       "malformed point data: binary data is 12 bytes, POINTS needs 24"},
       {"nowords", replaced(v, "DATA ascii\n1 2 3\n4 5 6\n", "DATA binary_compressed\n1234"),
-       "malformed point data: binary_compressed data has no size "
-       "words"},
+       "malformed point data: binary_compressed data has no size words"},
       {"uncompressed",
        replaced(v, "DATA ascii\n1 2 3\n4 5 6\n",
                 std::string("DATA binary_compressed\n\x04\0\0\0\x19\0\0\0abcd", 35)),
-       "malformed point data: binary_compressed uncompressed "
-       "size 25 differs from POINTS * point size 24"},
+       "malformed point data: binary_compressed uncompressed size 25 differs from POINTS * point "
+       "size 24"},
       {"compressed",
        replaced(v, "DATA ascii\n1 2 3\n4 5 6\n",
                 std::string("DATA binary_compressed\n\x05\0\0\0\x18\0\0\0abcd", 35)),
-       "malformed point data: binary_compressed compressed size "
-       "5 does not fit the 4 bytes"},
+       "malformed point data: binary_compressed compressed size 5 does not fit the 4 bytes"},
       {"afterdata",
        replaced(v, "DATA ascii\n1 2 3\n4 5 6\n", "DATA binary\nCOLUMNS a b c\n0123456789ab"),
-       "malformed point data: the binary data after DATA starts "
-       "like a header line"},
+       "malformed point data: the binary data after DATA starts like a header line"},
   };
   for (const auto& c : cases) {
     const std::string name = std::string(c.name) + ".pcd";
