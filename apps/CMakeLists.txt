@@ -22,7 +22,6 @@ sightline_add_library(eval
   src/robot_commands.cpp
   src/robot_files.cpp
   src/scene_commands.cpp
-  src/staged_outputs.cpp
   src/statistics.cpp
   src/scene_folder.cpp
   src/text_input.cpp

@@ -20,6 +20,7 @@ sightline_add_test_program(geometry_tests
   geometry/mesh_builders_test.cpp
   geometry/mesh_io_test.cpp
   geometry/occlusion_boundary_test.cpp
+  geometry/output_files_test.cpp
 )
 
 add_executable(make_examples support/make_examples.cpp)
@@ -28,7 +29,8 @@ sightline_configure_target(make_examples)
 
 find_package(nlohmann_json 3 REQUIRED)
 sightline_add_test_program(apps_tests apps/bad_input_test.cpp apps/cli_test.cpp apps/determinism_test.cpp
-  apps/evaluation_test.cpp apps/pictures_test.cpp)
+  apps/evaluation_test.cpp apps/pictures_test.cpp
+  apps/hostile_outputs_test.cpp apps/hostile_values_test.cpp apps/interrupt_test.cpp apps/robot_safety_test.cpp)
 target_link_libraries(apps_tests PRIVATE sightline::eval nlohmann_json::nlohmann_json)
 target_compile_definitions(apps_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>"
   SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,6 +9,7 @@
 
 #include "sightline/apps/scene_folder.hpp"
 #include "sightline/apps/text_input.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 
 namespace sightline::apps::internal {
@@ -69,6 +70,14 @@ std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::
   if (scene.empty()) throw InputError("give occluders: --mesh FILE or --scene DIR");
   return read_scene_folder(scene).occluders;
 }
+
+void check_file_outputs(const std::vector<std::filesystem::path>& inputs,
+                        const std::vector<std::filesystem::path>& outputs) {
+  check_outputs_distinct(inputs, outputs);
+  for (const auto& o : outputs) check_file_output(o);
+}
+
+std::vector<std::filesystem::path> robot_inputs(const RobotArguments& robot) { return {robot.urdf, robot.mount}; }
 
 nlohmann::json segments_json(const planning::MotionVisibility& motion) {
   nlohmann::json segments = nlohmann::json::array();

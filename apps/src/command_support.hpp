@@ -44,6 +44,14 @@ planning::Environment environment_of(const std::vector<std::filesystem::path>& f
 std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::path>& meshes,
                                              const std::filesystem::path& scene, std::ostream& diagnostics);
 
+/// Refuses, before any work, file outputs that are an input, lie inside an input folder, are
+/// given twice or are not regular files. Empty paths are skipped.
+void check_file_outputs(const std::vector<std::filesystem::path>& inputs,
+                        const std::vector<std::filesystem::path>& outputs);
+
+/// The files a command reads for the robot: the URDF and the mount file.
+[[nodiscard]] std::vector<std::filesystem::path> robot_inputs(const RobotArguments& robot);
+
 /// A motion's labelled segments as JSON.
 nlohmann::json segments_json(const planning::MotionVisibility& motion);
 

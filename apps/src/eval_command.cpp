@@ -9,6 +9,7 @@
 #include "sightline/apps/commands.hpp"
 #include "sightline/apps/evaluation.hpp"
 #include "sightline/apps/experiment.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 
 namespace sightline::apps {
@@ -38,6 +39,13 @@ void remove_empty_folders(const std::filesystem::path& dir) {
   if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
 }
 
+// What eval writes into an output folder: report.md, results.json, pictures/ and the default cache/.
+bool in_eval_folder(const std::filesystem::path& relative, bool folder) {
+  const std::string top = relative.begin()->string();
+  if (top == "pictures" || top == "cache") return true;
+  return !folder && relative == top && (top == "report.md" || top == "results.json");
+}
+
 }  // namespace
 
 int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics) {
@@ -64,10 +72,21 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
   }
 
   const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
+  const auto out_dir = [&](const Experiment& x) {
+    return experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
+  };
+  // Every output folder is checked before any work: never a dataset, never a folder of the user's.
+  std::vector<std::filesystem::path> inputs, outputs{args.cache};
+  for (const auto& x : experiments) {
+    inputs.push_back(x.file.parent_path());
+    outputs.push_back(out_dir(x));
+  }
+  check_outputs_distinct(inputs, outputs);
+  for (const auto& x : experiments) check_replaceable_folder(out_dir(x), "eval output folder", in_eval_folder);
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& x : experiments) {
     EvaluationOptions options;
-    options.out_dir = experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
+    options.out_dir = out_dir(x);
     options.cache_dir = args.cache;
     options.quick = args.quick;
     options.queries = args.queries;
@@ -117,7 +136,7 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     summary.push_back({{"name", x.name}, {"report", (options.out_dir / "report.md").string()},
                        {"seconds", r.total_s}, {"trials", trials}});
   }
-  if (args.json) out << summary.dump(2) << '\n';
+  if (args.json) out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   return 0;
 }
 

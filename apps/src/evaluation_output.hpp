@@ -6,6 +6,7 @@
 
 #include "sightline/apps/evaluation.hpp"
 #include "sightline/apps/experiment.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
 #include "sightline/planning/roadmap.hpp"
@@ -28,10 +29,12 @@ struct PictureInputs {
 };
 
 /// Draws the top-down plot and the sensor's frames for the first few queries of a trial into
-/// out_dir/pictures/, listing them in trial.pictures.
-void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const EvaluationOptions& options);
+/// `folder` (what becomes out_dir/pictures/), listing them in trial.pictures.
+void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const EvaluationOptions& options,
+                         const std::filesystem::path& folder);
 
-/// Writes report.md and results.json into out_dir, listing every file in result.outputs.
-void write_outputs(EvaluationResult& result, const EvaluationOptions& options);
+/// Stages report.md and results.json for out_dir in `outputs`, listing every file in
+/// result.outputs.
+void write_outputs(EvaluationResult& result, const EvaluationOptions& options, OutputTransaction& outputs);
 
 }  // namespace sightline::apps

@@ -172,7 +172,7 @@ nlohmann::json results_json(const EvaluationResult& r) {
 
 }  // namespace
 
-void write_outputs(EvaluationResult& r, const EvaluationOptions& options) {
+void write_outputs(EvaluationResult& r, const EvaluationOptions& options, OutputTransaction& outputs) {
   std::ostringstream md;
   md << "# " << r.title << "\n\n"
      << "Dataset `" << r.dataset.generic_string() << "`" << (r.quick ? ", quick run (small roadmap, few queries)" : "")
@@ -185,8 +185,8 @@ void write_outputs(EvaluationResult& r, const EvaluationOptions& options) {
   for (const auto& t : r.trials) trial_tables(md, r, t, r.dynamic);
   const auto report = options.out_dir / "report.md";
   const auto results = options.out_dir / "results.json";
-  write_file_atomically(report, [&](std::ostream& os) { os << md.str(); });
-  write_file_atomically(results, [&](std::ostream& os) { os << results_json(r).dump(2) << '\n'; });
+  outputs.write(report, [&](std::ostream& os) { os << md.str(); });
+  outputs.write(results, [&](std::ostream& os) { os << results_json(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n'; });
   r.outputs.push_back(report);
   r.outputs.push_back(results);
 }

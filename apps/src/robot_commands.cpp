@@ -51,7 +51,7 @@ int run_fk(const FkArguments& args, std::ostream& out, std::ostream& diagnostics
                           {"q", std::vector<double>(q.data(), q.data() + q.size())},
                           {"sensor", pose_json(X_WS)},
                           {"links", links}}
-               .dump(2)
+               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
         << '\n';
     return 0;
   }
@@ -77,7 +77,7 @@ int run_check(const CheckArguments& args, std::ostream& out, std::ostream& diagn
   if (args.json) {
     nlohmann::json j{{"collision", contact.collision}, {"clearance", clearance}};
     j["pair"] = contact.collision ? nlohmann::json{contact.first, contact.second} : nlohmann::json(nullptr);
-    out << j.dump(2) << '\n';
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else if (contact.collision) {
     out << "collision: " << contact.first << " touches " << contact.second << '\n';
   } else {
@@ -118,6 +118,10 @@ void print_structure(std::ostream& out, const planning::RoadmapStats& s) {
 }  // namespace
 
 int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  auto inputs = internal::robot_inputs(args.robot);
+  inputs.insert(inputs.end(), args.environment.begin(), args.environment.end());
+  inputs.push_back(args.scene);
+  internal::check_file_outputs(inputs, {args.out});
   const auto robot = load_robot(args.robot, diagnostics);
   planning::Environment env = internal::environment_of(args.environment, args.scene);
   if (args.unknown_occupied) treat_unknown_as_occupied(env);
@@ -147,7 +151,8 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     if (args.screen == "fov") {
       screen = planning::target_in_view(robot.model, target);
     } else if (args.screen == "visible") {
-      boundary.emplace(env.meshes, std::vector<Eigen::Vector3d>{target}, geometry::OcclusionBoundary::Options{});
+      boundary.emplace(env.meshes, std::vector<Eigen::Vector3d>{target},
+                       geometry::OcclusionBoundary::Options{.cancelled = interrupted});
       screen = planning::target_seen(robot.model, *boundary, 0);
     } else {
       throw InputError("--screen '" + args.screen + "': expected fov, visible or none");
@@ -158,6 +163,7 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     throw_if_interrupted();
     if (show) line.update(stage, done, total);
   };
+  options.cancelled = interrupted;
   const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
   planning::save_roadmap(args.out, result.roadmap);
@@ -170,7 +176,7 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     j["candidate_edges"] = s.candidate_edges;
     j["rejected_edges"] = s.rejected_edges;
     j["time_s"] = {{"sampling", s.sampling_s}, {"neighbours", s.neighbours_s}, {"collision", s.collision_s}, {"total", s.total_s}};
-    out << j.dump(2) << '\n';
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return 0;
   }
   print_structure(out, s);
@@ -192,7 +198,7 @@ int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out) {
     std::snprintf(fingerprint, sizeof fingerprint, "%016llx", static_cast<unsigned long long>(roadmap.fingerprint()));
     j["fingerprint"] = fingerprint;
     j["dof"] = roadmap.nodes().empty() ? 0 : roadmap.nodes()[0].q.size();
-    out << j.dump(2) << '\n';
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return 0;
   }
   out << args.file.string() << ": k " << p.k << ", neighbours " << planning::to_string(p.metric) << ", seed " << p.seed
@@ -207,7 +213,7 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
   const Eigen::VectorXd qb = robot.model.nearest_equivalent(qa, configuration(robot.model, args.to, "--to"));
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   const std::vector<geometry::Occluder> occluders = occluder_meshes(args.meshes, diagnostics);
-  const geometry::OcclusionBoundary boundary(occluders, {target}, {});
+  const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
   planning::MotionVisibilityOptions options;
   options.evaluator = args.evaluator == "dense" ? planning::MotionVisibilityOptions::Evaluator::dense
@@ -236,7 +242,7 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
                                            {"visibility", mv.visibility_evaluations},
                                            {"frustum", mv.frustum_evaluations},
                                            {"fk", mv.fk_evaluations}}}}
-               .dump(2)
+               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
         << '\n';
     return 0;
   }

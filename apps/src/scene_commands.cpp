@@ -83,6 +83,7 @@ std::vector<LoadedOccluder> load_occluders(const std::vector<std::filesystem::pa
 }
 
 int run_boundary(const BoundaryArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  internal::check_file_outputs(args.scene.meshes, {args.out.value_or(std::filesystem::path())});
   const BuiltScene scene = build_scene(args.scene, diagnostics);
   const auto stats = scene.boundary.stats();
   if (args.out) {
@@ -110,7 +111,7 @@ int run_boundary(const BoundaryArguments& args, std::ostream& out, std::ostream&
                      {"triangles", stats.triangles},
                      {"build_ms", scene.build_ms}};
     j["output"] = args.out ? nlohmann::json(args.out->string()) : nlohmann::json(nullptr);
-    out << j.dump(2) << '\n';
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return 0;
   }
   std::size_t occluder_triangles = 0;
@@ -126,6 +127,9 @@ int run_boundary(const BoundaryArguments& args, std::ostream& out, std::ostream&
 }
 
 int run_classify(const ClassifyArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  auto inputs = args.scene.meshes;
+  inputs.push_back(args.points);
+  internal::check_file_outputs(inputs, {args.out.value_or(std::filesystem::path())});
   const auto points = read_points_csv(args.points);
   const BuiltScene scene = build_scene(args.scene, diagnostics);
   const auto& targets = args.scene.targets_W;
@@ -186,7 +190,7 @@ int run_classify(const ClassifyArguments& args, std::ostream& out, std::ostream&
     } else {
       j["rows"] = rows;
     }
-    out << j.dump(2) << '\n';
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else if (args.out) {
     out << "classified " << points.size() << " points: " << visible_count << " visible, "
         << points.size() - visible_count << " occluded (" << classify_ms << " ms)\nwrote "

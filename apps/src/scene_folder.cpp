@@ -5,7 +5,6 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +15,7 @@
 
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 #include "yaml_reader.hpp"
 
@@ -285,6 +285,7 @@ class OctreeData {
 std::unique_ptr<octomap::OcTree> read_octree(const fs::path& file) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw FileError(file.string() + ": no such file");
+  geometry::check_file_size(file, geometry::kMaxDataFileBytes, "octree file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw FileError(file.string() + ": cannot open for reading");
   const std::string source = file.string();
@@ -351,7 +352,13 @@ std::unique_ptr<octomap::OcTree> read_octree(const fs::path& file) {
   return tree;
 }
 
-void write_scene_folder(const fs::path& dir, const SceneFolder& scene,
+bool in_scene_folder(const fs::path& relative, bool folder) {
+  if (folder) return relative == "meshes";
+  return relative == "scene.yaml" || relative == "octree.bt" ||
+         (relative.parent_path() == "meshes" && relative.extension() == ".ply");
+}
+
+void stage_scene_folder(OutputTransaction& outputs, const fs::path& dir, const SceneFolder& scene,
                         const octomap::OcTree* octree) {
   std::set<std::string> seen;
   for (const auto* list : {&scene.occluders, &scene.obstacles}) {
@@ -362,55 +369,38 @@ void write_scene_folder(const fs::path& dir, const SceneFolder& scene,
         throw InputError(dir.string() + ": duplicate object id '" + o.id + "'");
     }
   }
-  static std::atomic<unsigned> counter{0};
-  const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
-  const std::string stem = "." + dir.filename().string() + ".tmp." + std::to_string(::getpid()) +
-                           "." + std::to_string(counter++);
-  const fs::path tmp = parent / stem;
-  const fs::path old = parent / (stem + ".old");
+  check_replaceable_folder(dir, "scene folder", in_scene_folder);
+  const fs::path tmp = outputs.stage_folder(dir);
   std::error_code ec;
-  try {
-    fs::create_directories(tmp / "meshes", ec);
-    if (ec)
-      throw FileError(dir.string() +
-                      ": cannot create a temporary folder beside it: " + ec.message());
-    for (const auto* list : {&scene.occluders, &scene.obstacles}) {
-      for (const auto& o : *list) geometry::write_mesh(tmp / "meshes" / (o.id + ".ply"), o.mesh);
-    }
-    bool has_octree = false;
-    if (octree != nullptr) {
-      // OcTree::writeBinary is not const (it prunes); write a copy.
-      octomap::OcTree copy(*octree);
-      const auto file = (tmp / "octree.bt").string();
-      if (!without_stderr([&] { return copy.writeBinary(file); }))
-        throw FileError(dir.string() + ": cannot write octree.bt");
-      has_octree = true;
-    } else if (!scene.octree.empty()) {
-      fs::copy_file(scene.octree, tmp / "octree.bt", ec);
-      if (ec) throw FileError(scene.octree.string() + ": cannot copy the octree: " + ec.message());
-      has_octree = true;
-    }
-    const std::string text = yaml_text(scene, has_octree);
-    write_file_atomically(tmp / "scene.yaml", [&](std::ostream& out) { out << text; });
-    // Replace: move the old folder aside, move the new one in, then delete the old one.
-    const bool existed = fs::exists(dir, ec);
-    if (existed) {
-      fs::rename(dir, old, ec);
-      if (ec)
-        throw FileError(dir.string() + ": cannot replace the existing folder: " + ec.message());
-    }
-    fs::rename(tmp, dir, ec);
-    if (ec) {
-      std::error_code ignored;
-      if (existed) fs::rename(old, dir, ignored);
-      throw FileError(dir.string() + ": cannot move the new scene into place: " + ec.message());
-    }
-    if (existed) fs::remove_all(old, ec);
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(tmp, ignored);
-    throw;
+  fs::create_directory(tmp / "meshes", ec);
+  if (ec) throw FileError(dir.string() + ": cannot create a folder beside it: " + ec.message());
+  for (const auto* list : {&scene.occluders, &scene.obstacles}) {
+    for (const auto& o : *list) geometry::write_mesh(tmp / "meshes" / (o.id + ".ply"), o.mesh);
   }
+  bool has_octree = false;
+  if (octree != nullptr) {
+    // OcTree::writeBinary is not const (it prunes); write a copy.
+    octomap::OcTree copy(*octree);
+    const auto file = (tmp / "octree.bt").string();
+    if (!without_stderr([&] { return copy.writeBinary(file); }))
+      throw FileError(dir.string() + ": cannot write octree.bt");
+    has_octree = true;
+  } else if (!scene.octree.empty()) {
+    fs::copy_file(scene.octree, tmp / "octree.bt", ec);
+    if (ec) throw FileError(scene.octree.string() + ": cannot copy the octree: " + ec.message());
+    has_octree = true;
+  }
+  const std::string text = yaml_text(scene, has_octree);
+  std::ofstream out(tmp / "scene.yaml", std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) throw FileError(dir.string() + ": cannot write scene.yaml");
+}
+
+void write_scene_folder(const fs::path& dir, const SceneFolder& scene, const octomap::OcTree* octree) {
+  OutputTransaction outputs;
+  stage_scene_folder(outputs, dir, scene, octree);
+  outputs.commit();
 }
 
 }  // namespace sightline::apps

@@ -9,7 +9,8 @@
 ///     SCENE/octree.bt         OctoMap occupancy octree (optional)
 ///
 /// The folder is written into a temporary sibling and renamed into place, so a failure leaves
-/// the previous folder (or none), never a partial one.
+/// the previous folder (or none), never a partial one. Only a scene folder (or an empty one) is
+/// replaced: a folder holding anything else is refused.
 
 #include <Eigen/Geometry>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/scene.hpp"
 
 namespace octomap {
@@ -51,11 +53,16 @@ struct SceneFolder {
 /// InputError naming the file and the line or field.
 [[nodiscard]] SceneFolder read_scene_folder(const std::filesystem::path& dir);
 
-/// Writes the folder atomically (see the file comment), replacing an existing one. The octree
-/// is `octree` when given, else a copy of `scene.octree` when that is set, else none. Ids must
-/// be unique, non-empty and usable as file names. Throws InputError / FileError.
+/// Writes the folder atomically (see the file comment), replacing an existing scene folder. The
+/// octree is `octree` when given, else a copy of `scene.octree` when that is set, else none. Ids
+/// must be unique, non-empty and usable as file names. Throws InputError / FileError.
 void write_scene_folder(const std::filesystem::path& dir, const SceneFolder& scene,
                         const octomap::OcTree* octree = nullptr);
+/// The same, staged in `outputs` to be committed with the command's other outputs.
+void stage_scene_folder(OutputTransaction& outputs, const std::filesystem::path& dir, const SceneFolder& scene,
+                        const octomap::OcTree* octree = nullptr);
+/// Whether a path inside a scene folder (relative to it) is one that sightline writes there.
+[[nodiscard]] bool in_scene_folder(const std::filesystem::path& relative, bool folder);
 
 /// Reads an OctoMap binary octree (.bt) without OctoMap's console output. Throws FileError or
 /// InputError naming the file.

@@ -1,0 +1,182 @@
+// Outputs that can never destroy inputs or a user's data (issue #24, "Data loss"): every command
+// refuses an output that is one of its inputs (also through a link or a hard link), a folder
+// output that is not a folder of the same kind sightline wrote, and device nodes; multi-file
+// outputs are all or nothing, files left by a killed run are cleaned by the next, and a replaced
+// file keeps its permissions. After every refusal the inputs and the previous outputs are
+// byte-identical and no file is left behind.
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <map>
+
+#include "cli_support.hpp"
+
+namespace sightline {
+namespace {
+
+namespace fs = std::filesystem;
+using test::kExample;
+using test::RunResult;
+using test::slurp;
+
+const fs::path kExp3 = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "exp3_s_channel";
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// Every file and folder below `dir` with its content (folders: "/"), to compare before/after.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> s;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    s[e.path().lexically_relative(dir).string()] = e.is_directory() ? "/" : slurp(e.path());
+  }
+  return s;
+}
+
+class HostileOutputs : public test::RobotCli {
+ protected:
+  static constexpr const char* kTarget = " --target 0.02,0.01,1.8 ";
+
+  // The inputs of a test, in inputs_: a copy of the panel mesh, the points and a 10-node roadmap.
+  void SetUp() override {
+    fs::copy_file(kExample / "panel.ply", in("panel.ply"));
+    fs::copy_file(kExample / "points.csv", in("points.csv"));
+  }
+  fs::path in(const std::string& name) const { return inputs_.file(name); }
+  std::string q(const std::string& name) const { return quoted(in(name)); }
+  void build_roadmap() {
+    const RunResult r = run("roadmap build " + robot() + "--env " + q("panel.ply") + " --nodes 10 --k 3 -o " + q("r.slr"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  std::string plan_args() const {
+    return "plan " + robot() + "--roadmap " + q("r.slr") + " --mesh " + q("panel.ply") + " --env " + q("panel.ply") +
+           kTarget + "--start-node 0 --goal-node 5 ";
+  }
+
+  // Refused (exit 1 or 2, one line holding `message`), the inputs unchanged, no output left.
+  void expect_kept(const std::string& args, const std::string& message) {
+    const auto before = snapshot(inputs_.path());
+    expect_refused(args, message);
+    EXPECT_EQ(snapshot(inputs_.path()), before) << args;
+  }
+};
+
+TEST_F(HostileOutputs, AnOutputThatIsAnInputIsRefused) {
+  build_roadmap();
+  const std::string is_input = "is the input";
+  expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " + q("panel.ply"), is_input);
+  expect_kept("classify --mesh " + q("panel.ply") + kTarget + "--points " + q("points.csv") + " --out " + q("points.csv"),
+              is_input);
+  expect_kept("roadmap build " + robot() + "--env " + q("panel.ply") + " --nodes 10 --k 3 -o " + q("panel.ply"),
+              is_input);
+  expect_kept(plan_args() + "-o " + q("r.slr"), is_input);
+  expect_kept(plan_args() + "-o " + q("r.slr.weights"), "given twice");
+  expect_kept(plan_args() + "--weights " + q("panel.ply") + " -o " + out("p.json"), is_input);
+  expect_kept("scan simulate --mesh " + q("panel.ply") +
+                  " --camera 0.7,-0.7,0.4,0.83368,-0.398159,-0.164923,0.345322 --intrinsics 26,26,16,12,32,24 -o " +
+                  q("panel.ply"),
+              is_input);
+  // Through a symbolic link and a hard link, and spelt with "..".
+  fs::create_symlink(in("panel.ply"), in("alias.ply"));
+  fs::create_hard_link(in("panel.ply"), in("hard.ply"));
+  for (const auto& name : {"alias.ply", "hard.ply"}) {
+    expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " + q(name), is_input);
+  }
+  expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " + quoted(inputs_.path() / ".." /
+                                                                                  inputs_.path().filename() / "panel.ply"),
+              is_input);
+}
+
+TEST_F(HostileOutputs, SceneFoldersReplaceOnlySceneFolders) {
+  const std::string scans = " --scan " + quoted(kExp3 / "scans" / "view_1.pcd") + " --scan " +
+                            quoted(kExp3 / "scans" / "view_2.pcd") + kTarget;
+  // A folder of the user's, a file, and the folder holding the scans.
+  fs::create_directory(in("mine"));
+  inputs_.write("mine/notes.txt", "my notes");
+  expect_kept("scene build" + scans + "-o " + q("mine"), "holds 'notes.txt'");
+  expect_kept("scene build" + scans + "-o " + q("points.csv"), "not a folder");
+  fs::create_directory(in("scans"));
+  fs::copy_file(kExp3 / "scans" / "view_1.pcd", in("scans/view_1.pcd"));
+  expect_kept("scene build --scan " + q("scans/view_1.pcd") + kTarget + "-o " + q("scans"), "holds the input");
+  // A scene folder is replaced, and an update of it writes the change list beside it, never in it.
+  RunResult r = run("scene build" + scans + "-o " + out("scene"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto scene = snapshot(dir_.path());
+  const std::string update = "scene update " + out("scene") + " --scan " + quoted(kExp3 / "scans" / "view_3.pcd");
+  r = run(update + " --changes " + quoted(dir_.path() / "scene" / "scene.yaml"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("inside the input folder"), std::string::npos) << r.err;
+  EXPECT_EQ(snapshot(dir_.path()), scene);
+  // A file of the user's in the scene folder makes it the user's folder.
+  std::ofstream(dir_.path() / "scene" / "meshes" / "readme.txt") << "mine";
+  const auto with_mine = snapshot(dir_.path());
+  r = run(update + " -o " + out("scene"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("holds 'meshes/readme.txt'"), std::string::npos) << r.err;
+  EXPECT_EQ(snapshot(dir_.path()), with_mine);
+  fs::remove(dir_.path() / "scene" / "meshes" / "readme.txt");
+  r = run(update + " --changes " + out("changes.yaml"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_.path() / "changes.yaml"));
+}
+
+TEST_F(HostileOutputs, DeviceNodesAndFoldersAreNotOutputFiles) {
+  for (const char* device : {"/dev/null", "/dev/full"}) {
+    const RunResult r = run("boundary --mesh " + q("panel.ply") + kTarget + "--out " + device);
+    EXPECT_EQ(r.exit_code, 1) << device;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_character_file(device));
+  }
+  fs::create_directory(dir_.file("folder"));
+  const RunResult r = run("boundary --mesh " + q("panel.ply") + kTarget + "--out " + out("folder"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(dir_.file("folder")));
+}
+
+TEST_F(HostileOutputs, EvalWritesOnlyIntoItsOwnFolders) {
+  fs::create_directory(in("mine"));
+  inputs_.write("mine/thesis.tex", "years of work");
+  const std::string eval = "eval " + quoted(kExp3) + " --quick --queries 1 --no-pictures -o ";
+  expect_kept(eval + q("mine"), "holds 'thesis.tex'");
+  expect_kept(eval + quoted(kExp3), "is the input");
+  expect_kept(eval + quoted(kExp3 / "out"), "inside the input folder");
+}
+
+TEST_F(HostileOutputs, AFailedMultiFileCommitWritesNothing) {
+  build_roadmap();
+  RunResult r = run(plan_args() + "-o " + q("p.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // replan writes the path, the roadmap and the weights together; one of them cannot be written.
+  fs::create_directory(dir_.file("taken.slr"));
+  const auto before = snapshot(inputs_.path());
+  r = run("replan " + robot() + "--roadmap " + q("r.slr") + " --mesh " + q("panel.ply") + " --env " + q("panel.ply") +
+          kTarget + "--start-node 0 --goal-node 5 --save-roadmap " + out("taken.slr") + " --save-weights " +
+          out("new.weights") + " -o " + out("p.json"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("taken.slr"), std::string::npos) << r.err;
+  EXPECT_EQ(snapshot(inputs_.path()), before);
+  EXPECT_EQ(snapshot(dir_.path()), (std::map<std::string, std::string>{{"taken.slr", "/"}}));
+}
+
+TEST_F(HostileOutputs, AKilledRunsFilesAreCleanedAndPermissionsKept) {
+  // A file staged by a run that was killed (its process is gone).
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  const std::string stale = ".b.ply.sightline-tmp." + std::to_string(child) + ".0";
+  std::ofstream(dir_.file(stale)) << "half a mesh";
+  std::ofstream(dir_.file("b.ply")) << "old";
+  ::chmod(dir_.file("b.ply").c_str(), 0640);
+  const RunResult r = run("boundary --mesh " + q("panel.ply") + kTarget + "--out " + out("b.ply"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir_.file(stale)));
+  EXPECT_NE(slurp(dir_.file("b.ply")), "old");
+  struct stat st {};
+  ASSERT_EQ(::stat(dir_.file("b.ply").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);
+}
+
+}  // namespace
+}  // namespace sightline
