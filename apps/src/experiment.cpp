@@ -3,10 +3,39 @@
 #include <limits>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 #include "yaml_reader.hpp"
 
 namespace sightline::apps {
 namespace {
+
+// Why `name` cannot name the experiment's report folder (OUT/NAME) and cache files
+// (NAME-roadmap-...), or empty: it must stay one file name inside the output folder.
+std::string name_problem(const std::string& name) {
+  if (name == "." || name == "..") return "'" + name + "' is not a usable folder name";
+  if (name.size() > 128) return "longer than 128 characters";
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '/' || c == '\\')
+      return "'" + name + "' holds a path separator (the name must be one folder name)";
+    if (u < 0x20 || u == 0x7f) return "holds a control character";
+  }
+  // UTF-8 (it becomes a path in the report and results.json).
+  for (std::size_t i = 0; i < name.size();) {
+    const auto u = static_cast<unsigned char>(name[i]);
+    const std::size_t length = u < 0x80           ? 1
+                               : (u >> 5) == 0x6  ? 2
+                               : (u >> 4) == 0xe  ? 3
+                               : (u >> 3) == 0x1e ? 4
+                                                  : 0;
+    if (length == 0 || i + length > name.size()) return "is not UTF-8 text";
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((static_cast<unsigned char>(name[i + k]) >> 6) != 0x2) return "is not UTF-8 text";
+    }
+    i += length;
+  }
+  return {};
+}
 
 class ExperimentReader : public internal::YamlReader {
  public:
@@ -24,7 +53,8 @@ class ExperimentReader : public internal::YamlReader {
   }
 
   std::size_t count(const YAML::Node& node, const std::string& field) const {
-    return static_cast<std::size_t>(integer(node, field, 1, 10'000'000));
+    return static_cast<std::size_t>(
+        integer(node, field, 1, static_cast<long long>(geometry::kMaxCount)));
   }
 
   // Flattens a mapping of numbers (nested one level) into "key" / "parent.key".
@@ -38,7 +68,7 @@ class ExperimentReader : public internal::YamlReader {
       } else if (entry.second.IsMap() && prefix.empty()) {
         figures(entry.second, name, field + "." + key, out);
       } else {
-        out.values[name] = number(entry.second, field + "." + key);
+        out.values[name] = finite_number(entry.second, field + "." + key);
       }
     }
   }
@@ -71,7 +101,8 @@ class ExperimentReader : public internal::YamlReader {
         fail(field + ".endpoints", "'" + v + "': expected any or visible", &e);
       }
     }
-    if (const auto th = child(node, "thesis", field + ".thesis", false)) figures(th, "", field + ".thesis", t.thesis);
+    if (const auto th = child(node, "thesis", field + ".thesis", false))
+      figures(th, "", field + ".thesis", t.thesis);
     return t;
   }
 
@@ -82,14 +113,18 @@ class ExperimentReader : public internal::YamlReader {
                 "trials", "perception", "quick"});
     Experiment x;
     x.file = path();
-    x.name = text(child(root, "name", "name", true), "name");
+    const auto name = child(root, "name", "name", true);
+    x.name = text(name, "name");
+    if (const std::string problem = name_problem(x.name); !problem.empty())
+      fail("name", problem, &name);
     x.title = text(child(root, "title", "title", true), "title");
     const auto robot = child(root, "robot", "robot", true);
     allow_only(robot, "robot", {"urdf", "mount"});
     x.urdf = file(child(robot, "urdf", "robot.urdf", true), "robot.urdf");
     x.mount = file(child(robot, "mount", "robot.mount", true), "robot.mount");
     x.target_W = triple(child(root, "target", "target", true), "target");
-    if (const auto o = child(root, "obstacles", "obstacles", false)) x.obstacles = meshes(o, "obstacles");
+    if (const auto o = child(root, "obstacles", "obstacles", false))
+      x.obstacles = meshes(o, "obstacles");
 
     const auto r = child(root, "roadmap", "roadmap", true);
     allow_only(r, "roadmap", {"nodes", "k", "neighbours", "screen", "seed"});

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -27,8 +28,8 @@ std::vector<std::string_view> split(std::string_view s, char separator) {
   }
 }
 
-// Parses comma-separated finite numbers into `out`; returns an empty string on success, else
-// what is wrong.
+// Parses comma-separated finite numbers within the workspace bound into `out`; returns an empty
+// string on success, else what is wrong.
 std::string parse_numbers(std::string_view text, std::vector<double>& out) {
   out.clear();
   for (const std::string_view f : split(text, ',')) {
@@ -41,6 +42,9 @@ std::string parse_numbers(std::string_view text, std::vector<double>& out) {
       return "'" + std::string(f) + "' is not a number";
     }
     if (!std::isfinite(value)) return "'" + std::string(f) + "' is not finite";
+    if (!geometry::within_workspace(value)) {
+      return geometry::workspace_problem("'" + std::string(f) + "'");
+    }
     out.push_back(value);
   }
   return {};
@@ -107,6 +111,7 @@ std::vector<Eigen::Vector3d> read_points_csv(std::istream& in, std::string_view 
 std::vector<Eigen::Vector3d> read_points_csv(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path.string() + ": no such file");
+  geometry::check_file_size(path, geometry::kMaxDataFileBytes, "points file");
   std::ifstream in(path);
   if (!in) throw FileError(path.string() + ": cannot open for reading");
   return read_points_csv(in, path.string());

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace sightline::apps::internal {
 
@@ -23,6 +24,7 @@ YAML::Node YamlReader::root(const YAML::Node& root, const std::string& what) con
 YAML::Node YamlReader::load(const std::string& what) const {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path_, ec)) throw FileError(path_.string() + ": no such file");
+  geometry::check_file_size(path_, geometry::kMaxTextFileBytes, what);
   YAML::Node node;
   try {
     node = YAML::LoadFile(path_.string());
@@ -99,12 +101,19 @@ std::vector<YamlReader::Item> YamlReader::items(const YAML::Node& node,
   return out;
 }
 
-double YamlReader::number(const YAML::Node& node, const std::string& field) const {
+double YamlReader::finite_number(const YAML::Node& node, const std::string& field) const {
   if (!node.IsScalar()) fail(field, "expected a number", &node);
   double value = 0.0;
   if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
     fail(field, "'" + node.Scalar() + "' is not a finite number", &node);
   }
+  return value;
+}
+
+double YamlReader::number(const YAML::Node& node, const std::string& field) const {
+  const double value = finite_number(node, field);
+  if (!geometry::within_workspace(value))
+    fail(field, geometry::workspace_problem("'" + node.Scalar() + "'"), &node);
   return value;
 }
 

@@ -21,7 +21,8 @@ class YamlReader {
   /// inside the text, not the file).
   static YamlReader embedded(std::filesystem::path path, std::string prefix);
 
-  /// The file's root mapping; `what` names the kind of file in messages ("mount file").
+  /// The file's root mapping; `what` names the kind of file in messages ("mount file"). A file
+  /// larger than geometry::kMaxTextFileBytes is refused before it is read.
   [[nodiscard]] YAML::Node load(const std::string& what) const;
   /// As load(), from text (for embedded readers); an empty text is an empty mapping.
   [[nodiscard]] YAML::Node parse(const std::string& text, const std::string& what) const;
@@ -56,10 +57,14 @@ class YamlReader {
     return static_cast<bool>(node);
   }
 
+  /// A finite number within the workspace bound (|value| <= geometry::kMaxAbsCoordinate), as
+  /// all numbers of our files that feed a computation.
   [[nodiscard]] double number(const YAML::Node& node, const std::string& field) const;
-  /// A finite number > 0.
+  /// A finite number of any size (figures that are only reported, such as a thesis's).
+  [[nodiscard]] double finite_number(const YAML::Node& node, const std::string& field) const;
+  /// A number() > 0.
   [[nodiscard]] double positive(const YAML::Node& node, const std::string& field) const;
-  /// A finite number >= 0.
+  /// A number() >= 0.
   [[nodiscard]] double non_negative(const YAML::Node& node, const std::string& field) const;
   /// A whole number in [minimum, maximum].
   [[nodiscard]] long long integer(const YAML::Node& node, const std::string& field, long long minimum,

@@ -28,6 +28,7 @@
 #include "cgal_internal.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace sightline::geometry {
 namespace {
@@ -132,22 +133,32 @@ SurfaceMesh to_surface_mesh(const std::vector<Point3>& points, const Polygons& p
 // costs less than re-checking it for CGAL. Accepted: the keyword [ST][C][N]OFF, with the counts
 // on its line or the next; one vertex per line, whose first three numbers are x y z (normals,
 // colours and texture coordinates after them are ignored); one face per line, "k i1 ... ik"
-// with anything after the indices (a colour) ignored; '#' starts a comment.
+// with anything after the indices (a colour) ignored; '#' starts a comment. The file is read a
+// line at a time, so its keyword and counts are judged before the rest is read.
 PolygonSoup read_off(std::istream& in, std::string_view source) {
   const std::string file(source);
-  std::vector<std::pair<std::size_t, std::vector<std::string>>> lines;  // (line number, words)
-  std::string line;
-  for (std::size_t number = 1; std::getline(in, line); ++number) {
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
-    std::istringstream words(line);
-    std::vector<std::string> w;
-    for (std::string t; words >> t;) w.push_back(t);
-    if (!w.empty()) lines.emplace_back(number, std::move(w));
+  // The bytes left in the stream when it can tell (a file), to bound the counts.
+  std::uint64_t bytes = std::numeric_limits<std::uint32_t>::max();
+  if (const auto here = in.tellg(); here != std::streampos(-1) && in.seekg(0, std::ios::end)) {
+    bytes = static_cast<std::uint64_t>(in.tellg() - here);
+    in.seekg(here);
   }
-  if (lines.empty()) throw InputError(file + ": empty OFF file");
-  const auto at = [&](std::size_t i) {
-    return file + ": OFF line " + std::to_string(lines[i].first) + ": ";
+  in.clear();
+  std::size_t number = 0;  // of the line last read
+  std::vector<std::string> w;
+  const auto next = [&] {  // the words of the next line that has any; false at the end
+    for (std::string line; std::getline(in, line);) {
+      ++number;
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+      std::istringstream words(line);
+      w.clear();
+      for (std::string t; words >> t;) w.push_back(t);
+      if (!w.empty()) return true;
+    }
+    if (in.bad()) throw FileError(file + ": read error");
+    return false;
   };
+  const auto at = [&] { return file + ": OFF line " + std::to_string(number) + ": "; };
   const auto count = [](const std::string& word,
                         std::uint64_t limit) -> std::optional<std::uint64_t> {
     std::uint64_t v = 0;
@@ -155,41 +166,44 @@ PolygonSoup read_off(std::istream& in, std::string_view source) {
     if (error != std::errc() || end != word.data() + word.size() || v > limit) return std::nullopt;
     return v;
   };
-  std::vector<std::string> header = lines[0].second;
-  const std::string& keyword = header[0];
+  if (!next()) throw InputError(file + ": empty OFF file");
+  std::vector<std::string> header = w;
+  const std::string keyword = header[0];
   static const std::set<std::string> keywords = {"OFF",   "COFF",   "NOFF",   "CNOFF",
                                                  "STOFF", "STCOFF", "STNOFF", "STCNOFF"};
   if (!keywords.count(keyword)) {
     if (keyword.size() >= 3 && keyword.compare(keyword.size() - 3, 3, "OFF") == 0) {
-      throw InputError(at(0) + "OFF variant '" + keyword + "' is not supported");
+      throw InputError(at() + "OFF variant '" + keyword + "' is not supported");
     }
-    throw InputError(at(0) + "not an OFF file (it must begin with the keyword OFF)");
+    throw InputError(at() + "not an OFF file (it must begin with the keyword OFF)");
   }
   if (std::find(header.begin(), header.end(), "BINARY") != header.end()) {
-    throw InputError(at(0) + "binary OFF is not supported");
+    throw InputError(at() + "binary OFF is not supported");
   }
   header.erase(header.begin());
-  std::size_t h = 0;
   if (header.empty()) {
-    if (++h >= lines.size()) throw InputError(file + ": OFF file without counts");
-    header = lines[h].second;
+    if (!next()) throw InputError(file + ": OFF file without counts");
+    header = w;
   }
-  const std::uint64_t limit = lines.size();
+  // A vertex or face takes a line of at least two bytes.
+  const std::uint64_t limit = bytes / 2;
   const auto vertices = header.size() == 3 ? count(header[0], limit) : std::nullopt;
   const auto faces = header.size() == 3 ? count(header[1], limit) : std::nullopt;
-  if (!vertices || !faces || !count(header[2], std::numeric_limits<std::uint32_t>::max())) {
+  if (!vertices || !faces || *vertices + *faces > limit ||
+      !count(header[2], std::numeric_limits<std::uint32_t>::max())) {
     std::string words;
-    for (const auto& w : header) words += (words.empty() ? "" : " ") + w;
-    throw InputError(at(h) + "counts '" + words +
+    for (const auto& word : header) words += (words.empty() ? "" : " ") + word;
+    throw InputError(at() + "counts '" + words +
                      "' are not 'vertices faces edges' that fit the file");
   }
-  if (h + 1 + *vertices + *faces > lines.size()) {
-    throw InputError(file + ": truncated OFF file (fewer lines than the counts say)");
-  }
+  const auto truncated = [&] {
+    return InputError(file + ": truncated OFF file (fewer lines than the counts say)");
+  };
+  constexpr std::uint64_t kReserve = 1 << 16;  // the counts are not trusted with memory
   PolygonSoup soup;
-  soup.points.reserve(*vertices);
-  for (std::size_t i = h + 1; i < h + 1 + *vertices; ++i) {
-    const auto& w = lines[i].second;
+  soup.points.reserve(std::min(*vertices, kReserve));
+  for (std::uint64_t i = 0; i < *vertices; ++i) {
+    if (!next()) throw truncated();
     Eigen::Vector3d p;
     for (int c = 0; c < 3; ++c) {
       const std::string_view word = c < static_cast<int>(w.size()) ? std::string_view(w[c]) : "";
@@ -198,22 +212,23 @@ PolygonSoup read_off(std::istream& in, std::string_view source) {
       const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
       if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() ||
           !std::isfinite(v)) {
-        throw InputError(at(i) + "a vertex needs three finite coordinates");
+        throw InputError(at() + "a vertex needs three finite coordinates");
       }
+      if (!within_workspace(v)) throw InputError(at() + workspace_problem("'" + w[c] + "'"));
       p[c] = v;
     }
     soup.points.push_back(p);
   }
-  soup.polygons.reserve(*faces);
-  for (std::size_t i = h + 1 + *vertices; i < h + 1 + *vertices + *faces; ++i) {
-    const auto& w = lines[i].second;
+  soup.polygons.reserve(std::min(*faces, kReserve));
+  for (std::uint64_t i = 0; i < *faces; ++i) {
+    if (!next()) throw truncated();
     const auto k = count(w[0], 1u << 16);
-    if (!k || w.size() < 1 + *k) throw InputError(at(i) + "malformed face");
+    if (!k || w.size() < 1 + *k) throw InputError(at() + "malformed face");
     std::vector<std::size_t> polygon;
     for (std::size_t j = 1; j <= *k; ++j) {
       const auto index = count(w[j], std::numeric_limits<std::uint64_t>::max());
       if (!index || *index >= *vertices) {
-        throw InputError(at(i) + "vertex index '" + w[j] + "' is not in [0, " +
+        throw InputError(at() + "vertex index '" + w[j] + "' is not in [0, " +
                          std::to_string(*vertices) + ")");
       }
       polygon.push_back(*index);
@@ -313,6 +328,12 @@ ValidatedMesh validate_mesh(PolygonSoup soup, std::string_view source) {
     if (!soup.points[i].allFinite()) {
       throw InputError(std::string(source) + ": vertex " + std::to_string(i) +
                        " has a non-finite coordinate");
+    }
+    for (const double v : soup.points[i]) {
+      if (!within_workspace(v)) {
+        throw InputError(std::string(source) + ": vertex " + std::to_string(i) + ": " +
+                         workspace_problem(v));
+      }
     }
   }
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
@@ -494,6 +515,7 @@ ValidatedMesh read_mesh(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw FileError(path.string() + ": no such file");
   }
+  check_file_size(path, kMaxDataFileBytes, "mesh file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path.string() + ": cannot open for reading");
   return read_mesh(in, format, path.string());

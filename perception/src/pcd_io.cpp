@@ -24,7 +24,9 @@
 #include <vector>
 
 #include "pcl_console_internal.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 #include "sightline/perception/scan.hpp"
 
 namespace sightline::perception {
@@ -106,6 +108,7 @@ std::optional<double> parse_number(std::string_view token) {
 }
 
 std::string read_file(const std::filesystem::path& path) {
+  geometry::check_file_size(path, geometry::kMaxDataFileBytes, "PCD file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(where(path) + "cannot open for reading");
   std::ostringstream bytes;
@@ -502,6 +505,10 @@ Scan load_pcd(const std::filesystem::path& path, const std::optional<Eigen::Isom
         orientation.norm() < 1e-6) {
       throw InputError(where(path) + "VIEWPOINT is not a valid pose");
     }
+    for (const float v : origin.head<3>()) {
+      if (!geometry::within_workspace(v))
+        throw InputError(where(path) + "VIEWPOINT: " + geometry::workspace_problem(v));
+    }
     scan.X_WS = Eigen::Translation3d(origin.head<3>().cast<double>()) *
                 orientation.cast<double>().normalized();
   }
@@ -526,7 +533,12 @@ Scan load_pcd(const std::filesystem::path& path, const std::optional<Eigen::Isom
           << "; the limit is " << kMaxAbsCoordinate << " m)";
       throw InputError(msg.str());
     }
-    scan.points_W[i] = (X * p_S).cast<float>();
+    const Eigen::Vector3d p_W = X * p_S;
+    if (!(p_W.cwiseAbs().array() <= geometry::kMaxAbsCoordinate).all()) {
+      throw InputError(where(path) + "point " + std::to_string(i) + " in the world frame: " +
+                       geometry::workspace_problem(p_W.cwiseAbs().maxCoeff()));
+    }
+    scan.points_W[i] = p_W.cast<float>();
     ++finite;
   }
   if (finite == 0)
@@ -561,42 +573,34 @@ void save_pcd(const std::filesystem::path& path, const Scan& scan, PcdFormat for
   cloud.sensor_origin_ << scan.X_WS.translation().cast<float>(), 0.0f;
   cloud.sensor_orientation_ = Eigen::Quaternionf(scan.X_WS.rotation().cast<float>());
 
-  // Same pattern as write_file_atomically (PCL writes to a file name, not to our stream).
-  static std::atomic<unsigned> counter{0};
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  int status = -1;
-  std::string pcl_error;
-  try {
-    const internal::QuietPcl quiet;
-    pcl::PCDWriter writer;
-    switch (format) {
-      case PcdFormat::ascii:
-        status = writer.writeASCII(tmp.string(), cloud, 9);
-        break;
-      case PcdFormat::binary:
-        status = writer.writeBinary(tmp.string(), cloud);
-        break;
-      case PcdFormat::binary_compressed:
-        status = writer.writeBinaryCompressed(tmp.string(), cloud);
-        break;
+  // PCL writes to a file name, not to our stream: it writes the staged file.
+  OutputTransaction outputs;
+  outputs.write_to(path, [&](const std::filesystem::path& staged) {
+    int status = -1;
+    std::string pcl_error;
+    try {
+      const internal::QuietPcl quiet;
+      pcl::PCDWriter writer;
+      switch (format) {
+        case PcdFormat::ascii:
+          status = writer.writeASCII(staged.string(), cloud, 9);
+          break;
+        case PcdFormat::binary:
+          status = writer.writeBinary(staged.string(), cloud);
+          break;
+        case PcdFormat::binary_compressed:
+          status = writer.writeBinaryCompressed(staged.string(), cloud);
+          break;
+      }
+    } catch (const std::exception& e) {  // pcl::PCLException derives from std::runtime_error
+      status = -1;
+      pcl_error = e.what();
     }
-  } catch (const std::exception& e) {  // pcl::PCLException derives from std::runtime_error
-    status = -1;
-    pcl_error = e.what();
-  }
-  std::error_code ec;
-  if (status < 0) {
-    std::filesystem::remove(tmp, ec);
-    throw FileError(where(path) + "cannot write the PCD file" +
-                    (pcl_error.empty() ? std::string() : ": " + pcl_error));
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw FileError(where(path) + "cannot rename the temporary file: " + ec.message());
-  }
+    if (status < 0) {
+      throw FileError(where(path) + "cannot write the PCD file" + (pcl_error.empty() ? std::string() : ": " + pcl_error));
+    }
+  });
+  outputs.commit();
 }
 
 }  // namespace sightline::perception

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 #include "sightline/perception/scan.hpp"
 
 namespace sightline::perception {
@@ -24,6 +25,10 @@ std::vector<double> parse_numbers(std::string_view text, std::string_view what) 
         !std::isfinite(v)) {
       throw InputError(std::string(what) + ": '" + std::string(item) + "' in '" +
                        std::string(text) + "' is not a finite number");
+    }
+    if (!geometry::within_workspace(v)) {
+      throw InputError(std::string(what) + ": " +
+                       geometry::workspace_problem("'" + std::string(item) + "'"));
     }
     values.push_back(v);
     if (comma == std::string_view::npos) break;

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "../support/expect_throws.hpp"
 #include "../support/temp_dir.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 
 namespace sightline::geometry {
@@ -165,9 +167,13 @@ TEST(MeshIo, TriangulatesNonConvexAndFoldedPolygons) {
     }
   }
   // Folded over itself in its projection, with one coordinate 10 orders above the rest: it
-  // loads, as at most n - 2 triangles (degenerate ones are dropped).
+  // loads, as at most n - 2 triangles (degenerate ones are dropped). Found by fuzz_mesh at
+  // this size, which is now beyond the workspace bound; scaled by 1e-5 it is within it.
   PolygonSoup folded{{{0, 5, 0}, {1, 7.8e10, 0}, {1, 7770, 0}, {1, 0, 0}, {0, 0, 1}},
                      {{0, 1, 3, 4, 2}}};
+  EXPECT_THROWS_MESSAGE(validate_mesh(folded, "folded"), InputError,
+                        "folded: vertex 1: 7.8e+10 is beyond the workspace bound");
+  for (auto& p : folded.points) p *= 1e-5;
   const auto m = validate_mesh(folded, "folded");
   EXPECT_LE(m.mesh.triangles.size(), 3u);
   EXPECT_GE(m.mesh.triangles.size(), 1u);
@@ -268,6 +274,50 @@ TEST(MeshIo, RefusesNonFiniteAndOutOfRangeAndAllDegenerate) {
   EXPECT_THROWS_MESSAGE(
       read_mesh(dir.write("flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n")), InputError,
       "flat.off: every face is degenerate");
+}
+
+// A finite coordinate beyond the workspace bound would overflow later (squared, or in CGAL's
+// exact predicates: SIGFPE); every reader refuses it through validate_mesh or the OFF reader.
+TEST(MeshIo, RefusesCoordinatesBeyondTheWorkspaceBound) {
+  test::TempDir dir;
+  const std::string faces = "3 0 1 2\n";
+  EXPECT_THROWS_MESSAGE(
+      read_mesh(dir.write("far.off", "OFF\n3 1 0\n0 0 0\n1e308 0 0\n0 1 0\n" + faces)), InputError,
+      "far.off: OFF line 4: '1e308' is beyond the workspace bound (|value| <= 1e+06)");
+  EXPECT_THROWS_MESSAGE(read_mesh(dir.write("far.obj", "v 0 0 0\nv 0 -2e6 0\nv 0 0 1\nf 1 2 3\n")),
+                        InputError, "far.obj: vertex 1: -2000000 is beyond the workspace bound");
+  PolygonSoup soup{{{0, 0, 0}, {kMaxAbsCoordinate, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}};
+  EXPECT_NO_THROW((void)validate_mesh(soup, "edge.ply"));  // the bound itself is inside
+  soup.points[1].x() = std::nextafter(kMaxAbsCoordinate, 2 * kMaxAbsCoordinate);
+  EXPECT_THROWS_MESSAGE(validate_mesh(soup, "edge.ply"), InputError,
+                        "edge.ply: vertex 1: 1000000 is beyond");
+}
+
+// The size first: a 2 GiB file (sparse, so the test neither writes nor reads it) is refused
+// before a byte of it is read.
+TEST(MeshIo, RefusesFilesLargerThanTheLimitBeforeReadingThem) {
+  test::TempDir dir;
+  for (const char* name : {"big.off", "big.ply", "big.obj", "big.stl"}) {
+    const auto path = dir.write(name, "OFF\n3 1 0\n");
+    std::filesystem::resize_file(path, kMaxDataFileBytes + 1);
+    EXPECT_THROWS_MESSAGE(read_mesh(path), InputError,
+                          std::string(name) +
+                              ": too large (1073741825 bytes; the limit for mesh "
+                              "files is 1073741824)");
+  }
+}
+
+// The OFF reader goes a line at a time: a stream that is not a file (no size to bound the
+// counts with) still reads, and the keyword is judged from the first line.
+TEST(MeshIo, ReadsOffFromAStreamALineAtATime) {
+  std::istringstream good("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(good, MeshFormat::off, "stream").mesh.triangles.size(), 1u);
+  std::istringstream huge("OFF\n4000000000 4000000000 0\n0 0 0\n");
+  EXPECT_THROWS_MESSAGE(read_mesh(huge, MeshFormat::off, "huge"), InputError,
+                        "huge: OFF line 2: counts '4000000000 4000000000 0' are not");
+  std::istringstream short_counts("OFF\n1000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_THROWS_MESSAGE(read_mesh(short_counts, MeshFormat::off, "short"), InputError,
+                        "short: OFF line 2: counts '1000 1 0' are not");
 }
 
 // OFF is read by our own reader because CGAL's scanner converts counts, indices and colours
