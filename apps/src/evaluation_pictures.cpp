@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "evaluation_output.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/pictures.hpp"
 #include "sightline/geometry/frustum.hpp"
 
@@ -27,6 +28,7 @@ Sampled sample_path(const PictureInputs& in, const std::vector<std::uint32_t>& n
   const Eigen::Vector3d& target = in.experiment.target_W;
   Sampled s;
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
+    throw_if_interrupted();
     const Eigen::VectorXd& qa = in.roadmap.nodes()[nodes[i]].q;
     const Eigen::VectorXd qb = in.robot.nearest_equivalent(qa, in.roadmap.nodes()[nodes[i + 1]].q);
     const auto steps = std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kMaxJointStep)));
@@ -73,9 +75,8 @@ std::string metres(double v) {
 
 }  // namespace
 
-void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const EvaluationOptions& options) {
-  const auto folder = options.out_dir / "pictures";
-  std::filesystem::create_directories(folder);
+void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const EvaluationOptions& options,
+                         const std::filesystem::path& folder) {
   TopDownPlot base;
   base.occluders = in.occluders;
   for (const auto& o : in.obstacles) {
@@ -91,6 +92,8 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const Eval
 
   const std::size_t count = std::min(options.picture_queries, trial.queries.size());
   for (std::size_t q = 0; q < count; ++q) {
+    if (options.progress) options.progress("pictures: " + trial.name, q, count);
+    throw_if_interrupted();
     const QueryRecord& query = trial.queries[q];
     if (query.aware.nodes.empty() || query.shortest.nodes.empty()) continue;
     const Sampled shortest = sample_path(in, query.shortest.nodes);
@@ -114,6 +117,7 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const Eval
     for (const Sampled* s : {&shortest, &aware}) {
       std::vector<Image> row;
       for (std::size_t f = 0; f < kFrames; ++f) {
+        throw_if_interrupted();
         const std::size_t i = (s->poses.size() - 1) * f / (kFrames - 1);
         const ViewCamera camera{frame_camera(in, s->poses[i]), fov.horizontal_fov, fov.vertical_fov, 160, 120};
         row.push_back(render_view(scene, camera).image);
@@ -127,6 +131,7 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const Eval
     trial.pictures.push_back(std::filesystem::path("pictures") / top.filename());
     trial.pictures.push_back(std::filesystem::path("pictures") / frames.filename());
   }
+  if (options.progress) options.progress("pictures: " + trial.name, count, count);
 }
 
 }  // namespace sightline::apps

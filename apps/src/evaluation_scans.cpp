@@ -1,6 +1,7 @@
 // sightline eval: the occluders perception builds from a trial's recorded scans.
 
 #include "evaluation_output.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/perception/scan.hpp"
 #include "sightline/perception/scene_build.hpp"
 
@@ -9,13 +10,17 @@ namespace sightline::apps {
 std::vector<geometry::Occluder> occluders_from_scans(const std::vector<std::filesystem::path>& files,
                                                      const Experiment::Perception& options) {
   std::vector<perception::Scan> scans;
-  for (const auto& f : files) scans.push_back(perception::load_pcd(f));  // poses from VIEWPOINT
+  for (const auto& f : files) {
+    throw_if_interrupted();
+    scans.push_back(perception::load_pcd(f));  // poses from VIEWPOINT
+  }
   perception::SceneBuildOptions build;
   build.voxel = options.voxel;
   build.cluster_tolerance = options.cluster_tolerance;
   build.min_cluster_size = options.min_cluster_size;
   build.remove_planes = options.remove_planes;
   build.split_planar_clusters = options.split_planar_clusters;
+  build.cancelled = interrupted;
   std::vector<geometry::Occluder> occluders;
   for (auto& object : perception::build_scene(scans, build).objects) {
     if (object.occludes) occluders.push_back(std::move(object.occluder));

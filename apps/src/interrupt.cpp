@@ -23,8 +23,10 @@ void install_interrupt_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 
+bool interrupted() { return g_interrupted.load(std::memory_order_relaxed); }
+
 void throw_if_interrupted() {
-  if (g_interrupted.load(std::memory_order_relaxed)) throw Interrupted();
+  if (interrupted()) throw Interrupted();
 }
 
 }  // namespace sightline::apps

@@ -19,6 +19,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/frustum.hpp"
@@ -824,10 +825,12 @@ Image plot_top_down(const TopDownPlot& plot) {
 
   const PixelRect clip = layout.area;
   for (const auto& o : plot.obstacles) {
+    throw_if_interrupted();  // a large mesh takes long to rasterise
     paint_mask(image, footprint(o.mesh, layout, clip), kObstacleFill, 1.0, kObstacleOutline,
                std::max(1, s / 2));
   }
   for (const auto& o : plot.occluders) {
+    throw_if_interrupted();
     paint_mask(image, footprint(o.mesh, layout, clip), kOccluderFill, kOccluderAlpha,
                kOccluderOutline, s);
   }
@@ -839,6 +842,7 @@ Image plot_top_down(const TopDownPlot& plot) {
   // is seen, the warning colour where not.
   const double path_width = 1.5 * s;
   for (const auto& path : plot.paths) {
+    throw_if_interrupted();
     auto colour_at = [&](std::size_t i) { return path.seen[i] ? path.colour : kNotSeenColour; };
     for (std::size_t i = 0; i + 1 < path.sensor_W.size(); ++i) {
       const Eigen::Vector2d a = layout.to_pixel(path.sensor_W[i]);
@@ -912,6 +916,7 @@ View render_view(const ViewScene& scene, const ViewCamera& camera) {
   const double fy = camera.height / 2.0 / std::tan(camera.vertical_fov / 2.0);
   view.image = Image(camera.width, camera.height, Rgb{});
   for (int y = 0; y < camera.height; ++y) {
+    throw_if_interrupted();  // per row: a large image or scene takes seconds
     for (int x = 0; x < camera.width; ++x) {
       const Eigen::Vector3d d_C((x + 0.5 - camera.width / 2.0) / fx,
                                 (y + 0.5 - camera.height / 2.0) / fy, 1.0);

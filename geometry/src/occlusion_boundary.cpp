@@ -74,10 +74,15 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
   const TriangleMesh& mesh = occluder.mesh;
   const std::size_t face_count = mesh.triangles.size();
   const Point3 t = internal::to_cgal(t_W);
+  // Polled every few thousand faces: a large mesh takes seconds.
+  auto poll = [&](std::size_t i) {
+    if (i % 4096 == 0) throw_if_cancelled(options.cancelled);
+  };
 
   // Front faces (Alg. 2): t strictly on the positive side of the face's plane.
   std::vector<bool> front(face_count);
   for (std::size_t f = 0; f < face_count; ++f) {
+    poll(f);
     front[f] = CGAL::orientation(internal::to_cgal(mesh.corner(f, 0)),
                                  internal::to_cgal(mesh.corner(f, 1)),
                                  internal::to_cgal(mesh.corner(f, 2)), t) == CGAL::POSITIVE;
@@ -89,6 +94,7 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
     return std::pair<std::uint32_t, std::uint32_t>(std::min(a, b), std::max(a, b));
   };
   for (std::size_t f = 0; f < face_count; ++f) {
+    poll(f);
     for (int k = 0; k < 3; ++k) {
       const auto& tri = mesh.triangles[f];
       edge_faces[edge_key(tri[static_cast<std::size_t>(k)], tri[static_cast<std::size_t>((k + 1) % 3)])]
@@ -105,6 +111,7 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
   std::vector<std::ptrdiff_t> label(face_count, -1);
   std::vector<std::vector<std::size_t>> members;
   for (std::size_t seed = 0; seed < face_count; ++seed) {
+    poll(seed);
     if (!front[seed] || label[seed] >= 0) continue;
     const auto id = static_cast<std::ptrdiff_t>(members.size());
     members.emplace_back();
@@ -135,6 +142,7 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
 
   std::vector<BuiltComponent> out;
   for (std::size_t c = 0; c < members.size(); ++c) {
+    throw_if_cancelled(options.cancelled);
     BuiltComponent comp;
     comp.info.occluder_id = occluder.id;
     comp.info.target = target;
@@ -194,9 +202,11 @@ struct OcclusionBoundary::Impl {
 
   OccluderEntry build(Occluder occluder) const {
     if (occluder.id.empty()) throw InputError("occlusion boundary: an occluder has an empty id");
+    throw_if_cancelled(options.cancelled);
     for (std::size_t i = 0; i < targets.size(); ++i) check_target_outside(occluder, targets[i], i);
     OccluderEntry entry;
     for (std::size_t i = 0; i < targets.size(); ++i) {
+      throw_if_cancelled(options.cancelled);
       auto built = build_components(occluder, targets[i], i, options);
       std::move(built.begin(), built.end(), std::back_inserter(entry.components));
     }

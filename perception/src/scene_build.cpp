@@ -15,6 +15,7 @@
 #include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -129,14 +130,37 @@ std::vector<Eigen::Vector3f> kept_points(const Scan& scan, std::size_t index,
   return kept;
 }
 
+// What tree.insertPointCloud(cloud, origin, max_range, lazy_eval = false, discretize = true)
+// does -- the same free and occupied cells, each updated once, so the same tree -- with the
+// ray casting in chunks of points and `cancelled` polled between them: in a fine octree one scan
+// takes seconds.
 void insert_scan(octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points,
-                 const Eigen::Vector3d& origin, double max_range) {
-  octomap::Pointcloud cloud;
-  cloud.reserve(points.size());
-  for (const auto& p : points) cloud.push_back(p.x(), p.y(), p.z());
+                 const Eigen::Vector3d& origin, double max_range, const CancelHook& cancelled) {
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
                            static_cast<float>(origin.z()));
-  tree.insertPointCloud(cloud, o, max_range, /*lazy_eval=*/false, /*discretize=*/true);
+  constexpr std::size_t kChunk = 4096;  // points
+  octomap::KeySet free_cells, occupied_cells;
+  for (std::size_t begin = 0; begin < points.size(); begin += kChunk) {
+    throw_if_cancelled(cancelled);
+    octomap::Pointcloud chunk;
+    const std::size_t end = std::min(points.size(), begin + kChunk);
+    chunk.reserve(end - begin);
+    for (std::size_t i = begin; i < end; ++i) {
+      chunk.push_back(points[i].x(), points[i].y(), points[i].z());
+    }
+    octomap::KeySet free_chunk, occupied_chunk;
+    tree.computeDiscreteUpdate(chunk, o, free_chunk, occupied_chunk, max_range);
+    free_cells.insert(free_chunk.begin(), free_chunk.end());
+    occupied_cells.insert(occupied_chunk.begin(), occupied_chunk.end());
+  }
+  for (const auto& key : occupied_cells) free_cells.erase(key);  // occupied wins, as in one call
+  std::size_t updates = 0;
+  for (const auto* cells : {&free_cells, &occupied_cells}) {
+    for (const auto& key : *cells) {
+      if (++updates % 65536 == 0) throw_if_cancelled(cancelled);
+      tree.updateNode(key, cells == &occupied_cells, /*lazy_eval=*/false);
+    }
+  }
 }
 
 std::vector<Eigen::Vector3d> to_points(const Cloud& cloud, const std::vector<int>& indices) {
@@ -208,17 +232,41 @@ Cloud::Ptr extract(const Cloud::Ptr& cloud, const pcl::PointIndices::Ptr& indice
 
 std::vector<pcl::PointIndices> euclidean_clusters(const Cloud::Ptr& cloud,
                                                   const SceneBuildOptions& o) {
+  // pcl::EuclideanClusterExtraction's algorithm and result (connected components of the
+  // radius graph in order of their first point, indices sorted, largest first), with `cancelled`
+  // polled inside: on a fine voxel grid one call takes seconds.
   std::vector<pcl::PointIndices> clusters;
   if (cloud->empty()) return clusters;
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr kd(new pcl::search::KdTree<pcl::PointXYZ>);
-  kd->setInputCloud(cloud);
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(o.cluster_tolerance);
-  ec.setMinClusterSize(static_cast<int>(std::min<std::size_t>(o.min_cluster_size, INT32_MAX)));
-  ec.setMaxClusterSize(static_cast<int>(std::min<std::size_t>(o.max_cluster_size, INT32_MAX)));
-  ec.setSearchMethod(kd);
-  ec.setInputCloud(cloud);
-  ec.extract(clusters);
+  pcl::search::KdTree<pcl::PointXYZ> kd;
+  kd.setInputCloud(cloud);
+  const auto tolerance = static_cast<float>(o.cluster_tolerance);
+  const std::size_t min_size = std::min<std::size_t>(o.min_cluster_size, INT32_MAX);
+  const std::size_t max_size = std::min<std::size_t>(o.max_cluster_size, INT32_MAX);
+  std::vector<bool> processed(cloud->size(), false);
+  pcl::Indices near;
+  std::vector<float> distances;
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    if (processed[i]) continue;
+    pcl::Indices queue{static_cast<pcl::index_t>(i)};
+    processed[i] = true;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      if (q % 1024 == 0) throw_if_cancelled(o.cancelled);
+      if (kd.radiusSearch(queue[q], tolerance, near, distances) == 0) continue;
+      for (const pcl::index_t j : near) {
+        if (processed[static_cast<std::size_t>(j)]) continue;
+        processed[static_cast<std::size_t>(j)] = true;
+        queue.push_back(j);
+      }
+    }
+    if (queue.size() < min_size || queue.size() > max_size) continue;
+    pcl::PointIndices cluster;
+    cluster.indices = std::move(queue);
+    std::sort(cluster.indices.begin(), cluster.indices.end());
+    cluster.header = cloud->header;
+    clusters.push_back(std::move(cluster));
+  }
+  std::sort(clusters.rbegin(), clusters.rend(),
+            [](const pcl::PointIndices& a, const pcl::PointIndices& b) { return a.indices.size() < b.indices.size(); });
   return clusters;
 }
 
@@ -347,9 +395,10 @@ std::shared_ptr<octomap::OcTree> build_octree(const std::vector<Scan>& scans,
   check_options(options);
   auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
   for (std::size_t s = 0; s < scans.size(); ++s) {
+    throw_if_cancelled(options.cancelled);
     std::size_t finite = 0;
     insert_scan(*tree, kept_points(scans[s], s, options, finite), scans[s].X_WS.translation(),
-                options.octree_max_range);
+                options.octree_max_range, options.cancelled);
   }
   tree->updateInnerOccupancy();
   return tree;
@@ -364,6 +413,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   report.scans = scans.size();
   auto stage_start = Clock::now();
   auto finish_stage = [&](const std::string& name, double fraction) {
+    throw_if_cancelled(options.cancelled);
     const auto now = Clock::now();
     report.stages.push_back({name, std::chrono::duration<double>(now - stage_start).count()});
     stage_start = now;
@@ -375,6 +425,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   std::vector<std::vector<Eigen::Vector3f>> per_scan;
   std::vector<Eigen::Vector3d> origins;
   for (std::size_t s = 0; s < scans.size(); ++s) {
+    throw_if_cancelled(options.cancelled);
     report.points_in += scans[s].points_W.size();
     per_scan.push_back(kept_points(scans[s], s, options, report.points_finite));
     for (const auto& p : per_scan.back()) merged->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
@@ -386,8 +437,10 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   finish_stage("merge+crop", 0.05);
 
   auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
-  for (std::size_t s = 0; s < scans.size(); ++s)
-    insert_scan(*tree, per_scan[s], origins[s], options.octree_max_range);
+  for (std::size_t s = 0; s < scans.size(); ++s) {
+    throw_if_cancelled(options.cancelled);
+    insert_scan(*tree, per_scan[s], origins[s], options.octree_max_range, options.cancelled);
+  }
   tree->updateInnerOccupancy();
   per_scan.clear();
   report.octree_nodes = tree->size();
@@ -419,6 +472,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   std::vector<std::vector<Eigen::Vector3d>> planes;
   while (options.remove_planes && planes.size() < options.max_planes &&
          cloud->size() >= options.plane_min_inliers) {
+    throw_if_cancelled(options.cancelled);
     const auto inliers = fit_plane(cloud, options.plane_distance);
     if (inliers->indices.size() < options.plane_min_inliers) break;
     auto points = to_points(*cloud, inliers->indices);
@@ -457,6 +511,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const auto& p : points) centroid += p;
     centroid /= static_cast<double>(points.size());
+    throw_if_cancelled(options.cancelled);
     auto r = reconstruct(points, method);
     for (const auto& box : options.non_occluding) occludes = occludes && !box.contains(centroid);
     report.triangles += r.mesh.triangles.size();

@@ -20,13 +20,16 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Runs body(i) for i in [0, n) on `threads` threads (0: all cores).
+// Runs body(i) for i in [0, n) on `threads` threads (0: all cores), polling `cancelled` per i.
 template <typename Body>
-void parallel(std::size_t n, std::size_t threads, const Body& body) {
+void parallel(std::size_t n, std::size_t threads, const CancelHook& cancelled, const Body& body) {
   tbb::task_arena arena(threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(threads));
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 8), [&](const auto& range) {
-      for (std::size_t i = range.begin(); i != range.end(); ++i) body(i);
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        throw_if_cancelled(cancelled);
+        body(i);
+      }
     });
   });
 }
@@ -120,10 +123,10 @@ std::vector<geometry::Occluder> changed_occluders(const std::vector<geometry::Oc
 
 std::vector<bool> edges_reaching(const Roadmap& roadmap, const RobotModel& robot,
                                  const geometry::OcclusionBoundary& changed, const MotionVisibilityOptions& options,
-                                 std::size_t threads) {
+                                 std::size_t threads, const CancelHook& cancelled) {
   const auto& edges = roadmap.edges();
   std::vector<char> flags(edges.size(), 0);  // not vector<bool>: written concurrently
-  parallel(edges.size(), threads, [&](std::size_t e) {
+  parallel(edges.size(), threads, cancelled, [&](std::size_t e) {
     const auto& qa = roadmap.nodes()[edges[e].a].q;
     flags[e] = reaches(robot, changed, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edges[e].b].q), options);
   });
@@ -131,12 +134,13 @@ std::vector<bool> edges_reaching(const Roadmap& roadmap, const RobotModel& robot
 }
 
 std::vector<bool> colliding_edges(const Roadmap& roadmap, const RobotModel& robot, const CollisionChecker& checker,
-                                  std::size_t threads) {
+                                  std::size_t threads, const CancelHook& cancelled) {
   const auto& nodes = roadmap.nodes();
   const auto& edges = roadmap.edges();
   std::vector<char> node_collides(nodes.size(), 0), edge_collides(edges.size(), 0);
-  parallel(nodes.size(), threads, [&](std::size_t n) { node_collides[n] = checker.check(nodes[n].q).collision; });
-  parallel(edges.size(), threads, [&](std::size_t e) {
+  parallel(nodes.size(), threads, cancelled,
+           [&](std::size_t n) { node_collides[n] = checker.check(nodes[n].q).collision; });
+  parallel(edges.size(), threads, cancelled, [&](std::size_t e) {
     const auto& [a, b, length] = edges[e];
     edge_collides[e] = node_collides[a] || node_collides[b] ||
                        checker.check_motion(nodes[a].q, robot.nearest_equivalent(nodes[a].q, nodes[b].q)).collision;
@@ -162,7 +166,7 @@ SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& w
 
   auto start = Clock::now();
   std::vector<bool> remove(roadmap.edges().size(), false);
-  if (obstacles) remove = colliding_edges(roadmap, robot, *obstacles, options.threads);
+  if (obstacles) remove = colliding_edges(roadmap, robot, *obstacles, options.threads, options.cancelled);
   update.roadmap = without_edges(roadmap, remove, &update.kept);
   update.stats.edges_invalidated = roadmap.edges().size() - update.roadmap.edges().size();
   for (std::size_t n = 0; n < roadmap.nodes().size(); ++n) {
@@ -176,7 +180,8 @@ SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& w
   if (!changes.empty()) {
     const geometry::OcclusionBoundary changed(changed_occluders(weights.occluders, after, changes),
                                               {weights.target_W}, boundary.options());
-    const auto reach = edges_reaching(update.roadmap, robot, changed, options.motion, options.threads);
+    const auto reach =
+        edges_reaching(update.roadmap, robot, changed, options.motion, options.threads, options.cancelled);
     for (std::uint32_t e = 0; e < reach.size(); ++e) {
       if (reach[e]) redo.push_back(e);
     }

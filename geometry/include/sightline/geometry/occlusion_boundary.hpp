@@ -28,6 +28,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/geometry/cancellation.hpp"
 #include "sightline/geometry/mesh.hpp"
 #include "sightline/geometry/scene.hpp"
 
@@ -43,6 +44,9 @@ class OcclusionBoundary {
     /// Close each component's shadow volume with a cap (for pictures and closed shadow
     /// volumes; the queries do not need it).
     bool caps = false;
+    /// Polled while building (every few thousand faces); when it returns true the constructor
+    /// or set_occluder throws Cancelled. May be empty.
+    CancelHook cancelled = {};
   };
 
   enum class FaceKind : std::uint8_t { front, separating, cap };

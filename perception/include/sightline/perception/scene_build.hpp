@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/geometry/cancellation.hpp"
 #include "sightline/geometry/scene.hpp"
 #include "sightline/perception/scan.hpp"
 
@@ -128,6 +129,10 @@ struct SceneBuildOptions {
   std::function<bool(std::size_t scan, const Eigen::Vector3f& p_W)> drop_point;
 
   std::string id_prefix = "object_";  ///< occluder ids are prefix + index ("object_0", ...)
+
+  /// Polled between scans, stages, planes and objects; when it returns true build_scene throws
+  /// Cancelled. May be empty. Not a build parameter: it changes no result.
+  CancelHook cancelled = {};
 };
 
 /// One reconstructed object.

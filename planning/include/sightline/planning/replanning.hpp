@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/geometry/cancellation.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
 #include "sightline/planning/collision.hpp"
@@ -57,15 +58,19 @@ std::size_t apply_changes(geometry::OcclusionBoundary& boundary, const OccluderC
 
 /// Flags the edges whose sensor motion can enter or touch a shadow of `changed` (a boundary of
 /// changed_occluders() for the target), by the conservative bisection of the file comment
-/// with options.epsilon, options.bound and options.max_depth. In parallel.
+/// with options.epsilon, options.bound and options.max_depth. In parallel; throws Cancelled
+/// when `cancelled` (polled per edge) returns true.
 [[nodiscard]] std::vector<bool> edges_reaching(const Roadmap& roadmap, const RobotModel& robot,
                                                const geometry::OcclusionBoundary& changed,
-                                               const MotionVisibilityOptions& options, std::size_t threads = 0);
+                                               const MotionVisibilityOptions& options, std::size_t threads = 0,
+                                               const CancelHook& cancelled = {});
 
 /// Flags the edges that collide (either node or the motion) under `checker`, e.g. one holding
-/// only the obstacles a change added or moved. In parallel.
+/// only the obstacles a change added or moved. In parallel; throws Cancelled when `cancelled`
+/// (polled per node and edge) returns true.
 [[nodiscard]] std::vector<bool> colliding_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                                const CollisionChecker& checker, std::size_t threads = 0);
+                                                const CollisionChecker& checker, std::size_t threads = 0,
+                                                const CancelHook& cancelled = {});
 
 struct SceneUpdateStats {
   std::size_t edges_before = 0;
