@@ -136,7 +136,8 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     summary.push_back({{"name", x.name}, {"report", (options.out_dir / "report.md").string()},
                        {"seconds", r.total_s}, {"trials", trials}});
   }
-  if (args.json) out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  if (args.json)
+    out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   return 0;
 }
 

@@ -178,6 +178,12 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   const auto robot = internal::load_robot({x.urdf, x.mount, {}}, ignored);
   const bool dynamic = x.planner == Experiment::Planner::dynamic_planner;
 
+  // The report, the results and the pictures replace the previous run's all together (pictures/
+  // as a whole, so that no picture of an earlier run stays behind).
+  std::filesystem::create_directories(options.out_dir);
+  OutputTransaction outputs;
+  const std::filesystem::path pictures = outputs.stage_folder(options.out_dir / "pictures");
+
   EvaluationResult result;
   result.name = x.name;
   result.title = x.title;
@@ -206,13 +212,14 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   build.progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
     progress("roadmap " + std::string(stage), done, total);
   };
+  build.cancelled = interrupted;
   planning::NodeScreen screen;
   std::optional<geometry::OcclusionBoundary> screen_boundary;
   if (x.roadmap.screen == "fov") {
     screen = planning::target_in_view(robot.model, x.target_W);
   } else if (x.roadmap.screen == "visible") {
     screen_boundary.emplace(scenes.front().occluders, std::vector<Eigen::Vector3d>{x.target_W},
-                            geometry::OcclusionBoundary::Options{});
+                            geometry::OcclusionBoundary::Options{.cancelled = interrupted});
     screen = planning::target_seen(robot.model, *screen_boundary, 0);
   }
   build.parameters.screen = x.roadmap.screen;
@@ -229,9 +236,10 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   bool reused = false;
   if (std::filesystem::exists(roadmap_file)) {
     try {
-      roadmap = planning::load_roadmap(roadmap_file, fingerprint);
+      roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
       const auto& p = roadmap.parameters();
-      reused = p.nodes == bp.nodes && p.k == bp.k && p.metric == bp.metric && p.seed == bp.seed;
+      reused = p.nodes == bp.nodes && p.k == bp.k && p.metric == bp.metric && p.seed == bp.seed &&
+               p.screen == bp.screen;
     } catch (const InputError&) {
       reused = false;  // a damaged cache entry is rebuilt
     }
@@ -259,6 +267,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   weigh.motion.merge = x.visibility.merge;
   weigh.motion.lambda = x.visibility.lambda;
   weigh.threads = options.threads;
+  weigh.cancelled = interrupted;
 
   std::optional<geometry::OcclusionBoundary> boundary;
   std::vector<Occluder> previous;
@@ -277,7 +286,8 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     // The boundary: built for the first trial, then only the occluders that changed rebuilt.
     auto start = Clock::now();
     if (!boundary) {
-      boundary.emplace(scene.occluders, std::vector<Eigen::Vector3d>{x.target_W}, geometry::OcclusionBoundary::Options{});
+      boundary.emplace(scene.occluders, std::vector<Eigen::Vector3d>{x.target_W},
+                       geometry::OcclusionBoundary::Options{.cancelled = interrupted});
       t.components_rebuilt = boundary->components().size();
     } else {
       t.components_rebuilt =
@@ -338,7 +348,10 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
         start = Clock::now();
         const auto aware = planning::dynamic_plan(
             roadmap, robot.model, visibility, s, g,
-            {.motion = weigh.motion, .psi_max = x.psi_max, .iterations = trial.iterations});
+            {.motion = weigh.motion,
+             .psi_max = x.psi_max,
+             .iterations = trial.iterations,
+             .cancelled = interrupted});
         r.aware = record(aware, seconds_since(start));
       } else {
         const auto shortest = planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length);
@@ -352,12 +365,14 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     progress("queries: " + trial.name, queries.size(), queries.size());
     summarise_trial(t);
     if (options.pictures) {
-      draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary}, options);
+      draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary}, options, pictures);
     }
     result.trials.push_back(std::move(t));
   }
   result.total_s = seconds_since(begin);
-  write_outputs(result, options);
+  write_outputs(result, options, outputs);
+  throw_if_interrupted();  // the last moment at which an interrupt keeps the previous outputs
+  outputs.commit();
   return result;
 }
 

@@ -186,7 +186,9 @@ void write_outputs(EvaluationResult& r, const EvaluationOptions& options, Output
   const auto report = options.out_dir / "report.md";
   const auto results = options.out_dir / "results.json";
   outputs.write(report, [&](std::ostream& os) { os << md.str(); });
-  outputs.write(results, [&](std::ostream& os) { os << results_json(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n'; });
+  outputs.write(results, [&](std::ostream& os) {
+    os << results_json(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  });
   r.outputs.push_back(report);
   r.outputs.push_back(results);
 }

@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,15 +17,20 @@
 #include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace {
 
 using namespace sightline;
 
 using apps::internal::kBelowOne;
+using apps::internal::kMaxSeed;
+using apps::internal::kMaxThreads;
 using apps::internal::kNonNegative;
 using apps::internal::kPositive;
 using apps::internal::whole_number;
+
+constexpr unsigned long long kMaxNode = std::numeric_limits<std::uint32_t>::max();
 
 // Raw option values; converted after parsing so that errors name the option.
 struct SceneOptions {
@@ -77,9 +84,9 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
   command.add_option("--scene", a.scene, "Scene folder (sightline scene build): occluders, obstacles, octree");
   command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
   x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I")
-                       ->check(whole_number(0));
+                       ->check(whole_number(0, kMaxNode));
   x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J")
-                      ->check(whole_number(0));
+                      ->check(whole_number(0, kMaxNode));
   command.add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
       ->excludes(x.start_option);
   command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
@@ -90,14 +97,14 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
       ->check(kNonNegative)
       ->capture_default_str();
   command.add_option("--iterations", a.iterations, "Dynamic: iteration limit")
-      ->check(whole_number(1))
+      ->check(whole_number(1, geometry::kMaxCount))
       ->capture_default_str();
   command.add_option("--lambda", a.lambda, "Penalty mixing, in [0, 1)")
       ->check(kBelowOne)
       ->capture_default_str();
   command.add_option("--fov", x.fov, "Field of view: on or off")->check(CLI::IsMember({"on", "off"}));
   command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)")
-      ->check(whole_number(0));
+      ->check(whole_number(0, kMaxThreads));
   command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
   command.add_flag("--no-cache", a.no_cache, "Neither read nor write the edge weights file");
   command.add_option("-o,--out", a.out, "Path file to write (JSON)")->required();
@@ -110,6 +117,7 @@ apps::SceneArguments to_scene(const SceneOptions& o) {
   for (const auto& t : o.targets) s.targets_W.push_back(apps::parse_point(t, "--target"));
   s.boundary.radius = o.radius;
   s.boundary.caps = o.caps;
+  s.boundary.cancelled = apps::interrupted;
   return s;
 }
 
@@ -166,10 +174,10 @@ int main(int argc, char** argv) {
   build->add_option("--unknown", build_unknown, "The octree's unknown space: free or occupied")
       ->check(CLI::IsMember({"free", "occupied"}));
   build->add_option("--nodes", build_args.nodes, "Number of nodes")
-      ->check(whole_number(0))
+      ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
   build->add_option("--k", build_args.k, "Neighbours per node")
-      ->check(whole_number(0))
+      ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
   build->add_option("--neighbours", build_args.neighbours, "Neighbour metric: task, pose or joint")
       ->check(CLI::IsMember({"task", "pose", "joint"}))
@@ -185,10 +193,10 @@ int main(int argc, char** argv) {
   build->add_option("--target", build_args.target, "Target X,Y,Z for the screen [m]");
   build->add_option("--require", build_args.required, "A node to add first, Q1,Q2,...; repeat for several");
   build->add_option("--seed", build_args.seed, "Random seed")
-      ->check(whole_number(0))
+      ->check(whole_number(0, kMaxSeed))
       ->capture_default_str();
   build->add_option("--threads", build_args.threads, "Threads for edge checks (0: all cores)")
-      ->check(whole_number(0))
+      ->check(whole_number(0, kMaxThreads))
       ->capture_default_str();
   build->add_option("-o,--out", build_args.out, "Roadmap file to write")->required();
   build->add_flag("--json", build_args.json, "Print JSON");
@@ -247,12 +255,12 @@ int main(int argc, char** argv) {
   eval->add_option("--cache", eval_args.cache, "Roadmap and weights cache (default OUT/cache)");
   auto* queries_option =
       eval->add_option("--queries", eval_queries, "Queries per trial (default: the experiment's)")
-          ->check(whole_number(1));
+          ->check(whole_number(1, geometry::kMaxCount));
   eval->add_flag("--quick", eval_args.quick, "Small roadmaps and few queries (the experiments' quick settings)");
   eval->add_flag("--ground-truth", eval_args.ground_truth, "Occluders from the dataset's meshes instead of its scans");
   eval->add_flag("--no-pictures", no_pictures, "Skip the PNG pictures");
   eval->add_option("--threads", eval_args.threads, "Threads (0: all cores)")
-      ->check(whole_number(0));
+      ->check(whole_number(0, kMaxThreads));
   eval->add_flag("--json", eval_args.json, "Print a JSON summary");
 
   apps::PerceptionCommands perception(app);

@@ -18,6 +18,7 @@
 #include "option_checks.hpp"
 #include "perception_cli.hpp"
 #include "progress.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/scene_folder.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/error.hpp"
@@ -26,7 +27,7 @@
 #include "sightline/perception/scene_build.hpp"
 #include "sightline/perception/scene_change.hpp"
 #include "sightline/perception/simulator.hpp"
-#include "staged_outputs.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "yaml_reader.hpp"
 
 namespace sightline::apps {
@@ -34,6 +35,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using perception::SceneBuildOptions;
+
+constexpr double kMaxScanPixels = 1e8;  // POINTS a PCD file may hold (pcd_io.cpp)
 
 nlohmann::json to_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
@@ -274,6 +277,7 @@ std::vector<perception::Scan> load_scans(const std::vector<std::string>& argumen
   std::vector<perception::Scan> scans;
   for (const auto& a : arguments) {
     const auto arg = perception::parse_scan_argument(a);
+    throw_if_interrupted();
     scans.push_back(perception::load_pcd(arg.file, arg.X_WS));
   }
   return scans;
@@ -353,6 +357,18 @@ struct PreparedBuild {
   std::vector<perception::Scan> scans;
 };
 
+// Refuses, before any work, outputs that would overwrite an input or a folder that is not a
+// scene folder sightline wrote.
+void check_outputs(const std::vector<perception::Scan>& scans, std::vector<fs::path> inputs,
+                   const fs::path& scene_out, const std::vector<fs::path>& files_out) {
+  for (const auto& s : scans) inputs.push_back(s.source);
+  std::vector<fs::path> outputs = files_out;
+  outputs.push_back(scene_out);
+  check_outputs_distinct(inputs, outputs);
+  for (const auto& f : files_out) check_file_output(f);
+  check_replaceable_folder(scene_out, "scene folder", in_scene_folder);
+}
+
 PreparedBuild prepare(const std::vector<std::string>& scan_args,
                       const std::optional<fs::path>& config_file,
                       const std::vector<std::string>& target_args) {
@@ -372,15 +388,18 @@ int run_scene_build(const SceneBuildArguments& args, std::ostream& out, std::ost
                     bool progress) {
   if (args.out.empty()) throw InputError("no output folder given (-o SCENE_DIR)");
   auto prepared = prepare(args.scans, args.config, args.targets);
-  const auto& options = prepared.config.options;
+  check_outputs(prepared.scans, {args.config.value_or(fs::path())}, args.out, {});
+  auto& options = prepared.config.options;
+  options.cancelled = interrupted;
   const auto built =
       perception::build_scene(prepared.scans, options, progress_printer(diagnostics, progress));
+  throw_if_interrupted();  // before the folder is replaced
   write_scene_folder(args.out, to_folder(built, prepared.scans, options, prepared.config.targets),
                      built.octree.get());
   if (args.json) {
     auto j = report_json(built);
     j["scene"] = args.out.string();
-    out << j.dump(2) << '\n';
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
     print_report(out, built, options.octree_resolution);
     out << "wrote " << args.out.string() << '\n';
@@ -407,6 +426,11 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
   scan_args.insert(scan_args.end(), args.scans.begin(), args.scans.end());
   if (scan_args.empty()) throw InputError("no new scan given (--scan FILE[@POSE])");
   const auto scans = load_scans(scan_args);
+  // In place (no -o) replaces the scene folder read above; --changes must lie outside both.
+  const fs::path out_dir = args.out.value_or(args.scene);
+  check_outputs(scans, {args.config.value_or(fs::path())}, out_dir, {args.changes.value_or(fs::path())});
+  if (args.changes) check_outputs_distinct({args.scene}, {*args.changes});
+  config.options.cancelled = interrupted;
   const auto built =
       perception::build_scene(scans, config.options, progress_printer(diagnostics, progress));
 
@@ -458,11 +482,10 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
   updated.provenance.parameters["created_by"] = "sightline scene update";
   updated.provenance.parameters["updated_from"] = fs::absolute(args.scene).string();
 
-  // The change list is staged first, then the scene written (atomically), then the change list
-  // moved into place: a failure leaves neither.
+  // The change list and the scene folder are committed together: a failure leaves neither.
   YAML::Emitter e;
   e << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "sightline-changes 1";
-  e << YAML::Key << "scene" << YAML::Value << fs::absolute(args.out.value_or(args.scene)).string();
+  e << YAML::Key << "scene" << YAML::Value << fs::absolute(out_dir).string();
   e << YAML::Key << "occluders" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "added" << YAML::Value << YAML::Flow << added_ids;
   e << YAML::Key << "moved" << YAML::Value << YAML::BeginSeq;
@@ -484,9 +507,10 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
   }
   e << YAML::EndSeq << YAML::EndMap;
   const std::string changes_text = std::string(e.c_str()) + "\n";
-  internal::StagedOutputs outputs;
+  OutputTransaction outputs;
   if (args.changes) outputs.write(*args.changes, [&](std::ostream& s) { s << changes_text; });
-  write_scene_folder(args.out.value_or(args.scene), updated, built.octree.get());
+  stage_scene_folder(outputs, out_dir, updated, built.octree.get());
+  throw_if_interrupted();  // before the folder is replaced
   outputs.commit();
 
   if (args.json) {
@@ -501,7 +525,7 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
                           {"removed", change.removed},   {"unchanged", change.unchanged},
                           {"octree_regions", regions},   {"changed_voxels", change.changed_voxels},
                           {"report", report_json(built)}}
-               .dump(2)
+               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
         << '\n';
   } else {
     auto list = [&](const char* what, const std::vector<std::string>& ids) {
@@ -518,7 +542,7 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
     list("unchanged", change.unchanged);
     out << "octree regions changed: " << change.changed_regions_W.size() << " ("
         << change.changed_voxels << " voxels)\n";
-    out << "wrote " << args.out.value_or(args.scene).string()
+    out << "wrote " << out_dir.string()
         << (args.changes ? " and " + args.changes->string() : "") << '\n';
   }
   return 0;
@@ -527,6 +551,8 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
 int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
                       std::ostream& /*diagnostics*/) {
   if (args.out.empty()) throw InputError("no output file given (-o FILE.pcd)");
+  check_outputs_distinct(args.scene, {args.out});
+  check_file_output(args.out);
   // PCL throws an untyped exception for a file it cannot create; name the problem first.
   if (const fs::path folder = args.out.parent_path(); !folder.empty()) {
     std::error_code ec;
@@ -558,6 +584,12 @@ int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
   if (k[4] < 1 || k[5] < 1 || k[4] != std::floor(k[4]) || k[5] != std::floor(k[5])) {
     throw InputError("--intrinsics: WIDTH and HEIGHT must be positive integers");
   }
+  // The simulator's and the PCD reader's limit, checked here to name the option.
+  if (k[4] * k[5] > kMaxScanPixels) {
+    throw InputError("--intrinsics: WIDTH * HEIGHT = " + std::to_string(std::llround(k[4])) +
+                     " * " + std::to_string(std::llround(k[5])) + " is above the limit of " +
+                     "100000000 pixels");
+  }
   camera.width = static_cast<std::size_t>(k[4]);
   camera.height = static_cast<std::size_t>(k[5]);
   if (!args.range.empty()) {
@@ -587,7 +619,7 @@ int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
                           {"width", scan.width},
                           {"height", scan.height},
                           {"returns", scan.finite_points()}}
-               .dump(2)
+               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
         << '\n';
   } else {
     out << "wrote " << args.out.string() << ": " << scan.width << " x " << scan.height << ", "
@@ -648,7 +680,7 @@ PerceptionCommands::PerceptionCommands(CLI::App& app) {
   simulate_->add_option("--dropout", simulate_args_.dropout, "Probability of a missing return")
       ->check(internal::kProbability);
   simulate_->add_option("--seed", simulate_args_.seed, "Random seed")
-      ->check(internal::whole_number(0))
+      ->check(internal::whole_number(0, internal::kMaxSeed))
       ->capture_default_str();
   simulate_->add_option("--format", simulate_args_.format, "ascii, binary or binary_compressed")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))

@@ -17,7 +17,7 @@
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
 #include "sightline/planning/roadmap.hpp"
-#include "staged_outputs.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -47,11 +47,21 @@ planning::WeighOptions weigh_options(const PlanArguments& args, std::ostream& di
     throw_if_interrupted();
     if (show) line.update("weighting edges", done, total);
   };
+  options.cancelled = interrupted;
   return options;
 }
 
 std::filesystem::path weights_file(const PlanArguments& args) {
   return args.weights.empty() ? std::filesystem::path(args.roadmap.string() + ".weights") : args.weights;
+}
+
+// The files plan and replan read (the weights file aside).
+std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args) {
+  auto inputs = internal::robot_inputs(args.robot);
+  inputs.push_back(args.roadmap);
+  inputs.push_back(args.scene);
+  for (const auto* list : {&args.meshes, &args.environment}) inputs.insert(inputs.end(), list->begin(), list->end());
+  return inputs;
 }
 
 // Refuses a start or goal that names no node of the roadmap or no valid configuration (before
@@ -82,12 +92,14 @@ std::uint32_t query_node(planning::Roadmap& roadmap, const LoadedRobot& robot,
                          const std::optional<std::uint32_t>& node, const std::string& q_text,
                          const std::string& what) {
   check_endpoint(roadmap, robot, node, q_text, what);
-  if (node) return *node;
-  const Eigen::VectorXd q = configuration(robot.model, q_text, "--" + what);
+  // A node too is checked in the scene now: after a change it may collide (an isolated node).
+  const Eigen::VectorXd q = node ? roadmap.nodes()[*node].q : configuration(robot.model, q_text, "--" + what);
   const auto contact = checker.check(q);
   if (contact.collision) {
-    throw InputError("--" + what + " '" + q_text + "' is in collision: " + contact.first + " touches " + contact.second);
+    const std::string given = node ? "-node " + std::to_string(*node) : " '" + q_text + "'";
+    throw InputError("--" + what + given + " is in collision: " + contact.first + " touches " + contact.second);
   }
+  if (node) return *node;
   const auto connections =
       planning::connect_configuration(roadmap, robot.model, checker, q, std::max<std::size_t>(roadmap.parameters().k, 1));
   if (connections.empty()) throw InputError("--" + what + " '" + q_text + "': no collision-free motion into the roadmap");
@@ -129,7 +141,7 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
     std::vector<std::uint32_t> added;
     for (auto e = static_cast<std::uint32_t>(weights->size()); e < roadmap.edges().size(); ++e) added.push_back(e);
     planning::WeighOptions quiet = options;
-    quiet.progress = [](std::size_t, std::size_t) { throw_if_interrupted(); };
+    quiet.progress = nullptr;
     for (auto& m : planning::weigh_edges(roadmap, query.robot.model, query.visibility, quiet, added)) {
       weights->push_back(std::move(m));
     }
@@ -139,7 +151,10 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
   a.path.evaluated_edges = evaluated;
   if (args.planner == "dynamic") {
     a.path = planning::dynamic_plan(roadmap, query.robot.model, query.visibility, start, goal,
-                                    {.motion = options.motion, .psi_max = args.psi_max, .iterations = args.iterations});
+                                    {.motion = options.motion,
+                                     .psi_max = args.psi_max,
+                                     .iterations = args.iterations,
+                                     .cancelled = interrupted});
   } else if (args.planner == "static") {
     a.path = planning::static_plan(roadmap, *weights, start, goal, planning::PathCriterion::weight);
     a.path.evaluated_edges = evaluated;
@@ -161,7 +176,7 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
 // Writes the path file with the other staged outputs and prints the summary; returns the exit
 // code.
 int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
-                 internal::StagedOutputs& outputs, std::ostream& out, std::ostream& diagnostics) {
+                 OutputTransaction& outputs, std::ostream& out, std::ostream& diagnostics) {
   const auto& args = query.args;
   const auto& robot = query.robot.model;
   const auto& path = a.path;
@@ -203,12 +218,14 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
                         {"edges", edges},
                         {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
   for (auto& [key, value] : extra.items()) result[key] = value;
-  outputs.write(args.out, [&](std::ostream& os) { os << result.dump(2) << '\n'; });
+  outputs.write(args.out, [&](std::ostream& os) {
+    os << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  });
   outputs.commit();
   if (args.json) {
     result.erase("trajectory");
     result.erase("edges");
-    out << result.dump(2) << '\n';
+    out << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
     out << args.planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size() << " nodes, w_occ "
         << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi << " m, " << path.evaluated_edges
@@ -227,18 +244,19 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const auto robot = load_robot(args.robot, diagnostics);
   const planning::Environment env = internal::environment_of(args.environment, args.scene);
   const planning::Roadmap roadmap =
-      planning::load_roadmap(args.roadmap, planning::roadmap_fingerprint(robot.model, env));
+      planning::load_roadmap(args.roadmap, robot.model, env, planning::SceneMatch::same);
+  internal::check_file_outputs(plan_inputs(args), {args.out, args.no_cache ? std::filesystem::path() : weights_file(args)});
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   check_query(args, roadmap, robot);
   const std::vector<geometry::Occluder> occluders = internal::occluders_of(args.meshes, args.scene, diagnostics);
   const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
-  const geometry::OcclusionBoundary boundary(occluders, {target}, {});
+  const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
   const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};
   const Query query{args, robot, checker, visibility, diagnostics};
 
   // The static planner's weights: from the cache when they match, else computed (and cached).
-  internal::StagedOutputs outputs;
+  OutputTransaction outputs;
   std::optional<planning::EdgeWeights> weights;
   nlohmann::json cache{{"file", nullptr}, {"reused", false}, {"seconds", 0.0}};
   const auto file = weights_file(args);
@@ -272,13 +290,15 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
 
 int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const PlanArguments& plan = args.plan;
+  auto inputs = plan_inputs(plan);
+  inputs.push_back(weights_file(plan));
+  inputs.insert(inputs.end(), args.changed_obstacles.begin(), args.changed_obstacles.end());
+  internal::check_file_outputs(inputs, {plan.out, args.save_roadmap.value_or(std::filesystem::path()),
+                                        args.save_weights.value_or(std::filesystem::path())});
   const auto robot = load_robot(plan.robot, diagnostics);
   const planning::Environment env = internal::environment_of(plan.environment, plan.scene);
-  const planning::Roadmap before = planning::load_roadmap(plan.roadmap);
-  if (!before.nodes().empty() && static_cast<std::size_t>(before.nodes()[0].q.size()) != robot.model.dof()) {
-    throw InputError(plan.roadmap.string() + ": roadmap nodes have " + std::to_string(before.nodes()[0].q.size()) +
-                     " joints, the robot " + std::to_string(robot.model.dof()));
-  }
+  // For this robot; the obstacles of the scene now that it was not checked against are checked below.
+  const planning::Roadmap before = planning::load_roadmap(plan.roadmap, robot.model);
   const auto file = weights_file(plan);
   if (!std::filesystem::exists(file)) {
     throw InputError(file.string() + ": no such file; replan needs the edge weights of the scene before the change "
@@ -294,13 +314,14 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
 
   // The boundary of the scene before, updated in place: only changed occluders are rebuilt.
   auto begin = Clock::now();
-  geometry::OcclusionBoundary boundary(weights.occluders, {target}, {});
+  geometry::OcclusionBoundary boundary(weights.occluders, {target}, {.cancelled = interrupted});
   const planning::OccluderChanges changes = planning::compare_occluders(weights.occluders, after);
   const std::size_t rebuilt = planning::apply_changes(boundary, changes, after);
   const double boundary_s = seconds_since(begin);
 
-  // Obstacles that appeared or moved: the changed occluders and the --changed-obstacle meshes.
-  planning::Environment changed_env;
+  // Obstacles that appeared or moved: the obstacles now that the roadmap was not checked against
+  // (whether or not they are named), the changed occluders and the --changed-obstacle meshes.
+  planning::Environment changed_env = planning::unchecked_obstacles(before, env);
   for (const auto& o : planning::changed_occluders(weights.occluders, after, changes)) {
     if (o.id.rfind("after:", 0) == 0) changed_env.meshes.push_back(o);
   }
@@ -308,7 +329,7 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
     for (auto& o : occluder_meshes(args.changed_obstacles, diagnostics)) changed_env.meshes.push_back(std::move(o));
   }
   std::unique_ptr<planning::CollisionChecker> obstacles;
-  if (!changed_env.meshes.empty()) {
+  if (!changed_env.meshes.empty() || changed_env.octree) {
     planning::CollisionChecker::Options options;
     options.allowed_pairs = robot.mount.allowed_collisions;
     options.self_collision = false;
@@ -317,11 +338,11 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   planning::SceneUpdate update =
       planning::update_for_scene_change(before, weights, robot.model, after, boundary, obstacles.get(),
                                         weigh_options(plan, diagnostics));
-  // The updated roadmap belongs to the environment now.
-  update.roadmap = planning::Roadmap(update.roadmap.parameters(), planning::roadmap_fingerprint(robot.model, env),
-                                     update.roadmap.nodes(), update.roadmap.edges());
+  // The updated roadmap records what it is now checked against: every obstacle of the scene now.
+  update.roadmap = planning::rechecked(update.roadmap, env, changed_env);
+  planning::check_scene(update.roadmap, robot.model, env, planning::SceneMatch::same, plan.roadmap.string());
   update.weights.roadmap_digest = planning::roadmap_digest(update.roadmap);
-  internal::StagedOutputs outputs;
+  OutputTransaction outputs;
   if (args.save_roadmap) {
     outputs.write_to(*args.save_roadmap, [&](const std::filesystem::path& staged) {
       planning::save_roadmap(staged, update.roadmap);

@@ -76,7 +76,8 @@ int run_check(const CheckArguments& args, std::ostream& out, std::ostream& diagn
   const double clearance = contact.collision ? 0.0 : checker.clearance(q);
   if (args.json) {
     nlohmann::json j{{"collision", contact.collision}, {"clearance", clearance}};
-    j["pair"] = contact.collision ? nlohmann::json{contact.first, contact.second} : nlohmann::json(nullptr);
+    j["pair"] =
+        contact.collision ? nlohmann::json{contact.first, contact.second} : nlohmann::json(nullptr);
     out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else if (contact.collision) {
     out << "collision: " << contact.first << " touches " << contact.second << '\n';
@@ -175,7 +176,10 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     j["samples"] = {{"drawn", s.samples}, {"in_collision", s.rejected_collision}, {"screened_out", s.rejected_screen}};
     j["candidate_edges"] = s.candidate_edges;
     j["rejected_edges"] = s.rejected_edges;
-    j["time_s"] = {{"sampling", s.sampling_s}, {"neighbours", s.neighbours_s}, {"collision", s.collision_s}, {"total", s.total_s}};
+    j["time_s"] = {{"sampling", s.sampling_s},
+                   {"neighbours", s.neighbours_s},
+                   {"collision", s.collision_s},
+                   {"total", s.total_s}};
     out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return 0;
   }
@@ -238,10 +242,11 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
                           {"longest_loss", mv.longest_loss},
                           {"time_out_of_sight", mv.time_out_of_sight},
                           {"sensor_arc", mv.sensor_arc},
-                          {"evaluations", {{"distance", mv.distance_evaluations},
-                                           {"visibility", mv.visibility_evaluations},
-                                           {"frustum", mv.frustum_evaluations},
-                                           {"fk", mv.fk_evaluations}}}}
+                          {"evaluations",
+                           {{"distance", mv.distance_evaluations},
+                            {"visibility", mv.visibility_evaluations},
+                            {"frustum", mv.frustum_evaluations},
+                            {"fk", mv.fk_evaluations}}}}
                .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
         << '\n';
     return 0;

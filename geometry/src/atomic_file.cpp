@@ -141,6 +141,10 @@ void remove_journal_and_backups(const std::vector<StagedOutput>& entries, const 
   for (const auto& j : journals) fs::remove(j, ignored);
 }
 
+std::string no_folder(const fs::path& output) {
+  return output.string() + ": cannot open for writing (no folder '" + folder_of(output).string() + "')";
+}
+
 }  // namespace
 
 void check_file_output(const fs::path& output) {
@@ -148,7 +152,10 @@ void check_file_output(const fs::path& output) {
   std::error_code ec;
   const fs::path target = resolved(output);
   const auto status = fs::status(target, ec);
-  if (!fs::exists(status)) return;
+  if (!fs::exists(status)) {
+    if (!fs::is_directory(folder_of(target), ec)) throw FileError(no_folder(output));
+    return;
+  }
   if (fs::is_directory(status)) throw InputError(output.string() + ": is a folder; give a file name");
   if (!fs::is_regular_file(status)) {
     throw InputError(output.string() + ": not a regular file (a device, FIFO or socket); refusing to write to it");
@@ -242,9 +249,8 @@ StagedOutput& OutputTransaction::stage(const fs::path& destination, bool folder)
   if (!folder) check_file_output(destination);
   std::error_code ec;
   const fs::path parent = folder_of(target);
-  if (!fs::is_directory(parent, ec)) {
-    throw FileError(destination.string() + ": cannot write: no folder '" + parent.string() + "'");
-  }
+  if (folder) fs::create_directories(parent, ec);  // a new folder may be given a new parent (mkdir -p)
+  if (!fs::is_directory(parent, ec)) throw FileError(no_folder(destination));
   recover_outputs(parent);
   const std::string suffix = unique_suffix();
   entries_.push_back({sibling(target, kStaged, suffix), target, sibling(target, kOld, suffix), folder});

@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "sightline/geometry/atomic_file.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace sightline::planning::detail {
 
@@ -19,25 +20,37 @@ void write_checksummed(const std::filesystem::path& path, const std::string& bod
   });
 }
 
-std::string read_checksummed(const std::filesystem::path& path, const char (&magic)[8], std::uint32_t version,
-                             const std::string& what) {
+std::string read_checksummed(const std::filesystem::path& path, const char (&magic)[8],
+                             std::uint32_t oldest, std::uint32_t newest, const std::string& what) {
   const std::string source = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw FileError(source + ": no such file");
+  geometry::check_file_size(path, geometry::kMaxDataFileBytes, what + " file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(source + ": cannot open for reading");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The header first: a file of another kind is refused before it is read whole.
   constexpr std::size_t kHeader = sizeof magic + sizeof(std::uint32_t);
-  if (data.size() < kHeader + sizeof(std::uint64_t) || data.compare(0, sizeof magic, magic, sizeof magic) != 0) {
+  std::string data(kHeader, '\0');
+  in.read(data.data(), static_cast<std::streamsize>(kHeader));
+  if (static_cast<std::size_t>(in.gcount()) != kHeader ||
+      data.compare(0, sizeof magic, magic, sizeof magic) != 0) {
     throw InputError(source + ": not a sightline " + what);
   }
   std::uint32_t found = 0;
   std::memcpy(&found, data.data() + sizeof magic, sizeof found);
-  if (found > version) {
+  if (found > newest) {
     throw InputError(source + ": " + what + " format version " + std::to_string(found) +
-                     " is newer than this sightline reads (" + std::to_string(version) + ")");
+                     " is newer than this sightline reads (" + std::to_string(newest) + ")");
   }
-  if (found != version) throw InputError(source + ": unsupported " + what + " format version " + std::to_string(found));
+  if (found < oldest) {
+    throw InputError(source + ": unsupported " + what + " format version " + std::to_string(found) +
+                     " (this sightline reads " + std::to_string(oldest) + " to " +
+                     std::to_string(newest) + ")");
+  }
+  data.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(source + ": read error");
+  if (data.size() < kHeader + sizeof(std::uint64_t))
+    throw InputError(source + ": truncated " + what);
   const std::size_t body = data.size() - sizeof(std::uint64_t);
   std::uint64_t stored = 0;
   std::memcpy(&stored, data.data() + body, sizeof stored);

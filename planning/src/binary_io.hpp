@@ -87,11 +87,18 @@ class Reader {
 /// Writes `body` followed by its FNV-1a checksum, atomically.
 void write_checksummed(const std::filesystem::path& path, const std::string& body);
 
-/// Reads a file written by write_checksummed that starts with `magic` and a version number.
-/// Returns its bytes without the checksum. Throws FileError (missing, unreadable) or
-/// InputError naming the file: not this kind of file, another version, checksum mismatch.
-/// `what` names the kind ("roadmap file").
-[[nodiscard]] std::string read_checksummed(const std::filesystem::path& path, const char (&magic)[8],
-                                           std::uint32_t version, const std::string& what);
+/// Reads a file written by write_checksummed that starts with `magic` and a version number in
+/// [oldest, newest]. The header is judged before the file is read whole. Returns its bytes
+/// without the checksum. Throws FileError (missing, unreadable) or InputError naming the file:
+/// not this kind of file, another version, checksum mismatch. `what` names the kind ("roadmap
+/// file").
+[[nodiscard]] std::string read_checksummed(const std::filesystem::path& path,
+                                           const char (&magic)[8], std::uint32_t oldest,
+                                           std::uint32_t newest, const std::string& what);
+[[nodiscard]] inline std::string read_checksummed(const std::filesystem::path& path,
+                                                  const char (&magic)[8], std::uint32_t version,
+                                                  const std::string& what) {
+  return read_checksummed(path, magic, version, version, what);
+}
 
 }  // namespace sightline::planning::detail

@@ -72,6 +72,24 @@ Eigen::Vector3d read_vector(Reader& r) {
   return v;
 }
 
+// A point within the workspace bound of the roadmap's coordinates.
+Eigen::Vector3d read_point(Reader& r, const std::string& source, const char* field) {
+  const Eigen::Vector3d v = read_vector(r);
+  if (!(v.cwiseAbs().maxCoeff() <= kRoadmapCoordinateBound)) {
+    throw InputError(source + ": corrupted edge weights file (" + field +
+                     " not finite or beyond 1e6 m)");
+  }
+  return v;
+}
+
+// A length, penalty or time: never negative or NaN (infinite: an edge no plan may use).
+double read_amount(Reader& r, const std::string& source, const char* field) {
+  const double v = r.pod<double>();
+  if (!(v >= 0.0))
+    throw InputError(source + ": corrupted edge weights file (" + field + " negative or NaN)");
+  return v;
+}
+
 // A count, refused when the rest of the file cannot hold that many items of `size` bytes.
 std::uint64_t read_count(Reader& r, std::size_t size, const std::string& source) {
   const auto n = r.pod<std::uint64_t>();
@@ -104,18 +122,23 @@ MotionVisibility read_motion(Reader& r, const std::string& source) {
   m.crossings.resize(read_count(r, 33, source));
   for (auto& c : m.crossings) {
     c.tau = r.pod<double>();
-    c.p_W = read_vector(r);
+    if (!(c.tau >= 0.0 && c.tau <= 1.0))
+      throw InputError(source + ": corrupted edge weights file (crossing tau)");
+    c.p_W = read_point(r, source, "crossing position");
     c.kind = read_enum<VisibilityCrossing::Kind>(r, 2, source, "crossing kind");
   }
   m.segments.resize(read_count(r, 25, source));
   for (auto& s : m.segments) {
     s.tau_begin = r.pod<double>();
     s.tau_end = r.pod<double>();
+    if (!(0.0 <= s.tau_begin && s.tau_begin <= s.tau_end && s.tau_end <= 1.0)) {
+      throw InputError(source + ": corrupted edge weights file (segment tau)");
+    }
     s.label = read_enum<SegmentLabel>(r, 4, source, "segment label");
-    s.arc_length = r.pod<double>();
+    s.arc_length = read_amount(r, source, "segment arc length");
   }
   for (double* v : {&m.w_occ, &m.w_dist, &m.weight, &m.time_out_of_sight, &m.longest_loss, &m.sensor_arc}) {
-    *v = r.pod<double>();
+    *v = read_amount(r, source, "edge penalty or length");
   }
   for (std::size_t* v : {&m.distance_evaluations, &m.visibility_evaluations, &m.frustum_evaluations,
                          &m.fk_evaluations}) {
@@ -178,13 +201,13 @@ EdgeWeights load_edge_weights(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < kHeader; ++i) (void)r.pod<char>();
   EdgeWeights weights;
   weights.roadmap_digest = r.pod<std::uint64_t>();
-  weights.target_W = read_vector(r);
+  weights.target_W = read_point(r, source, "target");
   weights.options = read_options(r, source);
   weights.occluders.resize(read_count(r, 20, source));  // id length, two counts
   for (auto& o : weights.occluders) {
     o.id = r.text();
     o.mesh.vertices.resize(read_count(r, 24, source));
-    for (auto& v : o.mesh.vertices) v = read_vector(r);
+    for (auto& v : o.mesh.vertices) v = read_point(r, source, "occluder vertex");
     o.mesh.triangles.resize(read_count(r, 12, source));
     for (auto& t : o.mesh.triangles) {
       for (auto& i : t) {

@@ -14,6 +14,7 @@
 #include <numeric>
 #include <queue>
 #include <set>
+#include <string>
 
 #include "sightline/geometry/error.hpp"
 
@@ -79,6 +80,7 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, which.size(), 8), [&](const auto& range) {
       for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        throw_if_cancelled(options.cancelled);  // per edge: a range can hold thousands
         const auto& edge = edges[which[i]];
         const auto& qa = roadmap.nodes()[edge.a].q;
         out[i] = evaluate_motion(robot, target, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
@@ -124,7 +126,13 @@ PathTree dijkstra(const Roadmap& roadmap, std::uint32_t start, std::uint32_t sto
     if (u == stop) break;
     for (std::uint32_t e : roadmap.adjacency()[u]) {
       const double c = cost(e);
-      if (!(c < kInf)) continue;
+      // Dijkstra is exact only for costs >= 0; a negative one makes it relax forever.
+      if (!(c >= 0.0)) {
+        throw InputError("planner: roadmap edge " + std::to_string(e) + " has cost " +
+                         std::to_string(c) +
+                         " (negative or NaN); the roadmap or its edge weights are corrupted");
+      }
+      if (c == kInf) continue;
       const auto& edge = roadmap.edges()[e];
       const std::uint32_t v = edge.a == u ? edge.b : edge.a;
       const double candidate = d + c;
@@ -164,7 +172,12 @@ PlannedPath static_path(const Roadmap& roadmap, const std::vector<MotionVisibili
 std::vector<std::uint32_t> PathTree::path_to(std::uint32_t goal) const {
   if (goal >= cost.size() || !(cost[goal] < kInf)) return {};
   std::vector<std::uint32_t> path{goal};
-  while (path.back() != source) path.push_back(previous[path.back()]);
+  while (path.back() != source) {
+    if (path.size() > cost.size() || previous[path.back()] >= cost.size()) {
+      throw InputError("planner: the path tree's predecessors do not lead back to its source");
+    }
+    path.push_back(previous[path.back()]);
+  }
   std::reverse(path.begin(), path.end());
   return path;
 }
@@ -221,6 +234,7 @@ PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const 
   auto motion_of = [&](std::uint32_t e) -> const MotionVisibility& {
     auto it = cache.find(e);
     if (it == cache.end()) {
+      throw_if_cancelled(options.cancelled);
       const auto& edge = roadmap.edges()[e];
       const auto& qa = roadmap.nodes()[edge.a].q;
       it = cache.emplace(e, evaluate_motion(robot, target, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
@@ -234,6 +248,7 @@ PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const 
   PlanStatus outcome = PlanStatus::iteration_limit;
   std::size_t iteration = 0;
   while (iteration < options.iterations) {
+    throw_if_cancelled(options.cancelled);
     ++iteration;
     PlannedPath candidate;
     candidate.nodes = cheapest_path(roadmap, start, goal, [&](std::uint32_t e) {

@@ -12,13 +12,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <mutex>
 #include <numeric>
-#include <stdexcept>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "binary_io.hpp"
 #include "sightline/geometry/atomic_file.hpp"
@@ -77,8 +78,49 @@ class NodeIndex {
 };
 
 constexpr char kMagic[8] = {'S', 'L', 'R', 'O', 'A', 'D', 'M', 'P'};
-constexpr std::uint32_t kVersion = 1;
+// Version 2 records the robot and each obstacle checked against (RoadmapProvenance); version 1
+// held one fingerprint of all of it, which cannot tell which obstacle changed.
+constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kOldestVersion = 1;
 constexpr std::uint32_t kMaxDof = 1024;  // a sanity bound on the joints of a stored roadmap
+constexpr double kPoseTolerance = 1e-6;  // [m or 1] stored sensor pose vs forward kinematics
+
+std::uint64_t mesh_digest(const geometry::TriangleMesh& mesh) {
+  Hasher h;
+  h.pod(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) h.bytes(v.data(), sizeof(double) * 3);
+  h.pod(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) h.bytes(t.data(), sizeof(std::uint32_t) * 3);
+  return h.value();
+}
+
+std::uint64_t octree_digest(const Environment& environment) {
+  // The leaves, not writeBinary: OctoMap's writer prints to stderr, and library code is quiet.
+  Hasher h;
+  const octomap::OcTree& tree = *environment.octree;
+  h.pod(tree.getResolution());
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const octomap::OcTreeKey key = it.getKey();
+    h.pod(key[0]);
+    h.pod(key[1]);
+    h.pod(key[2]);
+    h.pod(it.getDepth());
+    h.pod(it->getLogOdds());
+  }
+  h.pod(environment.unknown);
+  if (environment.unknown == Environment::Unknown::occupied) {
+    h.bytes(environment.unknown_region.min().data(), sizeof(double) * 3);
+    h.bytes(environment.unknown_region.max().data(), sizeof(double) * 3);
+  }
+  return h.value();
+}
+
+constexpr const char* kOctreeId = "octree";
+
+bool recorded(const RoadmapProvenance& p, std::uint64_t digest) {
+  return std::any_of(p.obstacles.begin(), p.obstacles.end(),
+                     [digest](const ObstacleDigest& o) { return o.digest == digest; });
+}
 
 }  // namespace
 
@@ -128,14 +170,27 @@ double node_distance(const RobotModel& robot, NeighbourMetric metric, double ori
   return 0.0;
 }
 
-Roadmap::Roadmap(RoadmapParameters parameters, std::uint64_t fingerprint, std::vector<RoadmapNode> nodes,
-                 std::vector<RoadmapEdge> edges)
-    : parameters_(std::move(parameters)), fingerprint_(fingerprint), nodes_(std::move(nodes)), edges_(std::move(edges)) {
+Roadmap::Roadmap(RoadmapParameters parameters, RoadmapProvenance provenance,
+                 std::vector<RoadmapNode> nodes, std::vector<RoadmapEdge> edges)
+    : parameters_(std::move(parameters)),
+      provenance_(std::move(provenance)),
+      nodes_(std::move(nodes)),
+      edges_(std::move(edges)) {
   adjacency_.assign(nodes_.size(), {});
   for (std::size_t e = 0; e < edges_.size(); ++e) {
     adjacency_[edges_[e].a].push_back(static_cast<std::uint32_t>(e));
     adjacency_[edges_[e].b].push_back(static_cast<std::uint32_t>(e));
   }
+}
+
+std::uint64_t Roadmap::fingerprint() const {
+  Hasher h;
+  h.pod(provenance_.robot);
+  for (const auto& o : provenance_.obstacles) {
+    h.text(o.id);
+    h.pod(o.digest);
+  }
+  return h.value();
 }
 
 RoadmapStats Roadmap::structure() const {
@@ -170,8 +225,9 @@ RoadmapStats Roadmap::structure() const {
 bool operator==(const Roadmap& a, const Roadmap& b) {
   const auto& pa = a.parameters_;
   const auto& pb = b.parameters_;
-  if (pa.nodes != pb.nodes || pa.k != pb.k || pa.metric != pb.metric || pa.orientation_weight != pb.orientation_weight ||
-      pa.seed != pb.seed || pa.screen != pb.screen || a.fingerprint_ != b.fingerprint_ ||
+  if (pa.nodes != pb.nodes || pa.k != pb.k || pa.metric != pb.metric ||
+      pa.orientation_weight != pb.orientation_weight || pa.seed != pb.seed ||
+      pa.screen != pb.screen || a.provenance_ != b.provenance_ ||
       a.nodes_.size() != b.nodes_.size() || a.edges_.size() != b.edges_.size()) {
     return false;
   }
@@ -187,7 +243,7 @@ bool operator==(const Roadmap& a, const Roadmap& b) {
   return true;
 }
 
-std::uint64_t roadmap_fingerprint(const RobotModel& robot, const Environment& environment) {
+std::uint64_t robot_fingerprint(const RobotModel& robot) {
   Hasher h;
   h.text(robot.name());
   for (const auto& j : robot.joints()) {
@@ -225,30 +281,115 @@ std::uint64_t roadmap_fingerprint(const RobotModel& robot, const Environment& en
   h.pod(m.field_of_view.vertical_fov);
   h.pod(m.field_of_view.near);
   h.pod(m.field_of_view.far);
+  const std::uint64_t value = h.value();
+  return value == 0 ? 1 : value;  // 0 means "not recorded"
+}
+
+std::vector<ObstacleDigest> obstacle_digests(const Environment& environment) {
+  std::vector<ObstacleDigest> out;
+  out.reserve(environment.meshes.size() + 1);
+  for (const auto& mesh : environment.meshes) out.push_back({mesh.id, mesh_digest(mesh.mesh)});
+  if (environment.octree) out.push_back({kOctreeId, octree_digest(environment)});
+  return out;
+}
+
+RoadmapProvenance roadmap_provenance(const RobotModel& robot, const Environment& environment) {
+  return {robot_fingerprint(robot), obstacle_digests(environment)};
+}
+
+std::uint64_t roadmap_fingerprint(const RobotModel& robot, const Environment& environment) {
+  return Roadmap({}, roadmap_provenance(robot, environment), {}, {}).fingerprint();
+}
+
+Environment unchecked_obstacles(const Roadmap& roadmap, const Environment& environment) {
+  Environment out;
   for (const auto& mesh : environment.meshes) {
-    h.text(mesh.id);
-    for (const auto& v : mesh.mesh.vertices) h.bytes(v.data(), sizeof(double) * 3);
-    for (const auto& t : mesh.mesh.triangles) h.bytes(t.data(), sizeof(std::uint32_t) * 3);
+    if (!recorded(roadmap.provenance(), mesh_digest(mesh.mesh))) out.meshes.push_back(mesh);
   }
-  if (environment.octree) {
-    // The leaves, not writeBinary: OctoMap's writer prints to stderr, and library code is quiet.
-    const octomap::OcTree& tree = *environment.octree;
-    h.pod(tree.getResolution());
-    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-      const octomap::OcTreeKey key = it.getKey();
-      h.pod(key[0]);
-      h.pod(key[1]);
-      h.pod(key[2]);
-      h.pod(it.getDepth());
-      h.pod(it->getLogOdds());
+  if (environment.octree && !recorded(roadmap.provenance(), octree_digest(environment))) {
+    out.octree = environment.octree;
+    out.unknown = environment.unknown;
+    out.unknown_region = environment.unknown_region;
+  }
+  return out;
+}
+
+void check_robot(const Roadmap& roadmap, const RobotModel& robot, const std::string& source) {
+  if (roadmap.provenance().robot == 0) {
+    throw InputError(
+        source +
+        ": roadmap file of an older format, which does not record what each obstacle was "
+        "checked against; rebuild it (sightline roadmap build)");
+  }
+  if (roadmap.provenance().robot != robot_fingerprint(robot)) {
+    throw InputError(
+        source +
+        ": roadmap was built for another robot, mount or scene (the robot or mount differs)");
+  }
+  const std::string prefix = source + ": roadmap built for another robot, mount or scene: ";
+  for (std::size_t i = 0; i < roadmap.nodes().size(); ++i) {
+    const auto& n = roadmap.nodes()[i];
+    const std::string what = source + ": node " + std::to_string(i);
+    if (static_cast<std::size_t>(n.q.size()) != robot.dof()) {
+      throw InputError(prefix + "nodes have " + std::to_string(n.q.size()) + " joints, the robot " +
+                       std::to_string(robot.dof()));
     }
-    h.pod(environment.unknown);
-    if (environment.unknown == Environment::Unknown::occupied) {
-      h.bytes(environment.unknown_region.min().data(), sizeof(double) * 3);
-      h.bytes(environment.unknown_region.max().data(), sizeof(double) * 3);
+    robot.check_configuration(n.q, what);
+    const Eigen::Isometry3d X_WS = robot.sensor_pose(n.q);
+    if (!((X_WS.matrix() - n.X_WS.matrix()).cwiseAbs().maxCoeff() <= kPoseTolerance)) {
+      throw InputError(
+          what +
+          ": the stored sensor pose is not the robot's at its joint values (corrupted file)");
     }
   }
-  return h.value();
+  for (std::size_t e = 0; e < roadmap.edges().size(); ++e) {
+    const auto& edge = roadmap.edges()[e];
+    const double length =
+        robot.joint_distance(roadmap.nodes()[edge.a].q, roadmap.nodes()[edge.b].q);
+    if (!(std::abs(edge.joint_length - length) <= 1e-9 * (1.0 + length))) {
+      throw InputError(source + ": edge " + std::to_string(e) + ": stored length " +
+                       std::to_string(edge.joint_length) +
+                       " is not the joint distance of its nodes (" + std::to_string(length) +
+                       "; corrupted file)");
+    }
+  }
+}
+
+void check_scene(const Roadmap& roadmap, const RobotModel& robot, const Environment& environment,
+                 SceneMatch match, const std::string& source) {
+  check_robot(roadmap, robot, source);
+  const std::string prefix = source + ": roadmap was built for another robot, mount or scene: ";
+  const auto now = obstacle_digests(environment);
+  for (const auto& o : now) {
+    if (!recorded(roadmap.provenance(), o.digest)) {
+      throw InputError(prefix + "obstacle '" + o.id +
+                       "' is not one it was checked against (added or changed since; " +
+                       "replan with it in --env, or rebuild)");
+    }
+  }
+  if (match == SceneMatch::obstacles_may_be_gone) return;
+  for (const auto& o : roadmap.provenance().obstacles) {
+    const bool present = std::any_of(now.begin(), now.end(),
+                                     [&](const ObstacleDigest& d) { return d.digest == o.digest; });
+    if (!present) {
+      throw InputError(prefix + "obstacle '" + o.id +
+                       "' it was checked against is not in the scene now " +
+                       "(give it with --env or --scene, or replan without it)");
+    }
+  }
+}
+
+Roadmap rechecked(const Roadmap& roadmap, const Environment& now, const Environment& checked) {
+  const auto fresh = obstacle_digests(checked);
+  RoadmapProvenance provenance{roadmap.provenance().robot, {}};
+  for (const auto& o : obstacle_digests(now)) {
+    const bool was_checked = recorded(roadmap.provenance(), o.digest) ||
+                             std::any_of(fresh.begin(), fresh.end(), [&](const ObstacleDigest& d) {
+                               return d.digest == o.digest;
+                             });
+    if (was_checked) provenance.obstacles.push_back(o);
+  }
+  return Roadmap(roadmap.parameters(), std::move(provenance), roadmap.nodes(), roadmap.edges());
 }
 
 RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker& checker,
@@ -289,6 +430,7 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
       q[static_cast<Eigen::Index>(i)] = rng.uniformReal(j.lower, j.upper);
     }
     ++stats.samples;
+    throw_if_cancelled(options.cancelled);
     if (++attempts > options.max_attempts_per_node) {
       throw InputError("roadmap: no valid node found in " + std::to_string(options.max_attempts_per_node) +
                        " samples after " + std::to_string(nodes.size()) + " nodes (" +
@@ -317,11 +459,14 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   index.add_all();
   std::set<std::pair<std::uint32_t, std::uint32_t>> candidates;
   for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+    throw_if_cancelled(options.cancelled);
+    if (i % 100 == 0) report("neighbours", i, nodes.size());
     const auto near = index.nearest(nodes[i], i, p.k, [&](std::uint32_t j) {
       return node_distance(robot, p.metric, p.orientation_weight, nodes[i], nodes[j]);
     });
     for (std::uint32_t j : near) candidates.emplace(std::min(i, j), std::max(i, j));
   }
+  report("neighbours", nodes.size(), nodes.size());
   stats.neighbours_s = seconds_since(neighbours_start);
   stats.candidate_edges = candidates.size();
 
@@ -332,6 +477,7 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   std::atomic<std::size_t> done{0};
   auto check_range = [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t e = range.begin(); e != range.end(); ++e) {
+      throw_if_cancelled(options.cancelled);  // per edge: a range can hold thousands
       const auto& qa = nodes[list[e].first].q;
       const auto qb = robot.nearest_equivalent(qa, nodes[list[e].second].q);
       valid[e] = checker.check_motion(qa, qb).collision ? 0 : 1;
@@ -354,7 +500,8 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
     edges.push_back({a, b, robot.joint_distance(nodes[a].q, nodes[b].q)});
   }
   RoadmapParameters stored = p;
-  Roadmap roadmap(stored, roadmap_fingerprint(robot, environment), std::move(nodes), std::move(edges));
+  Roadmap roadmap(stored, roadmap_provenance(robot, environment), std::move(nodes),
+                  std::move(edges));
   const RoadmapStats structure = roadmap.structure();
   stats.nodes = structure.nodes;
   stats.edges = structure.edges;
@@ -393,7 +540,7 @@ Roadmap with_node(const Roadmap& roadmap, const RobotModel& robot, const Eigen::
   const auto index = static_cast<std::uint32_t>(nodes.size());
   nodes.push_back({q, robot.sensor_pose(q)});
   for (const auto& c : connections) edges.push_back({c.node, index, c.joint_length});
-  return Roadmap(roadmap.parameters(), roadmap.fingerprint(), std::move(nodes), std::move(edges));
+  return Roadmap(roadmap.parameters(), roadmap.provenance(), std::move(nodes), std::move(edges));
 }
 
 namespace {
@@ -403,7 +550,12 @@ Writer serialise(const Roadmap& roadmap) {
   Writer w;
   for (char c : kMagic) w.pod(c);
   w.pod(kVersion);
-  w.pod(roadmap.fingerprint());
+  w.pod(roadmap.provenance().robot);
+  w.pod(static_cast<std::uint64_t>(roadmap.provenance().obstacles.size()));
+  for (const auto& o : roadmap.provenance().obstacles) {
+    w.text(o.id);
+    w.pod(o.digest);
+  }
   const auto& p = roadmap.parameters();
   w.pod(static_cast<std::uint64_t>(p.nodes));
   w.pod(static_cast<std::uint64_t>(p.k));
@@ -445,55 +597,108 @@ Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove, s
     edges.push_back(roadmap.edges()[e]);
     if (kept) kept->push_back(static_cast<std::uint32_t>(e));
   }
-  return Roadmap(roadmap.parameters(), roadmap.fingerprint(), roadmap.nodes(), std::move(edges));
+  return Roadmap(roadmap.parameters(), roadmap.provenance(), roadmap.nodes(), std::move(edges));
 }
 
 void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap) {
   detail::write_checksummed(path, serialise(roadmap).buffer());
 }
 
-Roadmap load_roadmap(const std::filesystem::path& path, std::uint64_t expected_fingerprint) {
+Roadmap load_roadmap(const std::filesystem::path& path) {
   const std::string source = path.string();
-  const std::string data = detail::read_checksummed(path, kMagic, kVersion, "roadmap file");
+  const std::string data =
+      detail::read_checksummed(path, kMagic, kOldestVersion, kVersion, "roadmap file");
   Reader r(data, data.size(), source, "roadmap file");
+  const auto corrupted = [&](const std::string& what) {
+    return InputError(source + ": corrupted roadmap file (" + what + ")");
+  };
   for (std::size_t i = 0; i < sizeof kMagic; ++i) (void)r.pod<char>();
-  (void)r.pod<std::uint32_t>();
-  const auto fingerprint = r.pod<std::uint64_t>();
+  const auto version = r.pod<std::uint32_t>();
+  RoadmapProvenance provenance;
+  if (version == 1) {
+    (void)r.pod<std::uint64_t>();  // one fingerprint of robot and scene: nothing to check against
+  } else {
+    provenance.robot = r.pod<std::uint64_t>();
+    const auto obstacles = r.pod<std::uint64_t>();
+    if (obstacles > r.remaining() / 12) throw InputError(source + ": truncated roadmap file");
+    provenance.obstacles.resize(obstacles);
+    for (auto& o : provenance.obstacles) {
+      o.id = r.text();
+      o.digest = r.pod<std::uint64_t>();
+    }
+    if (provenance.robot == 0) throw corrupted("no robot fingerprint");
+  }
   RoadmapParameters p;
   p.nodes = r.pod<std::uint64_t>();
   p.k = r.pod<std::uint64_t>();
   const auto metric = r.pod<std::uint32_t>();
-  if (metric > 2) throw InputError(source + ": corrupted roadmap file (metric " + std::to_string(metric) + ")");
+  if (metric > 2) throw corrupted("metric " + std::to_string(metric));
   p.metric = static_cast<NeighbourMetric>(metric);
   p.orientation_weight = r.pod<double>();
+  if (!(std::isfinite(p.orientation_weight) && p.orientation_weight >= 0.0))
+    throw corrupted("orientation weight");
   p.seed = r.pod<std::uint64_t>();
   p.screen = r.text();
   const auto dof = r.pod<std::uint32_t>();
   const auto node_count = r.pod<std::uint64_t>();
-  if (dof == 0 || dof > kMaxDof) throw InputError(source + ": corrupted roadmap file (" + std::to_string(dof) + " joints)");
+  if (dof == 0 || dof > kMaxDof) throw corrupted(std::to_string(dof) + " joints");
   if (node_count > r.remaining() / (sizeof(double) * (std::size_t{dof} + 16))) throw InputError(source + ": truncated roadmap file");
+  if (node_count > std::numeric_limits<std::uint32_t>::max()) throw corrupted("node count");
   std::vector<RoadmapNode> nodes(node_count);
-  for (auto& n : nodes) {
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    auto& n = nodes[k];
+    const std::string node = "node " + std::to_string(k);
     n.q.resize(dof);
-    for (std::uint32_t i = 0; i < dof; ++i) n.q[i] = r.pod<double>();
+    for (std::uint32_t i = 0; i < dof; ++i) {
+      n.q[i] = r.pod<double>();
+      if (!(std::abs(n.q[i]) <= kRoadmapCoordinateBound)) {
+        throw corrupted(node + ": joint " + std::to_string(i) +
+                        " value is not finite or beyond 1e6");
+      }
+    }
     for (int i = 0; i < 16; ++i) n.X_WS.matrix().data()[i] = r.pod<double>();
+    const Eigen::Matrix4d& X = n.X_WS.matrix();
+    if (!(X.cwiseAbs().maxCoeff() <= kRoadmapCoordinateBound)) {
+      throw corrupted(node + ": sensor pose is not finite or beyond 1e6 m");
+    }
+    const Eigen::Matrix3d R = X.topLeftCorner<3, 3>();
+    if (X(3, 0) != 0.0 || X(3, 1) != 0.0 || X(3, 2) != 0.0 || X(3, 3) != 1.0 ||
+        !((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <=
+          kPoseTolerance)) {
+      throw corrupted(node + ": sensor pose is not a rigid transform");
+    }
   }
   const auto edge_count = r.pod<std::uint64_t>();
   if (edge_count > r.remaining() / 16) throw InputError(source + ": truncated roadmap file");
   std::vector<RoadmapEdge> edges(edge_count);
-  for (auto& e : edges) {
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    auto& e = edges[k];
+    const std::string edge = "edge " + std::to_string(k);
     e.a = r.pod<std::uint32_t>();
     e.b = r.pod<std::uint32_t>();
     e.joint_length = r.pod<double>();
+    if (e.a >= node_count || e.b >= node_count) throw corrupted(edge + " to no node");
+    if (e.a >= e.b) throw corrupted(edge + ": node indices not in increasing order");
+    if (!(e.joint_length >= 0.0 && e.joint_length <= kRoadmapCoordinateBound)) {
+      throw corrupted(edge + ": length " + std::to_string(e.joint_length) +
+                      " is negative or not finite");
+    }
   }
-  if (r.remaining() != 0) throw InputError(source + ": corrupted roadmap file (trailing bytes)");
-  for (const auto& e : edges) {
-    if (e.a >= node_count || e.b >= node_count) throw InputError(source + ": corrupted roadmap file (edge to no node)");
-  }
-  if (expected_fingerprint != 0 && fingerprint != expected_fingerprint) {
-    throw InputError(source + ": roadmap was built for another robot, mount or scene (fingerprint mismatch)");
-  }
-  return Roadmap(std::move(p), fingerprint, std::move(nodes), std::move(edges));
+  if (r.remaining() != 0) throw corrupted("trailing bytes");
+  return Roadmap(std::move(p), std::move(provenance), std::move(nodes), std::move(edges));
+}
+
+Roadmap load_roadmap(const std::filesystem::path& path, const RobotModel& robot) {
+  Roadmap roadmap = load_roadmap(path);
+  check_robot(roadmap, robot, path.string());
+  return roadmap;
+}
+
+Roadmap load_roadmap(const std::filesystem::path& path, const RobotModel& robot,
+                     const Environment& environment, SceneMatch match) {
+  Roadmap roadmap = load_roadmap(path);
+  check_scene(roadmap, robot, environment, match, path.string());
+  return roadmap;
 }
 
 }  // namespace sightline::planning

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include <string_view>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace sightline::planning {
 namespace {
@@ -30,13 +32,18 @@ class CapturedLog : public console_bridge::OutputHandler {
   ~CapturedLog() override { console_bridge::restorePreviousOutputHandler(); }
   CapturedLog(const CapturedLog&) = delete;
   CapturedLog& operator=(const CapturedLog&) = delete;
+  // Keeps the errors, joined on one line ("radius [x] is not a valid float; Could not parse
+  // collision element for Link [a]": the second names the link).
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error_.empty()) first_error_ = text;
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_ERROR || errors_.size() > 1000) return;
+    std::string line = text;
+    std::replace(line.begin(), line.end(), '\n', ' ');
+    errors_ += (errors_.empty() ? "" : "; ") + line;
   }
-  [[nodiscard]] const std::string& first_error() const { return first_error_; }
+  [[nodiscard]] const std::string& errors() const { return errors_; }
 
  private:
-  std::string first_error_;
+  std::string errors_;
 };
 
 // The first character that XML 1.0 does not allow: a byte sequence that is not UTF-8 (also
@@ -74,6 +81,129 @@ BadCharacter bad_character(std::string_view text) {
   return {};
 }
 
+// The numeric attributes urdfdom reads, by element, with how many numbers each holds. urdfdom
+// refuses a malformed one in a joint, but in a link it only stops reading that link: the
+// link's collision geometry (or the rest of it) silently disappears. So every one is checked
+// here first, as strictly in a link as in a joint.
+struct NumericAttribute {
+  const char* element;
+  const char* attribute;
+  int count;
+};
+constexpr NumericAttribute kNumericAttributes[] = {
+    {"origin", "xyz", 3},
+    {"origin", "rpy", 3},
+    {"axis", "xyz", 3},
+    {"box", "size", 3},
+    {"sphere", "radius", 1},
+    {"cylinder", "radius", 1},
+    {"cylinder", "length", 1},
+    {"mesh", "scale", 3},
+    {"color", "rgba", 4},
+    {"mass", "value", 1},
+    {"inertia", "ixx", 1},
+    {"inertia", "ixy", 1},
+    {"inertia", "ixz", 1},
+    {"inertia", "iyy", 1},
+    {"inertia", "iyz", 1},
+    {"inertia", "izz", 1},
+    {"limit", "lower", 1},
+    {"limit", "upper", 1},
+    {"limit", "effort", 1},
+    {"limit", "velocity", 1},
+    {"safety_controller", "soft_lower_limit", 1},
+    {"safety_controller", "soft_upper_limit", 1},
+    {"safety_controller", "k_position", 1},
+    {"safety_controller", "k_velocity", 1},
+    {"calibration", "rising", 1},
+    {"calibration", "falling", 1},
+    {"dynamics", "damping", 1},
+    {"dynamics", "friction", 1},
+    {"mimic", "multiplier", 1},
+    {"mimic", "offset", 1},
+};
+
+// What is wrong with an attribute that must hold `count` finite decimal numbers, or an empty
+// string. As urdfdom reads them: a vector's components are separated by spaces (a tab is part
+// of a component), a single number may have blanks before it but nothing after it.
+// With `workspace`, each number must also lie within the workspace bound (geometry::limits).
+std::string number_problem(std::string_view text, int count, bool workspace) {
+  std::vector<std::string_view> tokens;
+  if (count == 1) {
+    const auto first = text.find_first_not_of(" \t\r\n");
+    tokens.push_back(first == std::string_view::npos ? std::string_view() : text.substr(first));
+  } else {
+    for (std::size_t i = 0; i < text.size();) {
+      if (text[i] == ' ') {
+        ++i;
+        continue;
+      }
+      const std::size_t end = std::min(text.find(' ', i), text.size());
+      tokens.push_back(text.substr(i, end - i));
+      i = end;
+    }
+  }
+  for (const std::string_view token : tokens) {
+    const std::string quoted = "'" + std::string(token) + "'";
+    // Decimal only: digits, one point, an exponent; from_chars also takes inf, nan and hex.
+    std::string_view digits = token;
+    if (!digits.empty() && (digits[0] == '+' || digits[0] == '-')) digits.remove_prefix(1);
+    const bool decimal =
+        !digits.empty() &&
+        (std::isdigit(static_cast<unsigned char>(digits[0])) || digits[0] == '.') &&
+        digits.find_first_not_of("0123456789.eE+-") == std::string_view::npos;
+    double value = 0.0;
+    const std::string_view parse = !token.empty() && token[0] == '+' ? token.substr(1) : token;
+    const auto [ptr, ec] = std::from_chars(parse.data(), parse.data() + parse.size(), value);
+    const bool whole = ptr == parse.data() + parse.size();
+    if (ec == std::errc() && whole && !std::isfinite(value))
+      return quoted + " is not a finite number";  // inf, nan
+    if (!decimal || !whole || (ec != std::errc() && ec != std::errc::result_out_of_range)) {
+      return quoted + " is not a number";
+    }
+    if (ec == std::errc::result_out_of_range) return quoted + " is not a finite number";
+    if (workspace && !geometry::within_workspace(value)) return geometry::workspace_problem(quoted);
+  }
+  if (static_cast<int>(tokens.size()) != count) {
+    return std::to_string(count) + " numbers expected, " + std::to_string(tokens.size()) + " given";
+  }
+  return {};
+}
+
+// Checks the numeric attributes of `element` and everything below it; `where` names it.
+void check_numbers(const tinyxml2::XMLElement& element, const std::string& where,
+                   const std::string& prefix) {
+  for (const auto& a : kNumericAttributes) {
+    if (std::string_view(element.Name()) != a.element) continue;
+    const char* text = element.Attribute(a.attribute);
+    if (!text) continue;
+    // Lengths and positions (not masses, efforts or gains) are held to the workspace bound.
+    const std::string_view name = a.element;
+    const bool workspace = name == "origin" || name == "box" || name == "sphere" || name == "cylinder" ||
+                           name == "mesh" || (name == "limit" && (a.attribute[0] == 'l' || a.attribute[0] == 'u'));
+    if (const std::string problem = number_problem(text, a.count, workspace); !problem.empty()) {
+      throw InputError(prefix + "line " + std::to_string(element.GetLineNum()) + ": " + where +
+                       " attribute " + a.attribute + "=\"" + text + "\": " + problem);
+    }
+  }
+  for (auto* child = element.FirstChildElement(); child; child = child->NextSiblingElement()) {
+    check_numbers(*child, where + " <" + child->Name() + ">", prefix);
+  }
+}
+
+// Every link's and joint's numeric attributes (see kNumericAttributes).
+void check_numbers(const tinyxml2::XMLDocument& doc, const std::string& prefix) {
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;  // urdfdom says what is wrong
+  for (auto* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string_view kind = e->Name();
+    const char* name = e->Attribute("name");
+    std::string where = "<" + std::string(kind) + ">";
+    if ((kind == "link" || kind == "joint") && name) where = std::string(kind) + " '" + name + "'";
+    check_numbers(*e, where, prefix);
+  }
+}
+
 // urdfdom parses with tinyxml 2.6.2, which reads past the end of its buffer on some malformed
 // XML (a heap overflow in TiXmlBase::ReadName, found by tests/fuzz/fuzz_urdf; its UTF-8 reader
 // also steps over the terminating NUL after a truncated multi-byte character). So the text must
@@ -107,6 +237,7 @@ std::string canonical_xml(const std::string& xml, const std::string& src) {
     throw InputError(prefix + (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) +
                      "malformed XML: " + problem);
   }
+  check_numbers(doc, prefix);
   tinyxml2::XMLPrinter printer(nullptr, /*compact=*/true);
   doc.Print(&printer);
   std::string canonical = printer.CStr();
@@ -162,6 +293,7 @@ RobotModel RobotModel::from_urdf_file(const std::filesystem::path& urdf, const S
                                       const PackageMap& packages) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(urdf, ec)) throw FileError(urdf.string() + ": no such file");
+  geometry::check_file_size(urdf, geometry::kMaxTextFileBytes, "URDF file");
   std::ifstream in(urdf, std::ios::binary);
   if (!in) throw FileError(urdf.string() + ": cannot open for reading");
   std::stringstream text;
@@ -178,9 +310,11 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
   {
     CapturedLog log;
     model = urdf::parseURDF(canonical_xml(xml, src));
-    if (!model) {
+    // urdfdom returns a model after some errors, without what it could not read (a link it
+    // stopped reading loses its collision geometry): any error refuses the file.
+    if (!model || !log.errors().empty()) {
       throw InputError(src + ": not a valid URDF" +
-                       (log.first_error().empty() ? std::string() : ": " + log.first_error()));
+                       (log.errors().empty() ? std::string() : ": " + log.errors()));
     }
   }
   // urdfdom links hold their children by shared_ptr, so a URDF whose links loop leaks its whole
@@ -296,8 +430,9 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
       }
     }
     for (const auto& collision : link->collision_array) {
-      if (!collision || !collision->geometry) continue;
       const std::string where = src + ": link '" + link->name + "' <collision>";
+      if (!collision || !collision->geometry)
+        throw InputError(where + ": no geometry could be read");
       CollisionShape shape;
       shape.X_LG = to_isometry(collision->origin);
       const auto& g = *collision->geometry;

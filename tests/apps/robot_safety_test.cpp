@@ -14,10 +14,9 @@
 //        +-----+---+-------- x
 //             wall
 
-#include <nlohmann/json.hpp>
-
 #include <cstring>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli_support.hpp"
@@ -48,7 +47,8 @@ range:
 )";
 
 // The gantry with `ball` as the camera link's collision element (so a test can break it).
-std::string gantry(const std::string& ball = R"(<origin xyz="0 0 0"/><geometry><sphere radius="0.15"/></geometry>)",
+std::string gantry(const std::string& ball =
+                       R"(<origin xyz="0 0 0"/><geometry><sphere radius="0.15"/></geometry>)",
                    const std::string& x_limit = "3") {
   return R"(<?xml version="1.0"?>
 <robot name="gantry">
@@ -56,7 +56,8 @@ std::string gantry(const std::string& ball = R"(<origin xyz="0 0 0"/><geometry><
   <link name="camera"><collision>)" +
          ball + R"(</collision></link>
   <joint name="jx" type="prismatic"><parent link="base"/><child link="x"/><axis xyz="1 0 0"/>
-    <limit lower="-)" + x_limit + R"(" upper=")" + x_limit + R"(" velocity="0.5" effort="1"/></joint>
+    <limit lower="-)" +
+         x_limit + R"(" upper=")" + x_limit + R"(" velocity="0.5" effort="1"/></joint>
   <joint name="jy" type="prismatic"><parent link="x"/><child link="y"/><axis xyz="0 1 0"/>
     <limit lower="-3" upper="3" velocity="0.5" effort="1"/></joint>
   <joint name="jz" type="prismatic"><parent link="y"/><child link="camera"/><axis xyz="0 0 1"/>
@@ -70,11 +71,15 @@ class RobotSafety : public test::Cli {
   void SetUp() override {
     inputs_.write("gantry.urdf", gantry());
     inputs_.write("mount.yaml", kMount);
-    geometry::write_mesh(inputs_.file("wall.ply"), geometry::make_box({-0.1, -3.5, -3.5}, {0.1, 1.0, 3.5}));
-    geometry::write_mesh(inputs_.file("occluder.ply"), geometry::make_box({2.4, 2.4, 3.9}, {2.6, 2.6, 4.1}));
+    geometry::write_mesh(inputs_.file("wall.ply"),
+                         geometry::make_box({-0.1, -3.5, -3.5}, {0.1, 1.0, 3.5}));
+    geometry::write_mesh(inputs_.file("occluder.ply"),
+                         geometry::make_box({2.4, 2.4, 3.9}, {2.6, 2.6, 4.1}));
   }
 
-  std::string input(const std::string& name) const { return "'" + inputs_.file(name).string() + "'"; }
+  std::string input(const std::string& name) const {
+    return "'" + inputs_.file(name).string() + "'";
+  }
   std::string robot(const std::string& urdf = "gantry.urdf") const {
     return "--robot " + input(urdf) + " --mount " + input("mount.yaml") + " ";
   }
@@ -102,7 +107,8 @@ class RobotSafety : public test::Cli {
     std::size_t colliding = 0;
     for (const auto& sample : path["trajectory"]["samples"]) {
       const auto q = sample["positions"].get<std::vector<double>>();
-      colliding += checker.check(Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
+      colliding += checker.check(Eigen::Map<const Eigen::VectorXd>(
+                                     q.data(), static_cast<Eigen::Index>(q.size())))
                            .collision
                        ? 1
                        : 0;
@@ -113,7 +119,8 @@ class RobotSafety : public test::Cli {
 
   std::map<std::string, std::string> snapshot() const {
     std::map<std::string, std::string> files;
-    for (const auto& e : fs::directory_iterator(inputs_.path())) files[e.path().filename().string()] = slurp(e.path());
+    for (const auto& e : fs::directory_iterator(inputs_.path()))
+      files[e.path().filename().string()] = slurp(e.path());
     return files;
   }
 
@@ -144,26 +151,27 @@ class RobotSafety : public test::Cli {
 TEST_F(RobotSafety, ReplanChecksTheRoadmapAgainstAnObstacleGivenOnlyAsEnv) {
   build_without_wall();
   // The roadmap was never checked against the wall: plan refuses it there.
-  expect_refused_keeping_inputs(query("plan", input("r.slr")) + wall() + "-o " + out("p.json"),
-                                "r.slr: roadmap was built for another robot, mount or scene: obstacle 'wall' is not "
-                                "one it was checked against");
+  expect_refused_keeping_inputs(
+      query("plan", input("r.slr")) + wall() + "-o " + out("p.json"),
+      "r.slr: roadmap was built for another robot, mount or scene: obstacle 'wall' is not "
+      "one it was checked against");
 
-  RunResult r = run(query("replan", input("r.slr")) + wall() + "--json --save-roadmap " + out("walled.slr") + " -o " +
-                    out("replan.json"));
+  RunResult r = run(query("replan", input("r.slr")) + wall() + "--json --save-roadmap " +
+                    out("walled.slr") + " -o " + out("replan.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto report = nlohmann::json::parse(r.out)["replan"];
   EXPECT_GT(report["roadmap"]["edges_invalidated"].get<int>(), 0);
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_.file("replan.json")))["status"], "success");
   EXPECT_EQ(samples_in_wall(dir_.file("replan.json")), 0u);
 
-  r = run(query("plan", out("walled.slr")) + wall() +
-          "--planner static --no-cache -o " + out("walled.json"));
+  r = run(query("plan", out("walled.slr")) + wall() + "--planner static --no-cache -o " +
+          out("walled.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_.file("walled.json")))["status"], "success");
   EXPECT_EQ(samples_in_wall(dir_.file("walled.json")), 0u);
   for (const auto& planner : {"shortest", "dynamic"}) {
-    r = run(query("plan", out("walled.slr")) + wall() + "--planner " +
-            planner + " --no-cache -o " + out("other.json"));
+    r = run(query("plan", out("walled.slr")) + wall() + "--planner " + planner + " --no-cache -o " +
+            out("other.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(samples_in_wall(dir_.file("other.json")), 0u) << planner;
   }
@@ -173,19 +181,46 @@ TEST_F(RobotSafety, ReplanChecksTheRoadmapAgainstAnObstacleGivenOnlyAsEnv) {
   fs::remove(dir_.file("walled.json"));
   fs::remove(dir_.file("other.json"));
   fs::rename(dir_.file("walled.slr"), inputs_.file("walled.slr"));
-  expect_refused_keeping_inputs(query("plan", input("walled.slr")) + "--no-cache -o " + out("p.json"),
-                                "walled.slr: roadmap was built for another robot, mount or scene: obstacle 'wall' it "
-                                "was checked against is not in the scene now");
+  expect_refused_keeping_inputs(
+      query("plan", input("walled.slr")) + "--no-cache -o " + out("p.json"),
+      "walled.slr: roadmap was built for another robot, mount or scene: obstacle 'wall' it "
+      "was checked against is not in the scene now");
+}
+
+// After a change, a roadmap node inside the new obstacle stays in the roadmap, isolated: a query
+// that names it as start or goal is refused, not answered with a path that starts in the wall.
+TEST_F(RobotSafety, AStartOrGoalNodeInCollisionIsRefused) {
+  build_without_wall();
+  RunResult r = run(query("replan", input("r.slr")) + wall() + "--save-roadmap " + input("walled.slr") + " -o " +
+                    out("replan.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  fs::remove(dir_.file("replan.json"));
+  const auto gantry_model = model();
+  planning::Environment env;
+  env.meshes.push_back({"wall", geometry::read_mesh(inputs_.file("wall.ply")).mesh});
+  const planning::CollisionChecker checker(gantry_model, env, {});
+  const auto roadmap = planning::load_roadmap(inputs_.file("walled.slr"));
+  std::size_t inside = 0;
+  while (inside < roadmap.nodes().size() && !checker.check(roadmap.nodes()[inside].q).collision) ++inside;
+  ASSERT_LT(inside, roadmap.nodes().size()) << "no node in the wall: the test needs one";
+  const std::string nodes = "plan " + robot() + "--roadmap " + input("walled.slr") + " --mesh " +
+                            input("occluder.ply") + " --target 0,0,5 " + wall();
+  const std::string n = std::to_string(inside);
+  expect_refused_keeping_inputs(nodes + "--start-node " + n + " --goal=2,-2,0 --no-cache -o " + out("p.json"),
+                                "--start-node " + n + " is in collision");
+  expect_refused_keeping_inputs(nodes + "--start=-2,-2,0 --goal-node " + n + " --no-cache -o " + out("p.json"),
+                                "--goal-node " + n + " is in collision");
 }
 
 TEST_F(RobotSafety, ReplanRefusesARoadmapOfAnotherRobot) {
   build_without_wall();
   inputs_.write("wider.urdf", gantry(R"(<geometry><sphere radius="0.15"/></geometry>)", "4"));
-  expect_refused_keeping_inputs("replan " + robot("wider.urdf") + "--roadmap " + input("r.slr") + " --mesh " +
-                                    input("occluder.ply") + " --target 0,0,5 --start=-2,-2,0 --goal=2,-2,0 -o " +
-                                    out("p.json"),
-                                "r.slr: roadmap was built for another robot, mount or scene (the robot or mount "
-                                "differs)");
+  expect_refused_keeping_inputs(
+      "replan " + robot("wider.urdf") + "--roadmap " + input("r.slr") + " --mesh " +
+          input("occluder.ply") + " --target 0,0,5 --start=-2,-2,0 --goal=2,-2,0 -o " +
+          out("p.json"),
+      "r.slr: roadmap was built for another robot, mount or scene (the robot or mount "
+      "differs)");
 }
 
 // Crafted roadmaps (checksum recomputed, as anyone can): refused when read, never searched.
@@ -198,24 +233,29 @@ TEST_F(RobotSafety, CraftedRoadmapValuesAreRefused) {
   planning::save_roadmap(inputs_.file("negative.slr"),
                          planning::Roadmap(good.parameters(), good.provenance(), nodes, edges));
   nodes[7].q[1] = std::numeric_limits<double>::quiet_NaN();
-  planning::save_roadmap(inputs_.file("nan.slr"), planning::Roadmap(good.parameters(), good.provenance(), nodes,
-                                                                    good.edges()));
+  planning::save_roadmap(
+      inputs_.file("nan.slr"),
+      planning::Roadmap(good.parameters(), good.provenance(), nodes, good.edges()));
   nodes = good.nodes();
   nodes[3].q[0] = 3.5;  // beyond jx's limit of 3 m (the stored sensor pose moved with it)
   nodes[3].X_WS = model().sensor_pose(nodes[3].q);
-  planning::save_roadmap(inputs_.file("outside.slr"), planning::Roadmap(good.parameters(), good.provenance(), nodes,
-                                                                        good.edges()));
+  planning::save_roadmap(
+      inputs_.file("outside.slr"),
+      planning::Roadmap(good.parameters(), good.provenance(), nodes, good.edges()));
   fs::copy_file(inputs_.file("r.slr.weights"), inputs_.file("negative.slr.weights"));
 
   for (const auto& planner : {"static", "shortest", "dynamic"}) {
-    expect_refused_keeping_inputs(query("plan", input("negative.slr")) + "--planner " + planner + " -o " + out("p.json"),
-                                  "negative.slr: corrupted roadmap file (edge 0: length -1");
+    expect_refused_keeping_inputs(
+        query("plan", input("negative.slr")) + "--planner " + planner + " -o " + out("p.json"),
+        "negative.slr: corrupted roadmap file (edge 0: length -1");
   }
   expect_refused_keeping_inputs(query("replan", input("negative.slr")) + "-o " + out("p.json"),
                                 "negative.slr: corrupted roadmap file (edge 0: length -1");
-  expect_refused_keeping_inputs("roadmap info " + input("nan.slr"),
-                                "nan.slr: corrupted roadmap file (node 7: joint 1 value is not finite");
-  expect_refused_keeping_inputs(query("plan", input("nan.slr")) + "-o " + out("p.json"), "nan.slr: corrupted roadmap file");
+  expect_refused_keeping_inputs(
+      "roadmap info " + input("nan.slr"),
+      "nan.slr: corrupted roadmap file (node 7: joint 1 value is not finite");
+  expect_refused_keeping_inputs(query("plan", input("nan.slr")) + "-o " + out("p.json"),
+                                "nan.slr: corrupted roadmap file");
   expect_refused_keeping_inputs(query("plan", input("outside.slr")) + "-o " + out("p.json"),
                                 "outside.slr: node 3: joint 'jx' = 3.5 is outside [-3, 3]");
 }
@@ -234,21 +274,27 @@ TEST_F(RobotSafety, UrdfCollisionTyposAreRefusedNotDropped) {
   };
   const std::vector<Case> cases = {
       {"letter.urdf", R"(<origin xyz="0 0 O.1"/><geometry><sphere radius="0.15"/></geometry>)",
-       "letter.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute xyz=\"0 0 O.1\": 'O.1' is "
+       "letter.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute "
+       "xyz=\"0 0 O.1\": 'O.1' is "
        "not a number"},
       {"radius.urdf", R"(<geometry><sphere radius="0.l2"/></geometry>)",
-       "radius.urdf: not a valid URDF: line 4: link 'camera' <collision> <geometry> <sphere> attribute "
+       "radius.urdf: not a valid URDF: line 4: link 'camera' <collision> <geometry> <sphere> "
+       "attribute "
        "radius=\"0.l2\": '0.l2' is not a number"},
       {"nan.urdf", R"(<origin xyz="nan 0 0.1"/><geometry><sphere radius="0.15"/></geometry>)",
-       "nan.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute xyz=\"nan 0 0.1\": 'nan' is "
+       "nan.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute xyz=\"nan "
+       "0 0.1\": 'nan' is "
        "not a finite number"},
       {"rpy.urdf", R"(<origin rpy="0 0 1e400"/><geometry><sphere radius="0.15"/></geometry>)",
        "rpy.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute rpy"},
-      {"size.urdf", R"(<geometry><box size="0.3 0.3 0,3"/></geometry>)", "link 'camera' <collision> <geometry> <box>"},
+      {"size.urdf", R"(<geometry><box size="0.3 0.3 0,3"/></geometry>)",
+       "link 'camera' <collision> <geometry> <box>"},
       {"length.urdf", R"(<geometry><cylinder radius="0.15" length="O.3"/></geometry>)",
-       "link 'camera' <collision> <geometry> <cylinder> attribute length=\"O.3\": 'O.3' is not a number"},
+       "link 'camera' <collision> <geometry> <cylinder> attribute length=\"O.3\": 'O.3' is not a "
+       "number"},
       {"scale.urdf", R"(<geometry><mesh filename="ball.stl" scale="1 1"/></geometry>)",
-       "link 'camera' <collision> <geometry> <mesh> attribute scale=\"1 1\": 3 numbers expected, 2 given"},
+       "link 'camera' <collision> <geometry> <mesh> attribute scale=\"1 1\": 3 numbers expected, 2 "
+       "given"},
       {"capsule.urdf", R"(<geometry><capsule radius="0.15" length="0.3"/></geometry>)",
        "capsule.urdf: not a valid URDF: "},
       {"nogeometry.urdf", R"(<origin xyz="0 0 0"/>)", "Link [camera]"},

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <set>
 
 #include "../support/expect_throws.hpp"
@@ -10,12 +14,15 @@
 #include "../support/temp_dir.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
+#include "sightline/planning/edge_weights.hpp"
+#include "sightline/planning/planners.hpp"
 
 namespace sightline::planning {
 namespace {
 
 using Eigen::Vector3d;
 using Eigen::VectorXd;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // The inline 3-joint arm, a crate beside it, and the target above.
 class RoadmapTest : public ::testing::Test {
@@ -120,9 +127,9 @@ TEST_F(RoadmapTest, SaveLoadRoundTripIsIdentical) {
   const auto result = build(60, 5, NeighbourMetric::sensor_pose);
   test::TempDir dir;
   save_roadmap(dir.file("r.slr"), result.roadmap);
-  const auto fingerprint = roadmap_fingerprint(robot_, environment_);
-  EXPECT_EQ(result.roadmap.fingerprint(), fingerprint);
-  const Roadmap loaded = load_roadmap(dir.file("r.slr"), fingerprint);
+  EXPECT_EQ(result.roadmap.fingerprint(), roadmap_fingerprint(robot_, environment_));
+  EXPECT_EQ(result.roadmap.provenance(), roadmap_provenance(robot_, environment_));
+  const Roadmap loaded = load_roadmap(dir.file("r.slr"), robot_, environment_, SceneMatch::same);
   EXPECT_TRUE(loaded == result.roadmap);
   EXPECT_EQ(loaded.structure().edges, result.stats.edges);
   EXPECT_EQ(loaded.structure().components, result.stats.components);
@@ -145,12 +152,222 @@ TEST_F(RoadmapTest, CorruptTruncatedMismatchedAndNewerFilesAreRefused) {
   std::string newer = bytes;
   newer[8] = 9;  // the version field follows the 8-byte magic
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("new.slr", newer)), InputError,
-                        "version 9 is newer than this sightline reads (1)");
+                        "version 9 is newer than this sightline reads (2)");
   Environment moved = environment_;
   moved.meshes[0].mesh.vertices[0].x() += 0.01;
-  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.file("r.slr"), roadmap_fingerprint(robot_, moved)), InputError,
-                        "built for another robot, mount or scene");
-  EXPECT_NO_THROW((void)load_roadmap(dir.file("r.slr"), roadmap_fingerprint(robot_, environment_)));
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.file("r.slr"), robot_, moved, SceneMatch::same),
+                        InputError,
+                        "built for another robot, mount or scene: obstacle 'crate' is not one it "
+                        "was checked against");
+  EXPECT_NO_THROW((void)load_roadmap(dir.file("r.slr"), robot_, environment_, SceneMatch::same));
+}
+
+// The bytes of a roadmap file with its checksum recomputed after `edit` changed its body: what
+// a hostile file looks like (the checksum is not a MAC).
+std::string rechecksummed(std::string bytes, const std::function<void(std::string& body)>& edit) {
+  std::string body = bytes.substr(0, bytes.size() - 8);
+  edit(body);
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const unsigned char c : body) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  body.append(reinterpret_cast<const char*>(&h), sizeof h);
+  return body;
+}
+
+std::string bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST_F(RoadmapTest, ProvenanceRecordsEachObstacleAndIsCheckedInTheSceneItIsUsedIn) {
+  const auto result = build(40, 4, NeighbourMetric::task_space);
+  const Roadmap& roadmap = result.roadmap;
+  ASSERT_EQ(roadmap.provenance().obstacles.size(), 1u);
+  EXPECT_EQ(roadmap.provenance().obstacles[0].id, "crate");
+  EXPECT_EQ(roadmap.provenance().robot, robot_fingerprint(robot_));
+
+  // The same crate under another name is the same obstacle; a moved one and a new one are not.
+  Environment renamed = environment_;
+  renamed.meshes[0].id = "box";
+  EXPECT_NO_THROW(check_scene(roadmap, robot_, renamed, SceneMatch::same, "r.slr"));
+  Environment added = environment_;
+  added.meshes.push_back({"pillar", geometry::make_box({-0.4, -0.1, 0.0}, {-0.3, 0.1, 1.0})});
+  EXPECT_THROWS_MESSAGE(
+      check_scene(roadmap, robot_, added, SceneMatch::obstacles_may_be_gone, "r.slr"), InputError,
+      "r.slr: roadmap was built for another robot, mount or scene: obstacle 'pillar' is not one it "
+      "was checked against");
+  // A removed obstacle: refused where the scene must be the same, harmless for a scene change.
+  EXPECT_THROWS_MESSAGE(check_scene(roadmap, robot_, Environment{}, SceneMatch::same, "r.slr"),
+                        InputError,
+                        "obstacle 'crate' it was checked against is not in the scene now");
+  EXPECT_NO_THROW(
+      check_scene(roadmap, robot_, Environment{}, SceneMatch::obstacles_may_be_gone, "r.slr"));
+
+  // What a scene change must check: only the pillar.
+  const Environment unchecked = unchecked_obstacles(roadmap, added);
+  ASSERT_EQ(unchecked.meshes.size(), 1u);
+  EXPECT_EQ(unchecked.meshes[0].id, "pillar");
+  EXPECT_FALSE(unchecked.octree);
+  // A re-stamp without the check records nothing new, so the roadmap stays refused there...
+  const Roadmap unstamped = rechecked(roadmap, added, Environment{});
+  EXPECT_THROWS_MESSAGE(check_scene(unstamped, robot_, added, SceneMatch::same, "r.slr"),
+                        InputError, "obstacle 'pillar' is not one it was checked against");
+  // ...and with it, the roadmap belongs to the scene now (and forgets what is gone).
+  const Roadmap stamped = rechecked(roadmap, added, unchecked);
+  EXPECT_NO_THROW(check_scene(stamped, robot_, added, SceneMatch::same, "r.slr"));
+  EXPECT_EQ(stamped.provenance(), roadmap_provenance(robot_, added));
+  Environment only_pillar;
+  only_pillar.meshes.push_back(added.meshes[1]);
+  EXPECT_EQ(rechecked(roadmap, only_pillar, unchecked).provenance(),
+            roadmap_provenance(robot_, only_pillar));
+  // The weights' binding (roadmap_digest) changes with the record.
+  EXPECT_NE(roadmap_digest(stamped), roadmap_digest(roadmap));
+
+  // Another robot (other limits) is refused whatever the scene.
+  std::string other_urdf = test::kInlineUrdf;
+  other_urdf.replace(other_urdf.find("lower=\"-3\" upper=\"3\""), 20, "lower=\"-2\" upper=\"2\"");
+  const auto other =
+      RobotModel::from_urdf_string(other_urdf, "other.urdf", ".", test::mount_on("tool0"));
+  EXPECT_THROWS_MESSAGE(
+      check_robot(roadmap, other, "r.slr"), InputError,
+      "r.slr: roadmap was built for another robot, mount or scene (the robot or mount differs)");
+}
+
+TEST_F(RoadmapTest, CraftedValuesAreRefusedAfterReading) {
+  const auto result = build(30, 4, NeighbourMetric::task_space);
+  const Roadmap& good = result.roadmap;
+  ASSERT_GT(good.edges().size(), 2u);
+  test::TempDir dir;
+  // A roadmap with one thing changed, written with a valid checksum.
+  auto with =
+      [&](const std::string& name,
+          const std::function<void(std::vector<RoadmapNode>&, std::vector<RoadmapEdge>&)>& edit) {
+        auto nodes = good.nodes();
+        auto edges = good.edges();
+        edit(nodes, edges);
+        save_roadmap(dir.file(name), Roadmap(good.parameters(), good.provenance(), nodes, edges));
+        return dir.file(name);
+      };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(with("negative.slr", [](auto&, auto& e) { e[1].joint_length = -1.0; })),
+      InputError, "negative.slr: corrupted roadmap file (edge 1: length -1");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(with("nan_edge.slr", [&](auto&, auto& e) { e[0].joint_length = nan; })),
+      InputError, "nan_edge.slr: corrupted roadmap file (edge 0: length");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(with("nan_joint.slr", [&](auto& n, auto&) { n[3].q[1] = nan; })),
+      InputError, "nan_joint.slr: corrupted roadmap file (node 3: joint 1 value is not finite");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(with("huge_joint.slr", [&](auto& n, auto&) { n[2].q[0] = 1e308; })),
+      InputError, "huge_joint.slr: corrupted roadmap file (node 2: joint 0");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(
+          with("far_pose.slr", [&](auto& n, auto&) { n[4].X_WS.translation().x() = 1e308; })),
+      InputError,
+      "far_pose.slr: corrupted roadmap file (node 4: sensor pose is not finite or beyond 1e6 m)");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(
+          with("skew_pose.slr", [&](auto& n, auto&) { n[4].X_WS.linear()(0, 1) += 0.5; })),
+      InputError,
+      "skew_pose.slr: corrupted roadmap file (node 4: sensor pose is not a rigid transform)");
+
+  // Values a file can hold but this robot cannot: outside the joint limits, a sensor pose or an
+  // edge length that is not the robot's.
+  const auto outside = with("outside.slr", [](auto& n, auto&) { n[5].q[2] = 0.5; });
+  EXPECT_NO_THROW((void)load_roadmap(outside));
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(outside, robot_), InputError,
+                        "outside.slr: node 5: joint 'j3' = 0.5 is outside [0, 0.2]");
+  const auto pose = with("pose.slr", [](auto& n, auto&) { n[6].X_WS.translation().z() += 0.01; });
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(pose, robot_), InputError,
+                        "pose.slr: node 6: the stored sensor pose is not the robot's");
+  const auto length = with("length.slr", [](auto&, auto& e) { e[2].joint_length *= 0.5; });
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(length, robot_), InputError,
+                        "length.slr: edge 2: stored length");
+  EXPECT_NO_THROW((void)load_roadmap(with("same.slr", [](auto&, auto&) {}), robot_));
+
+  // Indices out of range or not ordered, in bytes (a Roadmap cannot even hold them): the last
+  // edge is the 16 bytes before the checksum, a and b first.
+  save_roadmap(dir.file("r.slr"), good);
+  const std::string bytes = bytes_of(dir.file("r.slr"));
+  const std::size_t last_edge = bytes.size() - 8 - 16;
+  auto set_node = [&](std::size_t at, std::uint32_t value) {
+    return [at, value](std::string& body) { std::memcpy(body.data() + at, &value, sizeof value); };
+  };
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write(
+                            "beyond.slr", rechecksummed(bytes, set_node(last_edge + 4, 30)))),
+                        InputError,
+                        "beyond.slr: corrupted roadmap file (edge " +
+                            std::to_string(good.edges().size() - 1) + " to no node)");
+  const std::uint32_t b = good.edges().back().b;
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(dir.write("loop.slr", rechecksummed(bytes, set_node(last_edge, b)))),
+      InputError, "node indices not in increasing order");
+
+  // A version-1 file (one fingerprint where the record is now) is read, but no robot may use it.
+  const std::string v1 = rechecksummed(bytes, [](std::string& body) {
+    body[8] = 1;
+    // magic 8, version 4, robot 8, count 8, then per obstacle: id length 4, id, digest 8.
+    const std::size_t record = 8 + 4 + 8 + 8 + 4 + std::string("crate").size() + 8;
+    body.erase(8 + 4 + 8, record - (8 + 4 + 8));
+  });
+  const auto old = dir.write("old.slr", v1);
+  const Roadmap read = load_roadmap(old);
+  EXPECT_EQ(read.nodes().size(), good.nodes().size());
+  EXPECT_EQ(read.provenance().robot, 0u);
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(old, robot_), InputError,
+                        "old.slr: roadmap file of an older format");
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(old, robot_), InputError,
+                        "rebuild it (sightline roadmap build)");
+}
+
+// Defence in depth: a negative or NaN cost that reached a planner is refused, never searched.
+TEST_F(RoadmapTest, PlannersRefuseNegativeAndNanCosts) {
+  const auto result = build(30, 4, NeighbourMetric::task_space);
+  auto edges = result.roadmap.edges();
+  edges[0].joint_length = -1.0;
+  const Roadmap crafted(result.roadmap.parameters(), result.roadmap.provenance(),
+                        result.roadmap.nodes(), edges);
+  const auto cost = [&](std::uint32_t e) { return crafted.edges()[e].joint_length; };
+  EXPECT_THROWS_MESSAGE((void)cheapest_path(crafted, edges[0].a, 29, cost), InputError,
+                        "planner: roadmap edge 0 has cost -1");
+  std::vector<MotionVisibility> weights(crafted.edges().size());
+  weights[0].weight = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROWS_MESSAGE(
+      (void)static_plan(result.roadmap, weights, edges[0].a, 29, PathCriterion::weight), InputError,
+      "(negative or NaN)");
+  EXPECT_THROWS_MESSAGE((void)path_tree(result.roadmap, weights, edges[0].b, PathCriterion::weight),
+                        InputError, "(negative or NaN)");
+  // Infinite costs still mean "not usable".
+  const auto blocked = cheapest_path(result.roadmap, 0, 0, [](std::uint32_t) { return kInfinity; });
+  EXPECT_EQ(blocked, std::vector<std::uint32_t>{0});
+}
+
+TEST_F(RoadmapTest, CraftedWeightsAreRefusedAfterReading) {
+  const auto result = build(20, 3, NeighbourMetric::task_space);
+  EdgeWeights weights{roadmap_digest(result.roadmap), Vector3d(0, 0, 2), {}, {}, {}};
+  weights.edges.resize(result.roadmap.edges().size());
+  test::TempDir dir;
+  save_edge_weights(dir.file("good.weights"), weights);
+  EXPECT_NO_THROW((void)load_edge_weights(dir.file("good.weights")));
+  auto crafted = [&](const std::string& name, const std::function<void(EdgeWeights&)>& edit) {
+    EdgeWeights w = weights;
+    edit(w);
+    save_edge_weights(dir.file(name), w);
+    return dir.file(name);
+  };
+  EXPECT_THROWS_MESSAGE(
+      (void)load_edge_weights(crafted("neg.weights", [](auto& w) { w.edges[1].weight = -5.0; })),
+      InputError,
+      "neg.weights: corrupted edge weights file (edge penalty or length negative or NaN)");
+  EXPECT_THROWS_MESSAGE((void)load_edge_weights(crafted(
+                            "nan.weights", [](auto& w) { w.edges[0].w_occ = std::nan(""); })),
+                        InputError, "nan.weights: corrupted edge weights file");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_edge_weights(crafted("far.weights", [](auto& w) { w.target_W.x() = 1e308; })),
+      InputError, "far.weights: corrupted edge weights file (target not finite or beyond 1e6 m)");
 }
 
 TEST_F(RoadmapTest, RequiredNodesComeFirstAndArbitraryConfigurationsConnect) {

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <fstream>
+#include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
@@ -255,6 +257,103 @@ TEST(RobotModel, RefusesBadUrdfsAndMounts) {
   EXPECT_THROWS_MESSAGE(robot.check_configuration(VectorXd::Zero(2), "--q"), InputError, "--q: 2 values for 3 joints");
   EXPECT_THROWS_MESSAGE(robot.check_configuration(Eigen::Vector3d(0, 0, 1), "--q"), InputError,
                         "joint 'j3' = 1 is outside [0, 0.2]");
+}
+
+// A typo or NaN in any number urdfdom reads is refused, naming the file, the link or joint, the
+// element and the attribute; in a link urdfdom would only stop reading the link and drop its
+// collision geometry (which a collision check then misses).
+TEST(RobotModel, RefusesEveryMalformedNumberAndNeverDropsCollisionGeometry) {
+  const std::string good = test::kInlineUrdf;
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string xml = good;
+    const auto at = xml.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) xml.replace(at, from.size(), to);
+    return xml;
+  };
+  auto load = [](const std::string& xml) {
+    return RobotModel::from_urdf_string(xml, "arm.urdf", ".", test::mount_on("tool0"));
+  };
+  const std::string cylinder = R"(<cylinder radius="0.05" length="0.2"/>)";
+  const std::string link_1 = R"(<collision><origin xyz="0 0 0.1"/>)";
+  struct Case {
+    std::string xml, message;
+  };
+  const std::vector<Case> cases = {
+      {with(R"(<origin xyz="0 0 0.1"/>)", R"(<origin xyz="0 0 O.1"/>)"),
+       "arm.urdf: not a valid URDF: line 12: link 'link_1' <collision> <origin> attribute xyz=\"0 "
+       "0 O.1\": 'O.1' is "
+       "not a number"},
+      {with(cylinder, R"(<cylinder radius="0.l2" length="0.2"/>)"),
+       "link 'link_1' <collision> <geometry> <cylinder> attribute radius=\"0.l2\": '0.l2' is not a "
+       "number"},
+      {with(R"(<origin xyz="0 0 0.1"/>)", "<origin xyz=\"0 0\t0.1\"/>"),
+       "'0\t0.1' is not a number"},
+      {with(R"(<origin xyz="0 0 0.1"/>)", R"(<origin xyz="nan 0 0.1"/>)"),
+       "link 'link_1' <collision> <origin> attribute xyz=\"nan 0 0.1\": 'nan' is not a finite "
+       "number"},
+      {with(cylinder, R"(<cylinder radius="0.05" length="1e999"/>)"),
+       "attribute length=\"1e999\": '1e999' is not a finite"},
+      {with(cylinder, R"(<cylinder radius="0x1p-4" length="0.2"/>)"), "'0x1p-4' is not a number"},
+      {with(R"(<box size="0.4 0.06 0.06"/>)", R"(<box size="0.4 0.06"/>)"),
+       "link 'link_2' <collision> <geometry> <box> attribute size=\"0.4 0.06\": 3 numbers "
+       "expected, 2 given"},
+      {with(R"(<origin xyz="0.2 0 0"/>)", R"(<origin xyz="0.2 0 0" rpy="0 0 a"/>)"),
+       "link 'link_2' <collision> <origin> attribute rpy=\"0 0 a\": 'a' is not a number"},
+      {with(R"(<sphere radius="0.04"/>)", R"(<sphere radius="inf"/>)"),
+       "link 'link_3' <collision> <geometry> <sphere>"},
+      {with(R"(<sphere radius="0.04"/>)", R"(<mesh filename="m.stl" scale="1 1 q"/>)"),
+       "<mesh> attribute scale=\"1 1 q\": 'q' is not a number"},
+      {with(link_1,
+            R"(<visual><origin xyz="0 0 O.1"/><geometry><box size="1 1 1"/></geometry></visual>)" +
+                link_1),
+       "link 'link_1' <visual> <origin> attribute xyz"},
+      {with(
+           link_1,
+           R"(<visual><geometry><box size="1 1 1"/></geometry><material name="m"><color rgba="1 0 0"/></material></visual>)" +
+               link_1),
+       "link 'link_1' <visual> <material> <color> attribute rgba=\"1 0 0\": 4 numbers expected, 3 "
+       "given"},
+      {with(
+           link_1,
+           R"(<inertial><mass value="1,5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>)" +
+               link_1),
+       "link 'link_1' <inertial> <mass> attribute value=\"1,5\": '1,5' is not a number"},
+      {with(R"(<limit lower="-3" upper="3" velocity="2")",
+            R"(<limit lower="-3" upper="3" velocity="2x")"),
+       "joint 'j1' <limit> attribute velocity=\"2x\": '2x' is not a number"},
+      {with(R"(<origin xyz="0 0.02 0.2" rpy="0.1 0.2 0.3"/>)",
+            R"(<origin xyz="0 0.02 0.2" rpy="0.1 0.2 -nan"/>)"),
+       "joint 'j2' <origin> attribute rpy=\"0.1 0.2 -nan\": '-nan' is not a finite number"},
+      // Finite but beyond the workspace bound: lengths and positions only (an effort may be large).
+      {with(R"(<sphere radius="0.04"/>)", R"(<sphere radius="1e308"/>)"),
+       "<sphere> attribute radius=\"1e308\": '1e308' is beyond the workspace bound"},
+      {with(R"(<origin xyz="0.2 0 0"/>)", R"(<origin xyz="0.2 -2e6 0"/>)"), "'-2e6' is beyond the workspace bound"},
+      // What the number check cannot see urdfdom reports, and any report refuses the file.
+      {with(cylinder, R"(<capsule radius="0.05" length="0.2"/>)"), "arm.urdf: not a valid URDF: "},
+      {with(cylinder, R"(<capsule radius="0.05" length="0.2"/>)"),
+       "Could not parse collision element for Link [link_1]"},
+      {with(R"(<geometry><cylinder radius="0.05" length="0.2"/></geometry>)", ""), "Link [link_1]"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.message);
+    EXPECT_THROWS_MESSAGE(load(c.xml), InputError, c.message);
+  }
+  // Numbers as URDFs write them still read: a sign, an exponent, blanks between components.
+  const auto robot = load(
+      with(R"(<origin xyz="0 0 0.1"/><geometry><cylinder radius="0.05" length="0.2"/>)",
+           R"(<origin xyz=" +0  0 1e-1 "/><geometry><cylinder radius=" 5E-2" length="+.2"/>)"));
+  const auto reference = inline_robot();
+  ASSERT_EQ(robot.links().size(), reference.links().size());
+  for (std::size_t i = 0; i < robot.links().size(); ++i) {
+    ASSERT_EQ(robot.links()[i].collision.size(), reference.links()[i].collision.size());
+    for (std::size_t k = 0; k < robot.links()[i].collision.size(); ++k) {
+      EXPECT_TRUE(
+          robot.links()[i].collision[k].X_LG.isApprox(reference.links()[i].collision[k].X_LG));
+      EXPECT_TRUE(
+          robot.links()[i].collision[k].size.isApprox(reference.links()[i].collision[k].size));
+    }
+  }
 }
 
 }  // namespace

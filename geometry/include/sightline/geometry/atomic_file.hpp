@@ -36,7 +36,8 @@ struct StagedOutput {
 /// exception of `write`) propagates.
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
-/// Throws InputError when `output` exists and is not a regular file (or a link to one).
+/// Throws InputError when `output` exists and is not a regular file (or a link to one), FileError
+/// when its folder does not exist.
 void check_file_output(const std::filesystem::path& output);
 
 /// Throws InputError naming both paths when an output is the same file or folder as an input, or
@@ -70,8 +71,8 @@ class OutputTransaction {
   /// file name). Errors that name the staged path name `destination` instead.
   void write_to(const std::filesystem::path& destination,
                 const std::function<void(const std::filesystem::path&)>& writer);
-  /// A new empty folder that replaces the folder `destination` on commit. The caller checks that
-  /// `destination` may be replaced (check_replaceable_folder).
+  /// A new empty folder that replaces the folder `destination` on commit; missing parent folders
+  /// are made. The caller checks that `destination` may be replaced (check_replaceable_folder).
   [[nodiscard]] std::filesystem::path stage_folder(const std::filesystem::path& destination);
 
   /// Moves every staged output into place. When one cannot be, those already moved are put back

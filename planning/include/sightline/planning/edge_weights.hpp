@@ -31,7 +31,9 @@ struct EdgeWeights {
 /// Whether two option sets give the same edge visibility (every field that changes a result).
 [[nodiscard]] bool same_results(const MotionVisibilityOptions& a, const MotionVisibilityOptions& b);
 
-/// Whether the weights were computed for this roadmap, scene, target and options.
+/// Whether the weights were computed for this roadmap (by its digest, which covers the robot and
+/// the obstacles it was checked against: RoadmapProvenance), scene (occluder ids and meshes),
+/// target and options.
 [[nodiscard]] bool weights_match(const EdgeWeights& weights, const Roadmap& roadmap,
                                  const std::vector<geometry::Occluder>& occluders, const Eigen::Vector3d& target_W,
                                  const MotionVisibilityOptions& options);
@@ -39,7 +41,8 @@ struct EdgeWeights {
 /// Writes weights atomically in sightline's versioned format.
 void save_edge_weights(const std::filesystem::path& path, const EdgeWeights& weights);
 /// Reads weights. Throws InputError for a file that is not a weights file, truncated or
-/// corrupted (checksum), or of a newer version.
+/// corrupted (checksum), of a newer version, or holding values no weights have (negative or NaN
+/// penalties and lengths, points not finite or beyond kRoadmapCoordinateBound).
 [[nodiscard]] EdgeWeights load_edge_weights(const std::filesystem::path& path);
 
 }  // namespace sightline::planning

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/geometry/cancellation.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/roadmap.hpp"
 
@@ -26,6 +27,8 @@ struct WeighOptions {
   /// Called now and then, from one thread at a time (any thread); may be empty. May throw to
   /// stop the weighing (the exception reaches the caller).
   std::function<void(std::size_t done, std::size_t total)> progress;
+  /// Polled for every edge; when it returns true the weighing throws Cancelled. May be empty.
+  CancelHook cancelled = {};
 };
 
 /// The visibility of every roadmap edge, motion from edge.a to edge.b, in edge order; in
@@ -95,6 +98,9 @@ struct DynamicOptions {
   double psi_max = 0.05;  ///< [m]
   std::size_t iterations = 25;
   double time_budget_s = std::numeric_limits<double>::infinity();
+  /// Polled every iteration and edge evaluation; when it returns true the planner throws
+  /// Cancelled. May be empty.
+  CancelHook cancelled = {};
 };
 
 /// Dynamic planner (Algorithm 7).
@@ -102,7 +108,8 @@ struct DynamicOptions {
                                        std::uint32_t start, std::uint32_t goal, const DynamicOptions& options);
 
 /// The node sequence of a minimum-cost path (Dijkstra; ties broken by node index), empty when
-/// goal is unreachable. `cost` gives each edge's cost (infinite: not usable).
+/// goal is unreachable. `cost` gives each edge's cost (infinite: not usable). Throws InputError
+/// for a negative or NaN cost (as every planner here does for its edge costs).
 [[nodiscard]] std::vector<std::uint32_t> cheapest_path(const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal,
                                                        const std::function<double(std::uint32_t edge)>& cost);
 

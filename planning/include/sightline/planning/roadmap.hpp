@@ -25,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/geometry/cancellation.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/planning/collision.hpp"
 #include "sightline/planning/robot_model.hpp"
@@ -79,6 +80,9 @@ struct RoadmapBuildOptions {
   /// Called now and then with a stage name and progress, from one thread at a time (any
   /// thread); may be empty. May throw to stop the build (the exception reaches the caller).
   std::function<void(std::string_view stage, std::size_t done, std::size_t total)> progress;
+  /// Polled for every sample, node and candidate edge (from any thread); when it returns true
+  /// the build throws Cancelled. May be empty.
+  CancelHook cancelled = {};
 };
 
 struct RoadmapStats {
@@ -91,14 +95,32 @@ struct RoadmapStats {
   double sampling_s = 0.0, neighbours_s = 0.0, collision_s = 0.0, total_s = 0.0;
 };
 
+/// One obstacle a roadmap's nodes and edges were checked against.
+struct ObstacleDigest {
+  std::string id;            ///< the mesh id, or "octree" (for messages)
+  std::uint64_t digest = 0;  ///< of the geometry alone, so a renamed copy is the same obstacle
+  friend bool operator==(const ObstacleDigest&, const ObstacleDigest&) = default;
+};
+
+/// What a roadmap's nodes and edges were checked for, stored in its file: the robot and mount,
+/// and every obstacle each of them is free of. A roadmap is valid in a scene only when it was
+/// checked against each obstacle of that scene (check_scene).
+struct RoadmapProvenance {
+  std::uint64_t robot = 0;                ///< robot_fingerprint(); 0: not recorded (old format)
+  std::vector<ObstacleDigest> obstacles;  ///< obstacle_digests() of the scene checked against
+  friend bool operator==(const RoadmapProvenance&, const RoadmapProvenance&) = default;
+};
+
 class Roadmap {
  public:
   Roadmap() = default;
-  Roadmap(RoadmapParameters parameters, std::uint64_t fingerprint, std::vector<RoadmapNode> nodes,
-          std::vector<RoadmapEdge> edges);
+  Roadmap(RoadmapParameters parameters, RoadmapProvenance provenance,
+          std::vector<RoadmapNode> nodes, std::vector<RoadmapEdge> edges);
 
   [[nodiscard]] const RoadmapParameters& parameters() const { return parameters_; }
-  [[nodiscard]] std::uint64_t fingerprint() const { return fingerprint_; }
+  [[nodiscard]] const RoadmapProvenance& provenance() const { return provenance_; }
+  /// One number for the provenance (robot and obstacles), for names and messages.
+  [[nodiscard]] std::uint64_t fingerprint() const;
   [[nodiscard]] const std::vector<RoadmapNode>& nodes() const { return nodes_; }
   [[nodiscard]] const std::vector<RoadmapEdge>& edges() const { return edges_; }
   /// Edge indices at each node.
@@ -110,7 +132,7 @@ class Roadmap {
 
  private:
   RoadmapParameters parameters_;
-  std::uint64_t fingerprint_ = 0;
+  RoadmapProvenance provenance_;
   std::vector<RoadmapNode> nodes_;
   std::vector<RoadmapEdge> edges_;
   std::vector<std::vector<std::uint32_t>> adjacency_;
@@ -120,9 +142,45 @@ class Roadmap {
 [[nodiscard]] double node_distance(const RobotModel& robot, NeighbourMetric metric, double orientation_weight,
                                    const RoadmapNode& a, const RoadmapNode& b);
 
-/// A fingerprint of what a roadmap depends on: the robot model (kinematics, limits, collision
-/// shapes and meshes), the mount and the environment.
+/// A digest of the robot model (kinematics, limits, collision shapes and meshes) and the mount.
+[[nodiscard]] std::uint64_t robot_fingerprint(const RobotModel& robot);
+/// A digest per obstacle of an environment: each mesh (by id), and the octree with how its
+/// unknown space counts ("octree").
+[[nodiscard]] std::vector<ObstacleDigest> obstacle_digests(const Environment& environment);
+/// What a roadmap checked for this robot in this environment records.
+[[nodiscard]] RoadmapProvenance roadmap_provenance(const RobotModel& robot,
+                                                   const Environment& environment);
+/// Roadmap::fingerprint() of a roadmap checked for this robot in this environment.
 [[nodiscard]] std::uint64_t roadmap_fingerprint(const RobotModel& robot, const Environment& environment);
+
+/// The obstacles of `environment` that the roadmap was not checked against (meshes, and the
+/// octree with its unknown-space setting): what a scene change must check its edges against.
+[[nodiscard]] Environment unchecked_obstacles(const Roadmap& roadmap,
+                                              const Environment& environment);
+
+/// How a roadmap's scene must relate to the scene it is used in.
+enum class SceneMatch {
+  same,                   ///< checked against exactly the obstacles now (plan, caches)
+  obstacles_may_be_gone,  ///< every obstacle now checked; ones since removed are harmless
+};
+
+/// Throws InputError naming `source` unless the roadmap was built for this robot and mount
+/// (robot_fingerprint, joint count), its nodes are within the robot's joint limits and its
+/// sensor poses and edge lengths agree with the robot's kinematics (check_robot), and, for
+/// check_scene, it was checked against every obstacle of `environment` (naming the first that
+/// it was not checked against, or under SceneMatch::same the first it was checked against
+/// that is gone).
+void check_robot(const Roadmap& roadmap, const RobotModel& robot, const std::string& source);
+void check_scene(const Roadmap& roadmap, const RobotModel& robot, const Environment& environment,
+                 SceneMatch match, const std::string& source);
+
+/// The roadmap after every node and edge was checked against the obstacles `checked` (those
+/// that collide removed, e.g. by update_for_scene_change), for use in `now`: it records the
+/// obstacles of `now` that it was checked against, before or in `checked`, and forgets those no
+/// longer in `now`. An obstacle of `now` checked in neither stays unrecorded, so check_scene
+/// keeps refusing the roadmap in `now`: a roadmap cannot be re-stamped without the check.
+[[nodiscard]] Roadmap rechecked(const Roadmap& roadmap, const Environment& now,
+                                const Environment& checked);
 
 struct RoadmapBuildResult {
   Roadmap roadmap;
@@ -152,7 +210,7 @@ struct Connection {
 [[nodiscard]] Roadmap with_node(const Roadmap& roadmap, const RobotModel& robot, const Eigen::VectorXd& q,
                                 const std::vector<Connection>& connections);
 
-/// A digest of a roadmap's content (parameters, fingerprint, nodes, edges): what its file
+/// A digest of a roadmap's content (parameters, provenance, nodes, edges): what its file
 /// holds, so weights and caches can name the roadmap they belong to.
 [[nodiscard]] std::uint64_t roadmap_digest(const Roadmap& roadmap);
 
@@ -161,11 +219,23 @@ struct Connection {
 [[nodiscard]] Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove,
                                     std::vector<std::uint32_t>* kept = nullptr);
 
+/// The largest magnitude of a stored joint value [rad or m] or sensor position [m]: nothing
+/// downstream overflows below it.
+inline constexpr double kRoadmapCoordinateBound = 1e6;
+
 /// Writes a roadmap atomically in sightline's versioned format.
 void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap);
 /// Reads a roadmap. Throws InputError for a file that is not a roadmap, truncated or corrupted
-/// (checksum), of a newer version, or, when expected_fingerprint is not 0, built for another
-/// robot or scene.
-[[nodiscard]] Roadmap load_roadmap(const std::filesystem::path& path, std::uint64_t expected_fingerprint = 0);
+/// (checksum), of a newer version, or holding values no roadmap has: joint values and sensor
+/// poses not finite or beyond kRoadmapCoordinateBound, rotations that are not rotations, edge
+/// lengths negative or not finite, edges to no node or to their own node. Version-1 files
+/// (one fingerprint, no per-obstacle record) are read with an empty provenance, which
+/// check_robot refuses ("rebuild").
+[[nodiscard]] Roadmap load_roadmap(const std::filesystem::path& path);
+/// Reads a roadmap and checks it for the robot (check_robot).
+[[nodiscard]] Roadmap load_roadmap(const std::filesystem::path& path, const RobotModel& robot);
+/// Reads a roadmap and checks it for the robot and the scene (check_scene).
+[[nodiscard]] Roadmap load_roadmap(const std::filesystem::path& path, const RobotModel& robot,
+                                   const Environment& environment, SceneMatch match);
 
 }  // namespace sightline::planning
