@@ -16,7 +16,6 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -70,8 +69,9 @@ struct Stopped {
 
 class InterruptCli : public RobotCli {
  protected:
-  // Runs `sightline ARGS` on a pseudo-terminal, sends SIGINT once its output matches `stage` (an
-  // extended regular expression) and waits for it to end (killed after a minute).
+  // Runs `sightline ARGS` on a pseudo-terminal, sends SIGINT once its output holds `stage` (plain
+  // text: no <regex>, in which GCC 12 warns falsely under ASan) and waits for it to end (killed
+  // after a minute).
   Stopped interrupt_at(const std::string& args, const std::string& stage) {
     const fs::path pid_file = inputs_.file("pid");
     const fs::path transcript = inputs_.file("transcript");
@@ -105,9 +105,8 @@ class InterruptCli : public RobotCli {
     };
     auto sleep = [] { std::this_thread::sleep_for(std::chrono::milliseconds(10)); };
     // Until the stage shows (however slow the start: ASan on a busy machine).
-    const std::regex shown(stage, std::regex::extended);
     pid_t pid = 0;
-    while (pid == 0 || !catches_sigint(pid) || !std::regex_search(slurp(transcript), shown)) {
+    while (pid == 0 || !catches_sigint(pid) || slurp(transcript).find(stage) == std::string::npos) {
       if (ended(&s.exit_code)) {
         ADD_FAILURE() << "ended before stage '" << stage << "' showed:\n" << slurp(transcript);
         return s;
@@ -158,7 +157,7 @@ TEST_F(InterruptCli, RoadmapBuildStopsDuringEdgeChecks) {
   const Stopped s =
       interrupt_at("roadmap build " + robot() + wall() +
                        "--nodes 400 --k 200 --neighbours joint --threads 1 -o " + out("r.slr"),
-                   "edges: [0-9]+/");
+                   "edges: ");
   expect_stopped(s, before);
 }
 
@@ -174,7 +173,7 @@ TEST_F(InterruptCli, PlanStopsDuringEdgeWeighting) {
   const auto before = snapshot(dir_.path());
   ASSERT_EQ(before.size(), 2u);
   // Another lambda: every edge is weighed again, then the weights and the path would be replaced.
-  const Stopped s = interrupt_at(query + " --lambda 0.9 --threads 1", "weighting edges: [0-9]+/");
+  const Stopped s = interrupt_at(query + " --lambda 0.9 --threads 1", "weighting edges: ");
   expect_stopped(s, before);
 }
 
@@ -238,7 +237,7 @@ TEST_F(InterruptCli, EvalStopsDuringPictures) {
   const auto before = snapshot(dir_.path());
   ASSERT_TRUE(before.count("report/report.md") && before.count("report/pictures"));
   // More queries: the report would change; the cached roadmap and weights are reused.
-  const Stopped s = interrupt_at(eval + " --queries 5", "pictures: .*: 0/");
+  const Stopped s = interrupt_at(eval + " --queries 5", "pictures: ");
   expect_stopped(s, before);
 }
 
@@ -265,7 +264,7 @@ TEST_F(InterruptCli, SceneBuildStopsDuringOctree) {
   for (int i = 0; i < 8; ++i) many += "--scan '" + big.string() + "' ";
   const Stopped s = interrupt_at("scene build --config '" + config.string() + "' " + many +
                                      "--target 0.02,0.01,1.8 -o " + out("cell"),
-                                 "merge\\+crop");
+                                 "merge+crop");
   expect_stopped(s, before);
 }
 
