@@ -28,9 +28,13 @@ constexpr std::string_view kJournal = ".sightline-journal.";
 
 std::atomic<unsigned> g_counter{0};
 
-std::string unique_suffix() { return std::to_string(::getpid()) + "." + std::to_string(g_counter++); }
+std::string unique_suffix() {
+  return std::to_string(::getpid()) + "." + std::to_string(g_counter++);
+}
 
-fs::path folder_of(const fs::path& p) { return p.parent_path().empty() ? fs::path(".") : p.parent_path(); }
+fs::path folder_of(const fs::path& p) {
+  return p.parent_path().empty() ? fs::path(".") : p.parent_path();
+}
 
 // A hidden sibling of `destination` with `tag` and this process's id (names stay below the
 // usual 255-byte limit).
@@ -47,7 +51,8 @@ pid_t owner_of(const std::string& name) {
     const std::string rest = name.substr(at + tag.size());
     const auto dot = rest.find('.');
     if (dot == std::string::npos || dot == 0 || dot > 9) return 0;
-    if (!std::all_of(rest.begin(), rest.begin() + static_cast<long>(dot), [](char c) { return c >= '0' && c <= '9'; }))
+    if (!std::all_of(rest.begin(), rest.begin() + static_cast<long>(dot),
+                     [](char c) { return c >= '0' && c <= '9'; }))
       return 0;
     return static_cast<pid_t>(std::stol(rest.substr(0, dot)));
   }
@@ -133,7 +138,8 @@ void move_into_place(const StagedOutput& e, std::error_code& ec) {
   }
 }
 
-void remove_journal_and_backups(const std::vector<StagedOutput>& entries, const std::vector<fs::path>& journals) {
+void remove_journal_and_backups(const std::vector<StagedOutput>& entries,
+                                const std::vector<fs::path>& journals) {
   std::error_code ignored;
   for (const auto& e : entries) {
     if (!e.backup.empty()) fs::remove_all(e.backup, ignored);
@@ -142,7 +148,8 @@ void remove_journal_and_backups(const std::vector<StagedOutput>& entries, const 
 }
 
 std::string no_folder(const fs::path& output) {
-  return output.string() + ": cannot open for writing (no folder '" + folder_of(output).string() + "')";
+  return output.string() + ": cannot open for writing (no folder '" + folder_of(output).string() +
+         "')";
 }
 
 }  // namespace
@@ -156,13 +163,16 @@ void check_file_output(const fs::path& output) {
     if (!fs::is_directory(folder_of(target), ec)) throw FileError(no_folder(output));
     return;
   }
-  if (fs::is_directory(status)) throw InputError(output.string() + ": is a folder; give a file name");
+  if (fs::is_directory(status))
+    throw InputError(output.string() + ": is a folder; give a file name");
   if (!fs::is_regular_file(status)) {
-    throw InputError(output.string() + ": not a regular file (a device, FIFO or socket); refusing to write to it");
+    throw InputError(output.string() +
+                     ": not a regular file (a device, FIFO or socket); refusing to write to it");
   }
 }
 
-void check_outputs_distinct(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs) {
+void check_outputs_distinct(const std::vector<fs::path>& inputs,
+                            const std::vector<fs::path>& outputs) {
   for (std::size_t a = 0; a < outputs.size(); ++a) {
     if (outputs[a].empty()) continue;
     const fs::path out = normal(outputs[a]);
@@ -179,7 +189,8 @@ void check_outputs_distinct(const std::vector<fs::path>& inputs, const std::vect
       if (inside(out, in)) refuse(input, "lies inside the input folder");
     }
     for (std::size_t b = 0; b < a; ++b) {
-      if (!outputs[b].empty() && normal(outputs[b]) == out) refuse(outputs[b], "is given twice as an output, also as");
+      if (!outputs[b].empty() && normal(outputs[b]) == out)
+        refuse(outputs[b], "is given twice as an output, also as");
     }
   }
 }
@@ -190,17 +201,19 @@ void check_replaceable_folder(const fs::path& dir, const std::string& kind,
   const auto status = fs::symlink_status(dir, ec);
   if (!fs::exists(status)) return;
   if (!fs::is_directory(status)) {
-    throw InputError(dir.string() + ": exists and is not a folder; refusing to replace it with a " + kind);
+    throw InputError(dir.string() + ": exists and is not a folder; refusing to replace it with a " +
+                     kind);
   }
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const fs::path relative = it->path().lexically_relative(dir);
     if (owner_of(it->path().filename().string()) != 0) {
       it.disable_recursion_pending();  // staged by a run of ours
       continue;
     }
     if (!ours(relative, it->is_directory(ec) && !it->is_symlink(ec))) {
-      throw InputError(dir.string() + ": not a " + kind + " that sightline wrote (it holds '" + relative.string() +
+      throw InputError(dir.string() + ": not a " + kind + " that sightline wrote (it holds '" +
+                       relative.string() +
                        "'); refusing to replace it: give a new or empty folder");
     }
   }
@@ -249,15 +262,18 @@ StagedOutput& OutputTransaction::stage(const fs::path& destination, bool folder)
   if (!folder) check_file_output(destination);
   std::error_code ec;
   const fs::path parent = folder_of(target);
-  if (folder) fs::create_directories(parent, ec);  // a new folder may be given a new parent (mkdir -p)
+  if (folder)
+    fs::create_directories(parent, ec);  // a new folder may be given a new parent (mkdir -p)
   if (!fs::is_directory(parent, ec)) throw FileError(no_folder(destination));
   recover_outputs(parent);
   const std::string suffix = unique_suffix();
-  entries_.push_back({sibling(target, kStaged, suffix), target, sibling(target, kOld, suffix), folder});
+  entries_.push_back(
+      {sibling(target, kStaged, suffix), target, sibling(target, kOld, suffix), folder});
   return entries_.back();
 }
 
-void OutputTransaction::write_to(const fs::path& destination, const std::function<void(const fs::path&)>& writer) {
+void OutputTransaction::write_to(const fs::path& destination,
+                                 const std::function<void(const fs::path&)>& writer) {
   const StagedOutput& e = stage(destination, false);
   const fs::path staged = e.staged;
   try {
@@ -271,7 +287,8 @@ void OutputTransaction::write_to(const fs::path& destination, const std::functio
   }
 }
 
-void OutputTransaction::write(const fs::path& destination, const std::function<void(std::ostream&)>& write) {
+void OutputTransaction::write(const fs::path& destination,
+                              const std::function<void(std::ostream&)>& write) {
   write_to(destination, [&](const fs::path& staged) {
     std::ofstream out(staged, std::ios::binary | std::ios::trunc);
     if (!out) throw FileError(destination.string() + ": cannot open for writing");
@@ -285,7 +302,8 @@ fs::path OutputTransaction::stage_folder(const fs::path& destination) {
   const StagedOutput& e = stage(destination, true);
   std::error_code ec;
   fs::create_directory(e.staged, ec);
-  if (ec) throw FileError(destination.string() + ": cannot create a folder beside it: " + ec.message());
+  if (ec)
+    throw FileError(destination.string() + ": cannot create a folder beside it: " + ec.message());
   return e.staged;
 }
 
@@ -297,8 +315,10 @@ void OutputTransaction::commit() {
     const auto status = fs::symlink_status(e.destination, ec);
     if (!fs::exists(status)) {
       e.backup.clear();
-    } else if (e.folder != fs::is_directory(status) || (!e.folder && !fs::is_regular_file(status))) {
-      throw FileError(e.destination.string() + (e.folder ? ": is not a folder" : ": is not a regular file") +
+    } else if (e.folder != fs::is_directory(status) ||
+               (!e.folder && !fs::is_regular_file(status))) {
+      throw FileError(e.destination.string() +
+                      (e.folder ? ": is not a folder" : ": is not a regular file") +
                       "; nothing was written");
     }
   }
@@ -306,7 +326,8 @@ void OutputTransaction::commit() {
   const auto drop_file_backups = [&](std::size_t from) {
     for (std::size_t j = from; j < entries_.size(); ++j) {
       std::error_code ignored;
-      if (!entries_[j].folder && !entries_[j].backup.empty()) fs::remove(entries_[j].backup, ignored);
+      if (!entries_[j].folder && !entries_[j].backup.empty())
+        fs::remove(entries_[j].backup, ignored);
     }
   };
   for (auto& e : entries_) {
@@ -331,7 +352,8 @@ void OutputTransaction::commit() {
       if (!out) {
         drop_file_backups(0);
         remove_journal_and_backups({}, journals);
-        throw FileError(journals.back().string() + ": cannot write the commit journal; nothing was written");
+        throw FileError(journals.back().string() +
+                        ": cannot write the commit journal; nothing was written");
       }
     }
   }
@@ -345,7 +367,8 @@ void OutputTransaction::commit() {
       std::error_code ignored;
       if (j < i && e.folder) fs::rename(e.destination, e.staged, ignored);
       if (j < i && !e.folder && e.backup.empty()) fs::remove(e.destination, ignored);
-      if (!e.backup.empty() && fs::exists(fs::symlink_status(e.backup))) fs::rename(e.backup, e.destination, ignored);
+      if (!e.backup.empty() && fs::exists(fs::symlink_status(e.backup)))
+        fs::rename(e.backup, e.destination, ignored);
     }
     drop_file_backups(i + 1);
     remove_journal_and_backups({}, journals);

@@ -46,12 +46,13 @@ class HostileOutputs : public test::RobotCli {
   fs::path in(const std::string& name) const { return inputs_.file(name); }
   std::string q(const std::string& name) const { return quoted(in(name)); }
   void build_roadmap() {
-    const RunResult r = run("roadmap build " + robot() + "--env " + q("panel.ply") + " --nodes 10 --k 3 -o " + q("r.slr"));
+    const RunResult r = run("roadmap build " + robot() + "--env " + q("panel.ply") +
+                            " --nodes 10 --k 3 -o " + q("r.slr"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   std::string plan_args() const {
-    return "plan " + robot() + "--roadmap " + q("r.slr") + " --mesh " + q("panel.ply") + " --env " + q("panel.ply") +
-           kTarget + "--start-node 0 --goal-node 5 ";
+    return "plan " + robot() + "--roadmap " + q("r.slr") + " --mesh " + q("panel.ply") + " --env " +
+           q("panel.ply") + kTarget + "--start-node 0 --goal-node 5 ";
   }
 
   // Refused (exit 1 or 2, one line holding `message`), the inputs unchanged, no output left.
@@ -66,15 +67,18 @@ TEST_F(HostileOutputs, AnOutputThatIsAnInputIsRefused) {
   build_roadmap();
   const std::string is_input = "is the input";
   expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " + q("panel.ply"), is_input);
-  expect_kept("classify --mesh " + q("panel.ply") + kTarget + "--points " + q("points.csv") + " --out " + q("points.csv"),
+  expect_kept("classify --mesh " + q("panel.ply") + kTarget + "--points " + q("points.csv") +
+                  " --out " + q("points.csv"),
               is_input);
-  expect_kept("roadmap build " + robot() + "--env " + q("panel.ply") + " --nodes 10 --k 3 -o " + q("panel.ply"),
+  expect_kept("roadmap build " + robot() + "--env " + q("panel.ply") + " --nodes 10 --k 3 -o " +
+                  q("panel.ply"),
               is_input);
   expect_kept(plan_args() + "-o " + q("r.slr"), is_input);
   expect_kept(plan_args() + "-o " + q("r.slr.weights"), "given twice");
   expect_kept(plan_args() + "--weights " + q("panel.ply") + " -o " + out("p.json"), is_input);
   expect_kept("scan simulate --mesh " + q("panel.ply") +
-                  " --camera 0.7,-0.7,0.4,0.83368,-0.398159,-0.164923,0.345322 --intrinsics 26,26,16,12,32,24 -o " +
+                  " --camera 0.7,-0.7,0.4,0.83368,-0.398159,-0.164923,0.345322 --intrinsics "
+                  "26,26,16,12,32,24 -o " +
                   q("panel.ply"),
               is_input);
   // Through a symbolic link and a hard link, and spelt with "..".
@@ -83,8 +87,8 @@ TEST_F(HostileOutputs, AnOutputThatIsAnInputIsRefused) {
   for (const auto& name : {"alias.ply", "hard.ply"}) {
     expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " + q(name), is_input);
   }
-  expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " + quoted(inputs_.path() / ".." /
-                                                                                  inputs_.path().filename() / "panel.ply"),
+  expect_kept("boundary --mesh " + q("panel.ply") + kTarget + "--out " +
+                  quoted(inputs_.path() / ".." / inputs_.path().filename() / "panel.ply"),
               is_input);
 }
 
@@ -98,12 +102,14 @@ TEST_F(HostileOutputs, SceneFoldersReplaceOnlySceneFolders) {
   expect_kept("scene build" + scans + "-o " + q("points.csv"), "not a folder");
   fs::create_directory(in("scans"));
   fs::copy_file(kExp3 / "scans" / "view_1.pcd", in("scans/view_1.pcd"));
-  expect_kept("scene build --scan " + q("scans/view_1.pcd") + kTarget + "-o " + q("scans"), "holds the input");
+  expect_kept("scene build --scan " + q("scans/view_1.pcd") + kTarget + "-o " + q("scans"),
+              "holds the input");
   // A scene folder is replaced, and an update of it writes the change list beside it, never in it.
   RunResult r = run("scene build" + scans + "-o " + out("scene"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto scene = snapshot(dir_.path());
-  const std::string update = "scene update " + out("scene") + " --scan " + quoted(kExp3 / "scans" / "view_3.pcd");
+  const std::string update =
+      "scene update " + out("scene") + " --scan " + quoted(kExp3 / "scans" / "view_3.pcd");
   r = run(update + " --changes " + quoted(dir_.path() / "scene" / "scene.yaml"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("inside the input folder"), std::string::npos) << r.err;
@@ -151,9 +157,9 @@ TEST_F(HostileOutputs, AFailedMultiFileCommitWritesNothing) {
   // replan writes the path, the roadmap and the weights together; one of them cannot be written.
   fs::create_directory(dir_.file("taken.slr"));
   const auto before = snapshot(inputs_.path());
-  r = run("replan " + robot() + "--roadmap " + q("r.slr") + " --mesh " + q("panel.ply") + " --env " + q("panel.ply") +
-          kTarget + "--start-node 0 --goal-node 5 --save-roadmap " + out("taken.slr") + " --save-weights " +
-          out("new.weights") + " -o " + out("p.json"));
+  r = run("replan " + robot() + "--roadmap " + q("r.slr") + " --mesh " + q("panel.ply") +
+          " --env " + q("panel.ply") + kTarget + "--start-node 0 --goal-node 5 --save-roadmap " +
+          out("taken.slr") + " --save-weights " + out("new.weights") + " -o " + out("p.json"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("taken.slr"), std::string::npos) << r.err;
   EXPECT_EQ(snapshot(inputs_.path()), before);

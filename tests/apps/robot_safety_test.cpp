@@ -191,8 +191,8 @@ TEST_F(RobotSafety, ReplanChecksTheRoadmapAgainstAnObstacleGivenOnlyAsEnv) {
 // that names it as start or goal is refused, not answered with a path that starts in the wall.
 TEST_F(RobotSafety, AStartOrGoalNodeInCollisionIsRefused) {
   build_without_wall();
-  RunResult r = run(query("replan", input("r.slr")) + wall() + "--save-roadmap " + input("walled.slr") + " -o " +
-                    out("replan.json"));
+  RunResult r = run(query("replan", input("r.slr")) + wall() + "--save-roadmap " +
+                    input("walled.slr") + " -o " + out("replan.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   fs::remove(dir_.file("replan.json"));
   const auto gantry_model = model();
@@ -201,15 +201,18 @@ TEST_F(RobotSafety, AStartOrGoalNodeInCollisionIsRefused) {
   const planning::CollisionChecker checker(gantry_model, env, {});
   const auto roadmap = planning::load_roadmap(inputs_.file("walled.slr"));
   std::size_t inside = 0;
-  while (inside < roadmap.nodes().size() && !checker.check(roadmap.nodes()[inside].q).collision) ++inside;
+  while (inside < roadmap.nodes().size() && !checker.check(roadmap.nodes()[inside].q).collision)
+    ++inside;
   ASSERT_LT(inside, roadmap.nodes().size()) << "no node in the wall: the test needs one";
   const std::string nodes = "plan " + robot() + "--roadmap " + input("walled.slr") + " --mesh " +
                             input("occluder.ply") + " --target 0,0,5 " + wall();
   const std::string n = std::to_string(inside);
-  expect_refused_keeping_inputs(nodes + "--start-node " + n + " --goal=2,-2,0 --no-cache -o " + out("p.json"),
-                                "--start-node " + n + " is in collision");
-  expect_refused_keeping_inputs(nodes + "--start=-2,-2,0 --goal-node " + n + " --no-cache -o " + out("p.json"),
-                                "--goal-node " + n + " is in collision");
+  expect_refused_keeping_inputs(
+      nodes + "--start-node " + n + " --goal=2,-2,0 --no-cache -o " + out("p.json"),
+      "--start-node " + n + " is in collision");
+  expect_refused_keeping_inputs(
+      nodes + "--start=-2,-2,0 --goal-node " + n + " --no-cache -o " + out("p.json"),
+      "--goal-node " + n + " is in collision");
 }
 
 TEST_F(RobotSafety, ReplanRefusesARoadmapOfAnotherRobot) {

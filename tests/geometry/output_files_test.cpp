@@ -25,7 +25,8 @@ std::string slurp(const fs::path& p) {
 // Every name in the folder, recursively, relative to it.
 std::set<std::string> listing(const fs::path& dir) {
   std::set<std::string> names;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) names.insert(e.path().lexically_relative(dir).string());
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    names.insert(e.path().lexically_relative(dir).string());
   return names;
 }
 
@@ -59,12 +60,15 @@ TEST(OutputFiles, ReplacingAFileKeepsItsPermissions) {
 }
 
 TEST(OutputFiles, RefusesDeviceNodesAndFolders) {
-  EXPECT_THROWS_MESSAGE(write_file_atomically("/dev/null", writes("x")), InputError, "not a regular file");
-  EXPECT_THROWS_MESSAGE(write_file_atomically("/dev/full", writes("x")), InputError, "not a regular file");
+  EXPECT_THROWS_MESSAGE(write_file_atomically("/dev/null", writes("x")), InputError,
+                        "not a regular file");
+  EXPECT_THROWS_MESSAGE(write_file_atomically("/dev/full", writes("x")), InputError,
+                        "not a regular file");
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
   test::TempDir dir;
   fs::create_directory(dir.file("folder"));
-  EXPECT_THROWS_MESSAGE(write_file_atomically(dir.file("folder"), writes("x")), InputError, "is a folder");
+  EXPECT_THROWS_MESSAGE(write_file_atomically(dir.file("folder"), writes("x")), InputError,
+                        "is a folder");
   ASSERT_EQ(::mkfifo(dir.file("fifo").c_str(), 0600), 0);
   EXPECT_THROWS_MESSAGE(check_file_output(dir.file("fifo")), InputError, "not a regular file");
   EXPECT_EQ(listing(dir.path()), (std::set<std::string>{"fifo", "folder"}));
@@ -78,7 +82,8 @@ TEST(OutputFiles, ALinkIsFollowedAndKept) {
   EXPECT_TRUE(fs::is_symlink(dir.file("link.txt")));
   EXPECT_EQ(slurp(target), "new");
   fs::create_symlink(dir.file("missing"), dir.file("dangling"));
-  EXPECT_THROWS_MESSAGE(write_file_atomically(dir.file("dangling"), writes("x")), InputError, "a link to nothing");
+  EXPECT_THROWS_MESSAGE(write_file_atomically(dir.file("dangling"), writes("x")), InputError,
+                        "a link to nothing");
 }
 
 TEST(OutputFiles, OutputsMustDifferFromInputs) {
@@ -97,10 +102,10 @@ TEST(OutputFiles, OutputsMustDifferFromInputs) {
   refused(dir.file("hard.ply"), "is the input");
   refused(dir.file("scans"), "holds the input");
   refused(dir.path(), "holds the input");
-  EXPECT_THROWS_MESSAGE(check_outputs_distinct({dir.file("scans")}, {dir.file("scans/new.pcd")}), InputError,
-                        "inside the input folder");
-  EXPECT_THROWS_MESSAGE(check_outputs_distinct({}, {dir.file("a"), dir.path() / "." / "a"}), InputError,
-                        "given twice");
+  EXPECT_THROWS_MESSAGE(check_outputs_distinct({dir.file("scans")}, {dir.file("scans/new.pcd")}),
+                        InputError, "inside the input folder");
+  EXPECT_THROWS_MESSAGE(check_outputs_distinct({}, {dir.file("a"), dir.path() / "." / "a"}),
+                        InputError, "given twice");
   check_outputs_distinct({in, scan, ""}, {dir.file("out.ply"), dir.file("scansX"), ""});
 }
 
@@ -118,10 +123,11 @@ TEST(OutputFiles, OnlyAFolderOfTheSameKindIsReplaced) {
   dir.write("scene.yaml", "");  // a file, not a folder
   check_replaceable_folder(dir.file("scene"), "scene folder", scene_like);
   put(dir, "scene/meshes/notes.txt", "mine");
-  EXPECT_THROWS_MESSAGE(check_replaceable_folder(dir.file("scene"), "scene folder", scene_like), InputError,
-                        "holds 'meshes/notes.txt'");
-  EXPECT_THROWS_MESSAGE(check_replaceable_folder(dir.file("scene.yaml"), "scene folder", scene_like), InputError,
-                        "not a folder");
+  EXPECT_THROWS_MESSAGE(check_replaceable_folder(dir.file("scene"), "scene folder", scene_like),
+                        InputError, "holds 'meshes/notes.txt'");
+  EXPECT_THROWS_MESSAGE(
+      check_replaceable_folder(dir.file("scene.yaml"), "scene folder", scene_like), InputError,
+      "not a folder");
 }
 
 TEST(OutputFiles, ATransactionCommitsFilesAndAFolderTogether) {
@@ -130,14 +136,16 @@ TEST(OutputFiles, ATransactionCommitsFilesAndAFolderTogether) {
   put(dir, "scene/old.txt", "old scene");
   OutputTransaction outputs;
   outputs.write(dir.file("a.txt"), writes("new a"));
-  outputs.write_to(dir.file("b.txt"), [](const fs::path& staged) { std::ofstream(staged) << "new b"; });
+  outputs.write_to(dir.file("b.txt"),
+                   [](const fs::path& staged) { std::ofstream(staged) << "new b"; });
   const fs::path folder = outputs.stage_folder(dir.file("scene"));
   std::ofstream(folder / "new.txt") << "new scene";
   EXPECT_EQ(slurp(dir.file("a.txt")), "old a");
   outputs.commit();
   EXPECT_EQ(slurp(dir.file("a.txt")), "new a");
   EXPECT_EQ(slurp(dir.file("b.txt")), "new b");
-  EXPECT_EQ(listing(dir.path()), (std::set<std::string>{"a.txt", "b.txt", "scene", "scene/new.txt"}));
+  EXPECT_EQ(listing(dir.path()),
+            (std::set<std::string>{"a.txt", "b.txt", "scene", "scene/new.txt"}));
 }
 
 TEST(OutputFiles, AFailedCommitChangesNothing) {
@@ -187,14 +195,18 @@ TEST(OutputFiles, AKilledRunIsCleanedUpOrCompletedByTheNext) {
     return line + "\n";
   };
   dir.write(".sightline-journal." + dead + ".5",
-            "sightline-journal 1\n" + entry('F', ".a.txt.sightline-tmp." + dead + ".2", "a.txt", "") +
-                entry('F', ".b.txt.sightline-tmp." + dead + ".3", "b.txt", ".b.txt.sightline-old." + dead + ".3") +
-                entry('D', ".scene.sightline-tmp." + dead + ".4", "scene", ".scene.sightline-old." + dead + ".4"));
+            "sightline-journal 1\n" +
+                entry('F', ".a.txt.sightline-tmp." + dead + ".2", "a.txt", "") +
+                entry('F', ".b.txt.sightline-tmp." + dead + ".3", "b.txt",
+                      ".b.txt.sightline-old." + dead + ".3") +
+                entry('D', ".scene.sightline-tmp." + dead + ".4", "scene",
+                      ".scene.sightline-old." + dead + ".4"));
   write_file_atomically(dir.file("other.txt"), writes("other"));  // recovers the folder first
   EXPECT_EQ(slurp(dir.file("a.txt")), "new a");
   EXPECT_EQ(slurp(dir.file("b.txt")), "new b");
   EXPECT_EQ(slurp(dir.file("scene/new.txt")), "new scene");
-  EXPECT_EQ(listing(dir.path()), (std::set<std::string>{"a.txt", "b.txt", "other.txt", "scene", "scene/new.txt", live}));
+  EXPECT_EQ(listing(dir.path()),
+            (std::set<std::string>{"a.txt", "b.txt", "other.txt", "scene", "scene/new.txt", live}));
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ struct StagedOutput {
 /// Calls `write` with a stream to a temporary file next to `path`, then renames it to `path`.
 /// If `write` throws or the stream fails, the temporary file is removed and FileError (or the
 /// exception of `write`) propagates.
-void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(std::ostream&)>& write);
 
 /// Throws InputError when `output` exists and is not a regular file (or a link to one), FileError
 /// when its folder does not exist.
@@ -66,7 +67,8 @@ class OutputTransaction {
   ~OutputTransaction();
 
   /// Stages `write`'s output for the file `destination`.
-  void write(const std::filesystem::path& destination, const std::function<void(std::ostream&)>& write);
+  void write(const std::filesystem::path& destination,
+             const std::function<void(std::ostream&)>& write);
   /// Calls `writer` with the staged path that stands for `destination` (for writers that take a
   /// file name). Errors that name the staged path name `destination` instead.
   void write_to(const std::filesystem::path& destination,
