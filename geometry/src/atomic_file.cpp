@@ -322,7 +322,8 @@ void OutputTransaction::commit() {
                       "; nothing was written");
     }
   }
-  // A replaced file keeps its mode, and a second name until the commit is done (to put it back).
+  // A replaced file or folder keeps its mode; a file keeps a second name until the commit is done
+  // (to put it back).
   const auto drop_file_backups = [&](std::size_t from) {
     for (std::size_t j = from; j < entries_.size(); ++j) {
       std::error_code ignored;
@@ -331,9 +332,10 @@ void OutputTransaction::commit() {
     }
   };
   for (auto& e : entries_) {
-    if (e.folder || e.backup.empty()) continue;
+    if (e.backup.empty()) continue;
     std::error_code ec;
     fs::permissions(e.staged, fs::status(e.destination, ec).permissions(), ec);
+    if (e.folder) continue;  // a folder is moved aside, not linked
     fs::create_hard_link(e.destination, e.backup, ec);
     if (ec) e.backup.clear();  // then a failed commit cannot put this one file back
   }

@@ -138,12 +138,15 @@ TEST(OutputFiles, ATransactionCommitsFilesAndAFolderTogether) {
   outputs.write(dir.file("a.txt"), writes("new a"));
   outputs.write_to(dir.file("b.txt"),
                    [](const fs::path& staged) { std::ofstream(staged) << "new b"; });
+  fs::permissions(dir.file("scene"), fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);
   const fs::path folder = outputs.stage_folder(dir.file("scene"));
   std::ofstream(folder / "new.txt") << "new scene";
   EXPECT_EQ(slurp(dir.file("a.txt")), "old a");
   outputs.commit();
   EXPECT_EQ(slurp(dir.file("a.txt")), "new a");
   EXPECT_EQ(slurp(dir.file("b.txt")), "new b");
+  EXPECT_EQ(fs::status(dir.file("scene")).permissions(),
+            fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);
   EXPECT_EQ(listing(dir.path()),
             (std::set<std::string>{"a.txt", "b.txt", "scene", "scene/new.txt"}));
 }
