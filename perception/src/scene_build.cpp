@@ -138,18 +138,23 @@ void insert_scan(octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& poin
                  const Eigen::Vector3d& origin, double max_range, const CancelHook& cancelled) {
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
                            static_cast<float>(origin.z()));
-  constexpr std::size_t kChunk = 4096;  // points
+  // One ray per endpoint cell, as computeDiscreteUpdate does over the whole scan.
+  octomap::KeySet endpoints;
+  std::vector<octomap::point3d> discrete;
+  for (const auto& p : points) {
+    const octomap::OcTreeKey key = tree.coordToKey(octomap::point3d(p.x(), p.y(), p.z()));
+    if (endpoints.insert(key).second) discrete.push_back(tree.keyToCoord(key));
+  }
+  constexpr std::size_t kChunk = 4096;  // rays
   octomap::KeySet free_cells, occupied_cells;
-  for (std::size_t begin = 0; begin < points.size(); begin += kChunk) {
+  for (std::size_t begin = 0; begin < discrete.size(); begin += kChunk) {
     throw_if_cancelled(cancelled);
     octomap::Pointcloud chunk;
-    const std::size_t end = std::min(points.size(), begin + kChunk);
+    const std::size_t end = std::min(discrete.size(), begin + kChunk);
     chunk.reserve(end - begin);
-    for (std::size_t i = begin; i < end; ++i) {
-      chunk.push_back(points[i].x(), points[i].y(), points[i].z());
-    }
+    for (std::size_t i = begin; i < end; ++i) chunk.push_back(discrete[i]);
     octomap::KeySet free_chunk, occupied_chunk;
-    tree.computeDiscreteUpdate(chunk, o, free_chunk, occupied_chunk, max_range);
+    tree.computeUpdate(chunk, o, free_chunk, occupied_chunk, max_range);
     free_cells.insert(free_chunk.begin(), free_chunk.end());
     occupied_cells.insert(occupied_chunk.begin(), occupied_chunk.end());
   }
