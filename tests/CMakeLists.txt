@@ -19,7 +19,7 @@ sightline_add_test_program(geometry_tests
   geometry/line_of_sight_test.cpp
   geometry/mesh_builders_test.cpp
   geometry/mesh_io_test.cpp
-  geometry/occlusion_boundary_test.cpp
+  geometry/occlusion_boundary_test.cpp geometry/ray_caster_test.cpp
   geometry/output_files_test.cpp
 )
 

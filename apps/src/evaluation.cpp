@@ -86,39 +86,6 @@ TrialScene trial_scene(const Experiment& x, const ExperimentTrial& trial, const 
   return scene;
 }
 
-// The nodes of the roadmap's largest connected component, in index order.
-std::vector<std::uint32_t> largest_component(const planning::Roadmap& roadmap) {
-  const std::size_t n = roadmap.nodes().size();
-  std::vector<int> label(n, -1);
-  std::vector<std::size_t> sizes;
-  for (std::uint32_t s = 0; s < n; ++s) {
-    if (label[s] >= 0) continue;
-    const int id = static_cast<int>(sizes.size());
-    sizes.push_back(0);
-    std::vector<std::uint32_t> stack{s};
-    label[s] = id;
-    while (!stack.empty()) {
-      const std::uint32_t u = stack.back();
-      stack.pop_back();
-      ++sizes.back();
-      for (std::uint32_t e : roadmap.adjacency()[u]) {
-        const auto& edge = roadmap.edges()[e];
-        const std::uint32_t v = edge.a == u ? edge.b : edge.a;
-        if (label[v] < 0) {
-          label[v] = id;
-          stack.push_back(v);
-        }
-      }
-    }
-  }
-  const int best = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
-  std::vector<std::uint32_t> out;
-  for (std::uint32_t v = 0; v < n; ++v) {
-    if (label[v] == best) out.push_back(v);
-  }
-  return out;
-}
-
 // Seeded query endpoints; the mapping from random numbers is our own so that every platform
 // draws the same queries (std::uniform_int_distribution is implementation-defined).
 std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(const std::vector<std::uint32_t>& candidates,
@@ -259,7 +226,13 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   result.k = bp.k;
   result.neighbours = x.roadmap.neighbours;
   result.screen = x.roadmap.screen;
-  const std::vector<std::uint32_t> component = largest_component(roadmap);
+  // The first of the largest components (std::max_element keeps the first).
+  const auto components = roadmap.components();
+  const std::vector<std::uint32_t> component =
+      components.empty()
+          ? std::vector<std::uint32_t>{}
+          : *std::max_element(components.begin(), components.end(),
+                              [](const auto& p, const auto& q) { return p.size() < q.size(); });
 
   planning::WeighOptions weigh;
   weigh.motion.field_of_view = x.visibility.field_of_view;

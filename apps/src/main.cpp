@@ -102,6 +102,9 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
   command.add_option("--lambda", a.lambda, "Penalty mixing, in [0, 1)")
       ->check(kBelowOne)
       ->capture_default_str();
+  command.add_option("--epsilon", a.epsilon, "Visibility sampling parameter [m]")
+      ->check(kPositive)
+      ->capture_default_str();
   command.add_option("--fov", x.fov, "Field of view: on or off")->check(CLI::IsMember({"on", "off"}));
   command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)")
       ->check(whole_number(0, kMaxThreads));

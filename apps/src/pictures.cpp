@@ -1,7 +1,6 @@
-// The rasteriser and ray caster are hand-written on purpose: Debian has no well-kept small C++
-// raster library worth the dependency (Cairo/Skia/AGG are far larger than lines, triangles, dots
-// and a bitmap font), and a ray caster over a few thousand triangles is a page of code. libpng
-// does the encoding.
+// The rasteriser is hand-written on purpose: Debian has no well-kept small C++ raster library
+// worth the dependency (Cairo/Skia/AGG are far larger than lines, triangles, dots and a bitmap
+// font). Frames are ray-cast with geometry::RayCaster; libpng does the encoding.
 
 #include "sightline/apps/pictures.hpp"
 
@@ -23,6 +22,7 @@
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/frustum.hpp"
+#include "sightline/geometry/ray_caster.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -521,149 +521,12 @@ void draw_legend(Image& image, const PlotLayout& layout) {
 // ---------------------------------------------------------------------------------------------
 // Ray casting
 
-enum class Surface : std::uint8_t { occluder, obstacle };
-
-struct Triangle {
-  Eigen::Vector3d a, e1, e2;  // corner a, edges b - a and c - a
-  Eigen::Vector3d normal;     // unit, (b - a) x (c - a); zero when degenerate
-  Surface surface;
-  bool one_sided;  // a face of an open occluder: it hides only what its front side faces
-};
-
-// Möller-Trumbore: the ray parameter of the hit of origin + t dir with the closed triangle, if
-// any with t in [t_min, t_max].
-std::optional<double> intersect(const Triangle& tri, const Eigen::Vector3d& origin,
-                                const Eigen::Vector3d& dir, double t_min, double t_max) {
-  const Eigen::Vector3d p = dir.cross(tri.e2);
-  const double det = tri.e1.dot(p);
-  if (det == 0.0) return std::nullopt;  // parallel (or degenerate)
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = origin - tri.a;
-  const double u = s.dot(p) * inv;
-  if (u < 0.0 || u > 1.0) return std::nullopt;
-  const Eigen::Vector3d q = s.cross(tri.e1);
-  const double v = dir.dot(q) * inv;
-  if (v < 0.0 || u + v > 1.0) return std::nullopt;
-  const double t = tri.e2.dot(q) * inv;
-  if (t < t_min || t > t_max) return std::nullopt;
-  return t;
-}
-
-// A bounding-volume hierarchy over triangles: median splits along the longest axis of the
-// centroids' box, leaves of at most four triangles.
-class TriangleBvh {
- public:
-  explicit TriangleBvh(std::vector<Triangle> triangles) : triangles_(std::move(triangles)) {
-    if (!triangles_.empty()) build(0, triangles_.size());
-  }
-
-  struct Hit {
-    double t;
-    const Triangle* triangle;
-  };
-
-  // The first hit along origin + t dir with t in [t_min, t_max] among triangles accepted by
-  // `accept`; with `any`, the first one found.
-  template <typename Accept>
-  [[nodiscard]] std::optional<Hit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                                        double t_min, double t_max, bool any,
-                                        Accept&& accept) const {
-    if (nodes_.empty()) return std::nullopt;
-    const Eigen::Vector3d inv = dir.cwiseInverse();
-    std::optional<Hit> best;
-    std::array<std::size_t, 64> stack{};
-    std::size_t top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const Node& node = nodes_[stack[--top]];
-      if (!overlaps(node, origin, inv, t_min, best ? best->t : t_max)) continue;
-      if (node.count > 0) {
-        for (std::size_t i = node.first; i < node.first + node.count; ++i) {
-          const Triangle& tri = triangles_[i];
-          const auto t = intersect(tri, origin, dir, t_min, best ? best->t : t_max);
-          if (t && accept(tri)) {
-            best = Hit{*t, &tri};
-            if (any) return best;
-          }
-        }
-      } else if (top + 2 <= stack.size()) {
-        stack[top++] = node.second;
-        stack[top++] = node.first;
-      }
-    }
-    return best;
-  }
-
- private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    std::size_t first = 0;   // leaf: first triangle; inner: left child
-    std::size_t second = 0;  // inner: right child
-    std::size_t count = 0;   // leaf: number of triangles; inner: 0
-  };
-
-  static bool overlaps(const Node& node, const Eigen::Vector3d& origin, const Eigen::Vector3d& inv,
-                       double t_min, double t_max) {
-    for (int k = 0; k < 3; ++k) {
-      double t0 = (node.lo[k] - origin[k]) * inv[k], t1 = (node.hi[k] - origin[k]) * inv[k];
-      if (std::isnan(t0) || std::isnan(t1)) continue;  // on a slab plane of a parallel ray
-      if (t0 > t1) std::swap(t0, t1);
-      t_min = std::max(t_min, t0);
-      t_max = std::min(t_max, t1);
-      if (t_min > t_max) return false;
-    }
-    return true;
-  }
-
-  std::size_t build(std::size_t begin, std::size_t end) {
-    const std::size_t index = nodes_.size();
-    nodes_.emplace_back();
-    Eigen::AlignedBox3d box, centroids;
-    for (std::size_t i = begin; i < end; ++i) {
-      const Triangle& t = triangles_[i];
-      box.extend(t.a).extend(t.a + t.e1).extend(t.a + t.e2);
-      centroids.extend(t.a + (t.e1 + t.e2) / 3.0);
-    }
-    // Padded so that flat boxes (an axis-aligned wall) and rounding do not lose hits.
-    const double pad = 1e-9 * (1.0 + box.sizes().maxCoeff());
-    nodes_[index].lo = box.min().array() - pad;
-    nodes_[index].hi = box.max().array() + pad;
-    if (end - begin <= 4) {
-      nodes_[index].first = begin;
-      nodes_[index].count = end - begin;
-      return index;
-    }
-    int axis = 0;
-    centroids.sizes().maxCoeff(&axis);
-    const std::size_t middle = begin + (end - begin) / 2;
-    auto centroid = [axis](const Triangle& t) { return (3.0 * t.a + t.e1 + t.e2)[axis]; };
-    std::nth_element(
-        triangles_.begin() + static_cast<std::ptrdiff_t>(begin),
-        triangles_.begin() + static_cast<std::ptrdiff_t>(middle),
-        triangles_.begin() + static_cast<std::ptrdiff_t>(end),
-        [&](const Triangle& x, const Triangle& y) { return centroid(x) < centroid(y); });
-    const std::size_t left = build(begin, middle);
-    const std::size_t right = build(middle, end);
-    nodes_[index].first = left;
-    nodes_[index].second = right;
-    return index;
-  }
-
-  std::vector<Triangle> triangles_;
-  std::vector<Node> nodes_;
-};
-
-void add_triangles(const geometry::TriangleMesh& mesh, Surface surface,
-                   std::vector<Triangle>& out) {
-  const bool one_sided = surface == Surface::occluder && !geometry::is_closed(mesh);
-  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-    const Eigen::Vector3d& a = mesh.corner(f, 0);
-    const Eigen::Vector3d e1 = mesh.corner(f, 1) - a, e2 = mesh.corner(f, 2) - a;
-    const Eigen::Vector3d n = e1.cross(e2);
-    const double length = n.norm();
-    out.push_back({a, e1, e2, length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero(),
-                   surface, one_sided});
-  }
+// Unit (b - a) x (c - a) of a face; zero when degenerate.
+Eigen::Vector3d unit_normal(const geometry::TriangleMesh& mesh, std::size_t f) {
+  const Eigen::Vector3d& a = mesh.corner(f, 0);
+  const Eigen::Vector3d n = (mesh.corner(f, 1) - a).cross(mesh.corner(f, 2) - a);
+  const double length = n.norm();
+  return length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
 }
 
 // The smallest t >= 0 with |origin + t dir - centre| = radius, if any.
@@ -892,10 +755,13 @@ View render_view(const ViewScene& scene, const ViewCamera& camera) {
     throw InputError("render_view: target_radius " + std::to_string(scene.target_radius) +
                      " m must be positive");
   }
-  std::vector<Triangle> triangles;
-  for (const auto& mesh : scene.occluders) add_triangles(mesh, Surface::occluder, triangles);
-  for (const auto& mesh : scene.obstacles) add_triangles(mesh, Surface::obstacle, triangles);
-  const TriangleBvh bvh(std::move(triangles));
+  // The caster's meshes: the occluders, then the obstacles.
+  std::vector<geometry::TriangleMesh> meshes = scene.occluders;
+  meshes.insert(meshes.end(), scene.obstacles.begin(), scene.obstacles.end());
+  const geometry::RayCaster caster(meshes);
+  auto is_occluder = [&](const geometry::RayHit& hit) { return hit.mesh < scene.occluders.size(); };
+  std::vector<bool> one_sided;  // per occluder: open, it hides only what its front side faces
+  for (const auto& mesh : scene.occluders) one_sided.push_back(!geometry::is_closed(mesh));
 
   const Eigen::Vector3d origin = camera.X_WC.translation();
   const Eigen::Matrix3d R_WC = camera.X_WC.rotation();
@@ -904,13 +770,15 @@ View render_view(const ViewScene& scene, const ViewCamera& camera) {
   View view;
   // As geometry::LineOfSightOracle: any face of a closed occluder on the closed segment hides the
   // target; a face of an open one only if the target is on its front side.
-  const Eigen::Vector3d to_target = scene.target_W - origin;
-  const auto blocker = bvh.cast(origin, to_target, 0.0, 1.0, true, [&](const Triangle& t) {
-    return t.surface == Surface::occluder &&
-           (!t.one_sided || t.normal.dot(scene.target_W - t.a) > 0.0);
-  });
+  auto hides_target = [&](const geometry::RayHit& hit) {
+    if (!is_occluder(hit)) return false;
+    const geometry::TriangleMesh& mesh = meshes[hit.mesh];
+    const Eigen::Vector3d to_target = scene.target_W - mesh.corner(hit.triangle, 0);
+    return !one_sided[hit.mesh] || unit_normal(mesh, hit.triangle).dot(to_target) > 0.0;
+  };
+  const bool blocked = caster.any_hit(geometry::Ray::segment(origin, scene.target_W), hides_target);
   const bool in_view = frustum.contains(p_C);
-  view.target_seen = in_view && !blocker && origin != scene.target_W;
+  view.target_seen = in_view && !blocked && origin != scene.target_W;
 
   const double fx = camera.width / 2.0 / std::tan(camera.horizontal_fov / 2.0);
   const double fy = camera.height / 2.0 / std::tan(camera.vertical_fov / 2.0);
@@ -921,16 +789,15 @@ View render_view(const ViewScene& scene, const ViewCamera& camera) {
       const Eigen::Vector3d d_C((x + 0.5 - camera.width / 2.0) / fx,
                                 (y + 0.5 - camera.height / 2.0) / fy, 1.0);
       const Eigen::Vector3d d_W = R_WC * d_C.normalized();
-      const auto hit = bvh.cast(origin, d_W, 1e-9, std::numeric_limits<double>::infinity(), false,
-                                [](const Triangle&) { return true; });
+      const auto hit = caster.first_hit({.origin = origin, .direction = d_W, .t_min = 1e-9});
       const auto ball = intersect_ball(scene.target_W, scene.target_radius, origin, d_W);
       Rgb colour;
-      if (ball && (!hit || *ball <= hit->t)) {
+      if (ball && (!hit || *ball <= hit->distance)) {
         colour = kTargetColour;
       } else if (hit) {
-        const Rgb base =
-            hit->triangle->surface == Surface::occluder ? kOccluderColour : kObstacleColour;
-        colour = scaled(base, 0.35 + 0.65 * std::abs(hit->triangle->normal.dot(d_W)));
+        const Rgb base = is_occluder(*hit) ? kOccluderColour : kObstacleColour;
+        const Eigen::Vector3d normal = unit_normal(meshes[hit->mesh], hit->triangle);
+        colour = scaled(base, 0.35 + 0.65 * std::abs(normal.dot(d_W)));
       } else {
         colour = mixed(kSkyLow, kSkyHigh, (d_W.z() + 1.0) / 2.0);
       }

@@ -34,6 +34,7 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 planning::MotionVisibilityOptions motion_options(const PlanArguments& args) {
   planning::MotionVisibilityOptions motion;
   motion.lambda = args.lambda;
+  motion.epsilon = args.epsilon;
   motion.field_of_view = args.field_of_view;
   return motion;
 }

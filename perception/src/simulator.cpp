@@ -3,142 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/ray_caster.hpp"
 
 namespace sightline::perception {
 namespace {
 
 using Eigen::Vector3d;
-
-// A small bounding-volume hierarchy over the scene's triangles. Written here rather than
-// reusing geometry's CGAL AABB tree, which is internal to geometry; median splits are enough for
-// scenes of a few thousand triangles.
-class TriangleCaster {
- public:
-  explicit TriangleCaster(const std::vector<geometry::TriangleMesh>& scene) {
-    for (const auto& mesh : scene) {
-      for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-        triangles_.push_back({mesh.corner(f, 0), mesh.corner(f, 1), mesh.corner(f, 2)});
-      }
-    }
-    order_.resize(triangles_.size());
-    std::iota(order_.begin(), order_.end(), std::size_t{0});
-    if (!triangles_.empty()) {
-      nodes_.emplace_back();
-      build(0, 0, triangles_.size());
-    }
-  }
-
-  // Distance t along o + t d (d need not be unit) to the nearest hit with t > 0, or +inf.
-  [[nodiscard]] double cast(const Vector3d& o, const Vector3d& d) const {
-    double best = std::numeric_limits<double>::infinity();
-    if (nodes_.empty()) return best;
-    const Vector3d inv = d.cwiseInverse();
-    std::size_t stack[64];
-    std::size_t top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const Node& node = nodes_[stack[--top]];
-      if (!hits_box(node.box, o, inv, best)) continue;
-      if (node.count > 0) {
-        for (std::size_t i = node.first; i < node.first + node.count; ++i) {
-          best = std::min(best, hit_triangle(triangles_[order_[i]], o, d));
-        }
-      } else {
-        stack[top++] = node.left;
-        stack[top++] = node.left + 1;
-      }
-    }
-    return best;
-  }
-
- private:
-  struct Triangle {
-    Vector3d a, b, c;
-  };
-  struct Node {
-    Eigen::AlignedBox3d box;
-    std::size_t first = 0, count = 0;  // leaf: triangles order_[first, first + count)
-    std::size_t left = 0;              // inner: children left, left + 1
-  };
-
-  Vector3d centroid(std::size_t t) const {
-    return (triangles_[t].a + triangles_[t].b + triangles_[t].c) / 3.0;
-  }
-
-  void build(std::size_t slot, std::size_t first, std::size_t last) {
-    Eigen::AlignedBox3d box;
-    Eigen::AlignedBox3d centres;
-    for (std::size_t i = first; i < last; ++i) {
-      const Triangle& t = triangles_[order_[i]];
-      box.extend(t.a).extend(t.b).extend(t.c);
-      centres.extend(centroid(order_[i]));
-    }
-    nodes_[slot].box = box;
-    constexpr std::size_t kLeafSize = 4;
-    if (last - first <= kLeafSize) {
-      nodes_[slot].first = first;
-      nodes_[slot].count = last - first;
-      return;
-    }
-    int axis = 0;
-    centres.sizes().maxCoeff(&axis);
-    const std::size_t mid = (first + last) / 2;
-    const auto begin = order_.begin();
-    std::nth_element(
-        begin + static_cast<std::ptrdiff_t>(first), begin + static_cast<std::ptrdiff_t>(mid),
-        begin + static_cast<std::ptrdiff_t>(last),
-        [&](std::size_t p, std::size_t q) { return centroid(p)[axis] < centroid(q)[axis]; });
-    const std::size_t left = nodes_.size();
-    nodes_[slot].left = left;
-    nodes_.emplace_back();
-    nodes_.emplace_back();
-    build(left, first, mid);
-    build(left + 1, mid, last);
-  }
-
-  static bool hits_box(const Eigen::AlignedBox3d& box, const Vector3d& o, const Vector3d& inv,
-                       double t_max) {
-    double t0 = 0.0, t1 = t_max;
-    for (int k = 0; k < 3; ++k) {
-      double near = (box.min()[k] - o[k]) * inv[k];
-      double far = (box.max()[k] - o[k]) * inv[k];
-      if (near > far) std::swap(near, far);
-      if (std::isnan(near) || std::isnan(far)) {  // ray parallel to the slab, origin on its plane
-        if (o[k] < box.min()[k] || o[k] > box.max()[k]) return false;
-        continue;
-      }
-      t0 = std::max(t0, near);
-      t1 = std::min(t1, far);
-      if (t0 > t1) return false;
-    }
-    return true;
-  }
-
-  // Moeller-Trumbore; both sides of the face.
-  static double hit_triangle(const Triangle& t, const Vector3d& o, const Vector3d& d) {
-    const Vector3d e1 = t.b - t.a, e2 = t.c - t.a;
-    const Vector3d p = d.cross(e2);
-    const double det = e1.dot(p);
-    if (std::abs(det) < 1e-18) return std::numeric_limits<double>::infinity();
-    const double inv = 1.0 / det;
-    const Vector3d s = o - t.a;
-    const double u = s.dot(p) * inv;
-    if (u < 0.0 || u > 1.0) return std::numeric_limits<double>::infinity();
-    const Vector3d q = s.cross(e1);
-    const double v = d.dot(q) * inv;
-    if (v < 0.0 || u + v > 1.0) return std::numeric_limits<double>::infinity();
-    const double dist = e2.dot(q) * inv;
-    return dist > 1e-12 ? dist : std::numeric_limits<double>::infinity();
-  }
-
-  std::vector<Triangle> triangles_;
-  std::vector<std::size_t> order_;
-  std::vector<Node> nodes_;
-};
 
 // splitmix64: a per-pixel random stream that depends only on (seed, pixel), so the result does
 // not depend on the order pixels are processed in.
@@ -183,7 +56,7 @@ Scan simulate_scan(const std::vector<geometry::TriangleMesh>& scene, const Depth
                    const Eigen::Isometry3d& X_WC) {
   check_camera(camera);
   if (!X_WC.matrix().allFinite()) throw InputError("depth camera: the pose is not finite");
-  const TriangleCaster caster(scene);
+  const geometry::RayCaster caster(scene);
   Scan scan;
   scan.X_WS = X_WC;
   scan.width = camera.width;
@@ -199,8 +72,10 @@ Scan simulate_scan(const std::vector<geometry::TriangleMesh>& scene, const Depth
       // Ray with unit depth: the hit parameter is the depth z in C.
       const Vector3d d_C((static_cast<double>(u) - camera.cx) / camera.fx,
                          (static_cast<double>(v) - camera.cy) / camera.fy, 1.0);
-      double z = caster.cast(o_W, R_WC * d_C);
-      if (!std::isfinite(z)) continue;
+      // Hits closer than 1e-12 m are the camera on a face, not a return.
+      const auto hit = caster.first_hit({.origin = o_W, .direction = R_WC * d_C, .t_min = 1e-12});
+      if (!hit) continue;
+      double z = hit->distance;
       std::uint64_t state = mix(camera.seed ^ mix(index));
       if (camera.dropout > 0.0 && uniform(state) < camera.dropout) continue;
       const double sigma = camera.noise_sigma + camera.noise_quadratic * z * z;

@@ -193,10 +193,7 @@ std::uint64_t Roadmap::fingerprint() const {
   return h.value();
 }
 
-RoadmapStats Roadmap::structure() const {
-  RoadmapStats s;
-  s.nodes = nodes_.size();
-  s.edges = edges_.size();
+std::vector<std::vector<std::uint32_t>> Roadmap::components() const {
   std::vector<std::uint32_t> parent(nodes_.size());
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t x) {
@@ -204,12 +201,27 @@ RoadmapStats Roadmap::structure() const {
     return x;
   };
   for (const auto& e : edges_) parent[find(e.a)] = find(e.b);
-  std::vector<std::size_t> size(nodes_.size(), 0);
-  for (std::uint32_t i = 0; i < nodes_.size(); ++i) ++size[find(i)];
-  for (std::size_t n : size) {
-    s.components += n > 0 ? 1 : 0;
-    s.largest_component = std::max(s.largest_component, n);
+  constexpr auto kNone = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> part_of_root(nodes_.size(), kNone);
+  std::vector<std::vector<std::uint32_t>> parts;
+  for (std::uint32_t i = 0; i < nodes_.size(); ++i) {
+    std::size_t& part = part_of_root[find(i)];
+    if (part == kNone) {
+      part = parts.size();
+      parts.emplace_back();
+    }
+    parts[part].push_back(i);
   }
+  return parts;
+}
+
+RoadmapStats Roadmap::structure() const {
+  RoadmapStats s;
+  s.nodes = nodes_.size();
+  s.edges = edges_.size();
+  const auto parts = components();
+  s.components = parts.size();
+  for (const auto& part : parts) s.largest_component = std::max(s.largest_component, part.size());
   if (nodes_.empty()) return s;
   s.min_degree = std::numeric_limits<std::size_t>::max();
   for (const auto& a : adjacency_) {

@@ -471,5 +471,60 @@ TEST_F(Cli, NegativeCoordinatesAreValues) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
+// Epsilon is part of the weights-cache key: plan weighs again for another epsilon and reuses
+// the weights for the same one (the default is MotionVisibilityOptions'); replan takes it too
+// and refuses weights computed with another.
+TEST_F(RobotCli, PlanAndReplanTakeEpsilonAndTheWeightsCacheKeysOnIt) {
+  const std::string env = "--env " + panel() + " ";
+  RunResult r = run("roadmap build " + robot() + env +
+                    "--nodes 40 --k 5 --screen fov --target 0.02,0.01,1.8 -o " + out("cell.slr"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " +
+                           panel() + " " + env +
+                           "--target 0.02,0.01,1.8 --start-node 0 --goal-node 30 --json ";
+  const double default_epsilon = planning::MotionVisibilityOptions{}.epsilon;
+  std::ostringstream same_as_default;
+  same_as_default << default_epsilon;
+  // (flags, reused): each run against the weights the one before left.
+  const std::vector<std::pair<std::string, bool>> runs = {
+      {"", false},
+      {"--epsilon " + same_as_default.str() + " ", true},
+      {"--epsilon 0.025 ", false},
+      {"--epsilon 0.025 ", true},
+      {"", false},
+  };
+  std::map<std::string, nlohmann::json> paths;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& [flags, reused] = runs[i];
+    r = run(base + flags + "-o " + out("p" + std::to_string(i) + ".json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto report = nlohmann::json::parse(r.out);
+    EXPECT_EQ(report["weights"]["reused"].get<bool>(), reused) << "run " << i << ": " << flags;
+    EXPECT_EQ(report["evaluated_edges"].get<int>() == 0, reused) << "run " << i << ": " << flags;
+    EXPECT_EQ(r.err.find("weighing again") != std::string::npos, i > 0 && !reused) << r.err;
+    paths[flags] = report;
+  }
+  // The default and an explicit default give the same path; a coarser epsilon is its own key.
+  EXPECT_EQ(paths[""]["w_occ"], paths["--epsilon " + same_as_default.str() + " "]["w_occ"]);
+  // The weights file now holds the default's weights: replan with the default takes them, with
+  // another epsilon it refuses them.
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    std::filesystem::remove(dir_.file("p" + std::to_string(i) + ".json"));
+  std::filesystem::rename(dir_.file("cell.slr"), inputs_.file("cell.slr"));
+  std::filesystem::rename(dir_.file("cell.slr.weights"), inputs_.file("cell.slr.weights"));
+  const std::string query = "--roadmap '" + inputs_.file("cell.slr").string() + "' --mesh " +
+                            panel() + " " + env +
+                            "--target 0.02,0.01,1.8 --start-node 0 --goal-node 30 ";
+  r = run("replan " + robot() + query + "-o " + out("replan.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::filesystem::remove(dir_.file("replan.json"));
+  expect_refused("replan " + robot() + query + "--epsilon 0.025 -o " + out("replan.json"),
+                 "the edge weights were computed with other visibility options");
+  for (const char* bad : {"0", "-0.01", "nan", "inf", "abc"}) {
+    expect_refused("plan " + robot() + query + "--epsilon " + bad + " -o " + out("bad.json"),
+                   "--epsilon");
+  }
+}
+
 }  // namespace
 }  // namespace sightline

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <random>
 #include <set>
 
 #include "../support/expect_throws.hpp"
@@ -416,6 +418,53 @@ TEST(RobotModelWrap, ContinuousJointsTakeTheShortWayRound) {
   b << -3.0;
   EXPECT_NEAR(robot.joint_distance(a, b), 2 * std::numbers::pi - 6.0, 1e-12);
   EXPECT_NEAR(robot.nearest_equivalent(a, b)[0], 2 * std::numbers::pi - 3.0, 1e-12);
+}
+
+// Components against reachability by transitive closure, on random graphs (some with isolated
+// nodes, some empty).
+TEST(RoadmapComponents, MatchReachabilityOnRandomGraphs) {
+  std::mt19937_64 rng(14);
+  for (int trial = 0; trial < 50; ++trial) {
+    const std::uint32_t n = static_cast<std::uint32_t>(rng() % 25);
+    std::vector<RoadmapEdge> edges;
+    for (std::uint32_t e = 0; n > 1 && e < n * (trial % 3) / 2; ++e) {
+      const auto a = static_cast<std::uint32_t>(rng() % n),
+                 b = static_cast<std::uint32_t>(rng() % n);
+      if (a != b) edges.push_back({std::min(a, b), std::max(a, b), 1.0});
+    }
+    const Roadmap roadmap({}, {}, std::vector<RoadmapNode>(n), edges);
+    std::vector<std::vector<bool>> reach(n, std::vector<bool>(n, false));
+    for (std::uint32_t i = 0; i < n; ++i) reach[i][i] = true;
+    for (const auto& e : edges) reach[e.a][e.b] = reach[e.b][e.a] = true;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      for (std::uint32_t i = 0; i < n; ++i) {
+        for (std::uint32_t j = 0; j < n; ++j)
+          reach[i][j] = reach[i][j] || (reach[i][k] && reach[k][j]);
+      }
+    }
+    const auto parts = roadmap.components();
+    std::vector<int> part_of(n, -1);
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+      ASSERT_FALSE(parts[p].empty());
+      EXPECT_TRUE(std::is_sorted(parts[p].begin(), parts[p].end()));
+      if (p > 0) {
+        EXPECT_LT(parts[p - 1].front(), parts[p].front());
+      }
+      for (const std::uint32_t v : parts[p]) {
+        EXPECT_EQ(part_of[v], -1) << "node " << v << " in two components";
+        part_of[v] = static_cast<int>(p);
+      }
+    }
+    for (std::uint32_t i = 0; i < n; ++i) {
+      ASSERT_NE(part_of[i], -1) << "node " << i << " in no component";
+      for (std::uint32_t j = 0; j < n; ++j) EXPECT_EQ(part_of[i] == part_of[j], reach[i][j]);
+    }
+    const RoadmapStats stats = roadmap.structure();
+    EXPECT_EQ(stats.components, parts.size());
+    std::size_t largest = 0;
+    for (const auto& part : parts) largest = std::max(largest, part.size());
+    EXPECT_EQ(stats.largest_component, largest);
+  }
 }
 
 }  // namespace

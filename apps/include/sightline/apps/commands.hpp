@@ -12,6 +12,7 @@
 
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
+#include "sightline/planning/motion_visibility.hpp"
 
 namespace sightline::apps {
 
@@ -104,7 +105,7 @@ struct MotionArguments {
   bool field_of_view = true;
   std::string evaluator = "adaptive";  ///< adaptive or dense
   std::string bound = "pose";          ///< pose or worst
-  double epsilon = 0.01;
+  double epsilon = planning::MotionVisibilityOptions{}.epsilon;  ///< [m]
   double lambda = 0.99;
   bool json = false;
 };
@@ -127,6 +128,8 @@ struct PlanArguments {
   double psi_max = 0.05;
   std::size_t iterations = 25;
   double lambda = 0.99;
+  /// The motion-visibility sampling parameter [m]; part of the weights-cache key.
+  double epsilon = planning::MotionVisibilityOptions{}.epsilon;
   bool field_of_view = true;
   std::size_t threads = 0;
   /// The static planner's edge weights: reused when they match the roadmap, occluders, target

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "sightline/planning/motion_visibility.hpp"
+
 namespace sightline::apps {
 
 /// A mesh file with the id the scene knows it by.
@@ -52,7 +54,8 @@ struct Experiment {
 
   struct Visibility {
     bool field_of_view = true;
-    double epsilon = 0.01, merge = 0.01, lambda = 0.99;
+    double epsilon = planning::MotionVisibilityOptions{}.epsilon;  ///< [m]
+    double merge = 0.01, lambda = 0.99;
   } visibility;
 
   enum class Planner { static_planner, dynamic_planner } planner = Planner::static_planner;

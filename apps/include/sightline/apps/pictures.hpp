@@ -5,7 +5,8 @@
 /// and PNG output.
 ///
 /// Everything is drawn by a small hand-written rasteriser (lines with thickness, filled
-/// triangles, dots, a 5x7 bitmap font) and a small ray caster; libpng only encodes and decodes.
+/// triangles, dots, a 5x7 bitmap font); frames are ray-cast with geometry::RayCaster; libpng only
+/// encodes and decodes.
 /// Output is deterministic: the same input gives the same pixels.
 
 #include <Eigen/Core>
@@ -144,10 +145,11 @@ struct View {
 };
 
 /// Ray-casts one frame: one ray per pixel centre, the first hit among all triangles and the
-/// target ball (a bounding-volume hierarchy over the triangles, rebuilt per call). Background: a
-/// sky gradient by the ray's world elevation. A thin frame border is green when the target is
-/// seen, red when not; when the target's centre is in the field of view, a ring around it in the
-/// same colour marks it (also when it is hidden). Throws InputError for a bad camera (angles,
+/// target ball (a geometry::RayCaster over the triangles, built per call; among faces at the same
+/// distance the first occluder, then obstacle, face counts). Background: a sky gradient by the
+/// ray's world elevation. A thin frame border is green when the target is seen, red when not;
+/// when the target's centre is in the field of view, a ring around it in the same colour marks it
+/// (also when it is hidden). Throws InputError for a bad camera (angles,
 /// size) or a non-positive target radius.
 [[nodiscard]] View render_view(const ViewScene& scene, const ViewCamera& camera);
 

@@ -127,6 +127,10 @@ class Roadmap {
   [[nodiscard]] const std::vector<std::vector<std::uint32_t>>& adjacency() const { return adjacency_; }
   /// Structural statistics (no timings).
   [[nodiscard]] RoadmapStats structure() const;
+  /// The connected components: each one's nodes in increasing index order, the components in
+  /// order of their smallest node (so the first of the largest is the one holding the smallest
+  /// node among them).
+  [[nodiscard]] std::vector<std::vector<std::uint32_t>> components() const;
 
   friend bool operator==(const Roadmap& a, const Roadmap& b);
 
