@@ -77,7 +77,12 @@ void check_file_outputs(const std::vector<std::filesystem::path>& inputs,
   for (const auto& o : outputs) check_file_output(o);
 }
 
-std::vector<std::filesystem::path> robot_inputs(const RobotArguments& robot) { return {robot.urdf, robot.mount}; }
+std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args, const LoadedRobot& robot) {
+  std::vector<std::filesystem::path> inputs{args.urdf, args.mount};
+  const auto& meshes = robot.model.mesh_files();
+  inputs.insert(inputs.end(), meshes.begin(), meshes.end());
+  return inputs;
+}
 
 nlohmann::json segments_json(const planning::MotionVisibility& motion) {
   nlohmann::json segments = nlohmann::json::array();

@@ -49,8 +49,8 @@ std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::
 void check_file_outputs(const std::vector<std::filesystem::path>& inputs,
                         const std::vector<std::filesystem::path>& outputs);
 
-/// The files a command reads for the robot: the URDF and the mount file.
-[[nodiscard]] std::vector<std::filesystem::path> robot_inputs(const RobotArguments& robot);
+/// The files a command reads for the robot: the URDF, the mount file and the URDF's meshes.
+[[nodiscard]] std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args, const LoadedRobot& robot);
 
 /// A motion's labelled segments as JSON.
 nlohmann::json segments_json(const planning::MotionVisibility& motion);

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <set>
 
 #include "progress.hpp"
 #include "sightline/apps/commands.hpp"
@@ -39,11 +42,33 @@ void remove_empty_folders(const std::filesystem::path& dir) {
   if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
 }
 
-// What eval writes into an output folder: report.md, results.json, pictures/ and the default cache/.
-bool in_eval_folder(const std::filesystem::path& relative, bool folder) {
-  const std::string top = relative.begin()->string();
-  if (top == "pictures" || top == "cache") return true;
-  return !folder && relative == top && (top == "report.md" || top == "results.json");
+// What eval wrote into an output folder, as its results.json says: report.md, results.json, the
+// pictures it lists, and the default cache/ (never deleted, only added to).
+std::function<bool(const std::filesystem::path&, bool)> eval_folder_entries(const std::filesystem::path& dir) {
+  bool ours = false;
+  std::set<std::string> pictures;
+  std::error_code ec;
+  const auto results = dir / "results.json";
+  if (std::filesystem::is_regular_file(results, ec) && std::filesystem::file_size(results, ec) <= (1u << 26)) {
+    std::ifstream in(results, std::ios::binary);
+    const auto json = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (json.is_object() && json.contains("name") && json.contains("trials") && json["trials"].is_array()) {
+      ours = true;
+      for (const auto& t : json["trials"]) {
+        if (!t.is_object() || !t.contains("pictures") || !t["pictures"].is_array()) continue;
+        for (const auto& p : t["pictures"]) {
+          if (p.is_string()) pictures.insert(p.get<std::string>());
+        }
+      }
+    }
+  }
+  return [ours, pictures](const std::filesystem::path& relative, bool folder) {
+    const std::string top = relative.begin()->string();
+    if (top == "cache") return true;
+    if (!ours) return false;
+    if (folder) return relative == "pictures";
+    return relative == "report.md" || relative == "results.json" || pictures.contains(relative.generic_string());
+  };
 }
 
 }  // namespace
@@ -82,7 +107,11 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     outputs.push_back(out_dir(x));
   }
   check_outputs_distinct(inputs, outputs);
-  for (const auto& x : experiments) check_replaceable_folder(out_dir(x), "eval output folder", in_eval_folder);
+  if (std::error_code ec; !args.cache.empty() && std::filesystem::exists(args.cache, ec) &&
+                          !std::filesystem::is_directory(args.cache, ec)) {
+    throw InputError(args.cache.string() + ": not a folder (--cache)");
+  }
+  for (const auto& x : experiments) check_replaceable_folder(out_dir(x), "eval output folder", eval_folder_entries(out_dir(x)));
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& x : experiments) {
     EvaluationOptions options;

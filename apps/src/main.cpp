@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -127,6 +128,7 @@ apps::SceneArguments to_scene(const SceneOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  apps::install_interrupt_handlers();
   CLI::App app{"sightline: visibility-aware motion planning"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "sightline 0.1.0");
@@ -268,7 +270,6 @@ int main(int argc, char** argv) {
 
   apps::PerceptionCommands perception(app);
 
-  apps::install_interrupt_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -330,6 +331,10 @@ int main(int argc, char** argv) {
     return 130;
   } catch (const InputError& e) {
     std::cerr << "sightline: error: " << e.what() << '\n';
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that the file system refuses (too long, not a folder, ...).
+    std::cerr << "sightline: error: " << e.path1().string() << ": " << e.code().message() << '\n';
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "sightline: internal error: " << e.what() << '\n';

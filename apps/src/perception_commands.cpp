@@ -366,7 +366,7 @@ void check_outputs(const std::vector<perception::Scan>& scans, std::vector<fs::p
   outputs.push_back(scene_out);
   check_outputs_distinct(inputs, outputs);
   for (const auto& f : files_out) check_file_output(f);
-  check_replaceable_folder(scene_out, "scene folder", in_scene_folder);
+  check_replaceable_folder(scene_out, "scene folder", scene_folder_entries(scene_out));
 }
 
 PreparedBuild prepare(const std::vector<std::string>& scan_args,

@@ -57,8 +57,8 @@ std::filesystem::path weights_file(const PlanArguments& args) {
 }
 
 // The files plan and replan read (the weights file aside).
-std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args) {
-  auto inputs = internal::robot_inputs(args.robot);
+std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args, const LoadedRobot& robot) {
+  auto inputs = internal::robot_inputs(args.robot, robot);
   inputs.push_back(args.roadmap);
   inputs.push_back(args.scene);
   for (const auto* list : {&args.meshes, &args.environment}) inputs.insert(inputs.end(), list->begin(), list->end());
@@ -246,7 +246,7 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const planning::Environment env = internal::environment_of(args.environment, args.scene);
   const planning::Roadmap roadmap =
       planning::load_roadmap(args.roadmap, robot.model, env, planning::SceneMatch::same);
-  internal::check_file_outputs(plan_inputs(args), {args.out, args.no_cache ? std::filesystem::path() : weights_file(args)});
+  internal::check_file_outputs(plan_inputs(args, robot), {args.out, args.no_cache ? std::filesystem::path() : weights_file(args)});
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   check_query(args, roadmap, robot);
   const std::vector<geometry::Occluder> occluders = internal::occluders_of(args.meshes, args.scene, diagnostics);
@@ -291,12 +291,12 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
 
 int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const PlanArguments& plan = args.plan;
-  auto inputs = plan_inputs(plan);
+  const auto robot = load_robot(plan.robot, diagnostics);
+  auto inputs = plan_inputs(plan, robot);
   inputs.push_back(weights_file(plan));
   inputs.insert(inputs.end(), args.changed_obstacles.begin(), args.changed_obstacles.end());
   internal::check_file_outputs(inputs, {plan.out, args.save_roadmap.value_or(std::filesystem::path()),
                                         args.save_weights.value_or(std::filesystem::path())});
-  const auto robot = load_robot(plan.robot, diagnostics);
   const planning::Environment env = internal::environment_of(plan.environment, plan.scene);
   // For this robot; the obstacles of the scene now that it was not checked against are checked below.
   const planning::Roadmap before = planning::load_roadmap(plan.roadmap, robot.model);

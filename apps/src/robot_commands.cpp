@@ -119,11 +119,11 @@ void print_structure(std::ostream& out, const planning::RoadmapStats& s) {
 }  // namespace
 
 int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std::ostream& diagnostics) {
-  auto inputs = internal::robot_inputs(args.robot);
+  const auto robot = load_robot(args.robot, diagnostics);
+  auto inputs = internal::robot_inputs(args.robot, robot);
   inputs.insert(inputs.end(), args.environment.begin(), args.environment.end());
   inputs.push_back(args.scene);
   internal::check_file_outputs(inputs, {args.out});
-  const auto robot = load_robot(args.robot, diagnostics);
   planning::Environment env = internal::environment_of(args.environment, args.scene);
   if (args.unknown_occupied) treat_unknown_as_occupied(env);
   if (args.nodes == 0) throw InputError("--nodes must be at least 1");

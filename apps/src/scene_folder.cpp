@@ -352,10 +352,23 @@ std::unique_ptr<octomap::OcTree> read_octree(const fs::path& file) {
   return tree;
 }
 
-bool in_scene_folder(const fs::path& relative, bool folder) {
-  if (folder) return relative == "meshes";
-  return relative == "scene.yaml" || relative == "octree.bt" ||
-         (relative.parent_path() == "meshes" && relative.extension() == ".ply");
+std::function<bool(const fs::path&, bool)> scene_folder_entries(const fs::path& dir) {
+  // What the folder's scene.yaml says it holds, when it is one that sightline wrote.
+  std::string listed;
+  std::error_code ec;
+  if (fs::is_regular_file(dir / "scene.yaml", ec) && fs::file_size(dir / "scene.yaml", ec) <= (1u << 24)) {
+    std::ifstream in(dir / "scene.yaml", std::ios::binary);
+    listed.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (listed.rfind(std::string("format: ") + kFormat + "\n", 0) != 0) listed.clear();
+  }
+  return [listed](const fs::path& relative, bool folder) {
+    if (listed.empty()) return false;  // no scene.yaml of ours: nothing in it is ours
+    if (folder) return relative == "meshes";
+    if (relative == "scene.yaml") return true;
+    if (relative == "octree.bt") return listed.find("\noctree: octree.bt\n") != std::string::npos;
+    return relative.parent_path() == "meshes" && relative.extension() == ".ply" &&
+           listed.find("mesh: " + relative.generic_string() + "\n") != std::string::npos;
+  };
 }
 
 void stage_scene_folder(OutputTransaction& outputs, const fs::path& dir, const SceneFolder& scene,
@@ -369,7 +382,7 @@ void stage_scene_folder(OutputTransaction& outputs, const fs::path& dir, const S
         throw InputError(dir.string() + ": duplicate object id '" + o.id + "'");
     }
   }
-  check_replaceable_folder(dir, "scene folder", in_scene_folder);
+  check_replaceable_folder(dir, "scene folder", scene_folder_entries(dir));
   const fs::path tmp = outputs.stage_folder(dir);
   std::error_code ec;
   fs::create_directory(tmp / "meshes", ec);

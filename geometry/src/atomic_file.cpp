@@ -72,11 +72,12 @@ fs::path resolved(const fs::path& p) {
   return p;
 }
 
-// Absolute, with links and "." / ".." resolved as far as the path exists.
+// Absolute, with links and "." / ".." resolved as far as the path exists, no trailing separator.
 fs::path normal(const fs::path& p) {
   std::error_code ec;
   fs::path n = fs::weakly_canonical(fs::absolute(p, ec), ec);
-  return ec ? fs::absolute(p).lexically_normal() : n;
+  if (ec) n = fs::absolute(p).lexically_normal();
+  return n.has_filename() || !n.has_relative_path() ? n : n.parent_path();
 }
 
 bool inside(const fs::path& inner, const fs::path& outer) {
@@ -258,8 +259,13 @@ OutputTransaction::~OutputTransaction() {
 
 StagedOutput& OutputTransaction::stage(const fs::path& destination, bool folder) {
   if (destination.empty()) throw InputError("an output path is empty");
-  const fs::path target = folder ? destination : resolved(destination);
   if (!folder) check_file_output(destination);
+  // Where it goes, as one name in a real folder: links in the folder part resolved, "." and ".."
+  // gone (the staged sibling of "s/../s" would not survive the move of "s"), no trailing "/".
+  const fs::path target = normal(folder ? destination : resolved(destination));
+  if (!target.has_filename() || target == target.root_path()) {
+    throw InputError(destination.string() + ": not a file or folder name to write to");
+  }
   std::error_code ec;
   const fs::path parent = folder_of(target);
   if (folder)

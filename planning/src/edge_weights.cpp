@@ -215,6 +215,15 @@ EdgeWeights load_edge_weights(const std::filesystem::path& path) {
         if (i >= o.mesh.vertices.size()) throw InputError(source + ": corrupted edge weights file (vertex index)");
       }
     }
+    // The boundary is rebuilt from these occluders: each needs an id of its own and a surface.
+    if (o.id.empty() || o.mesh.triangles.empty()) {
+      throw InputError(source + ": corrupted edge weights file (an occluder without " +
+                       (o.id.empty() ? "an id)" : "triangles: '" + o.id + "')"));
+    }
+    for (const auto& other : weights.occluders) {
+      if (&other == &o) break;
+      if (other.id == o.id) throw InputError(source + ": corrupted edge weights file (occluder id '" + o.id + "' twice)");
+    }
   }
   weights.edges.resize(read_count(r, 96, source));  // two counts, six doubles, four counters
   for (auto& m : weights.edges) m = read_motion(r, source);

@@ -180,7 +180,8 @@ void check_numbers(const tinyxml2::XMLElement& element, const std::string& where
     // Lengths and positions (not masses, efforts or gains) are held to the workspace bound.
     const std::string_view name = a.element;
     const bool workspace = name == "origin" || name == "box" || name == "sphere" || name == "cylinder" ||
-                           name == "mesh" || (name == "limit" && (a.attribute[0] == 'l' || a.attribute[0] == 'u'));
+                           name == "mesh" || name == "mimic" ||
+                           (name == "limit" && (a.attribute[0] == 'l' || a.attribute[0] == 'u'));
     if (const std::string problem = number_problem(text, a.count, workspace); !problem.empty()) {
       throw InputError(prefix + "line " + std::to_string(element.GetLineNum()) + ": " + where +
                        " attribute " + a.attribute + "=\"" + text + "\": " + problem);
@@ -416,6 +417,27 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
           out.dof = dof_of.at(joint->mimic->joint_name);
           out.multiplier = joint->mimic->multiplier;
           out.offset = joint->mimic->offset;
+          // The mimic joint's own limits narrow the joint it follows, so that every configuration
+          // sightline samples, checks or plans keeps both within their limits.
+          if (joint->limits && joint->type != urdf::Joint::CONTINUOUS && out.multiplier != 0.0) {
+            Joint& followed = robot.joints_[static_cast<std::size_t>(out.dof)];
+            const double a = (joint->limits->lower - out.offset) / out.multiplier;
+            const double b = (joint->limits->upper - out.offset) / out.multiplier;
+            const double lower = std::max(followed.lower, std::min(a, b)), upper = std::min(followed.upper, std::max(a, b));
+            if (!(lower <= upper)) {
+              throw InputError(where + ": mimics '" + followed.name + "', which no value within its limits keeps " +
+                               "within this joint's limits");
+            }
+            if (lower > followed.lower || upper < followed.upper) {
+              std::ostringstream msg;
+              msg << src << ": joint '" << followed.name << "' limited to [" << lower << ", " << upper << "] so that '"
+                  << joint->name << "', which mimics it, stays within its limits";
+              robot.diagnostics_.push_back(msg.str());
+              followed.lower = lower;
+              followed.upper = upper;
+              if (followed.type == Joint::Type::continuous) followed.type = Joint::Type::revolute;  // no longer wraps
+            }
+          }
         } else {
           // Not driven by the chain: held at zero (or its nearest limit).
           double value = 0.0;
@@ -427,6 +449,15 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
                                        (joint->mimic ? " and mimics '" + joint->mimic->joint_name + "', also off it" : "") +
                                        "; held at " + std::to_string(value));
         }
+      }
+    }
+    // Visual meshes are not loaded, but they are the user's files too (never an output).
+    for (const auto& visual : link->visual_array) {
+      if (!visual || !visual->geometry || visual->geometry->type != urdf::Geometry::MESH) continue;
+      try {
+        robot.files_.push_back(resolve_mesh(static_cast<const urdf::Mesh&>(*visual->geometry).filename, base_dir,
+                                            packages, src));
+      } catch (const InputError&) {  // a package the map does not give: nothing there to protect
       }
     }
     for (const auto& collision : link->collision_array) {
@@ -457,6 +488,7 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
           const auto& mesh = static_cast<const urdf::Mesh&>(g);
           shape.kind = CollisionShape::Kind::mesh;
           shape.mesh_file = resolve_mesh(mesh.filename, base_dir, packages, where);
+          robot.files_.push_back(shape.mesh_file);
           shape.mesh_scale = Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z);
           std::error_code ec;
           if (!std::filesystem::is_regular_file(shape.mesh_file, ec)) {

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <map>
+#include <set>
 
 #include "cli_support.hpp"
 
@@ -182,6 +183,96 @@ TEST_F(HostileOutputs, AKilledRunsFilesAreCleanedAndPermissionsKept) {
   struct stat st {};
   ASSERT_EQ(::stat(dir_.file("b.ply").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0640u);
+}
+
+}  // namespace
+}  // namespace sightline
+
+namespace sightline {
+namespace {
+
+// The cases a hostile tester found after the first round (each was mishandled then).
+class HostileOutputsAgain : public HostileOutputs {};
+
+TEST_F(HostileOutputsAgain, AUrdfsMeshIsAnInput) {
+  std::string urdf = slurp(test::kCrs / "crs_a465.urdf");
+  const std::string cylinder = R"(<geometry><cylinder radius="0.12" length="0.20"/></geometry>)";
+  ASSERT_NE(urdf.find(cylinder), std::string::npos);
+  // base_link's visual and collision shapes become meshes: both are the user's files.
+  const auto collision = urdf.find(cylinder, urdf.find("<collision>"));
+  urdf.replace(collision, cylinder.size(),
+               R"(<geometry><mesh filename="base.ply" scale="0.1 0.1 0.1"/></geometry>)");
+  urdf.replace(urdf.find(cylinder), cylinder.size(),
+               R"(<geometry><mesh filename="look.ply"/></geometry>)");
+  inputs_.write("r.urdf", urdf);
+  fs::copy_file(test::kCrs / "mount.yaml", in("mount.yaml"));
+  fs::copy_file(kExample / "panel.ply", in("base.ply"));
+  const std::string robot = "--robot " + q("r.urdf") + " --mount " + q("mount.yaml") + " ";
+  expect_kept("roadmap build " + robot + "--nodes 10 --k 3 -o " + q("base.ply"), "is the input");
+  inputs_.write("look.ply", "a visual mesh, never loaded");
+  expect_kept("roadmap build " + robot + "--nodes 10 --k 3 -o " + q("look.ply"), "is the input");
+  fs::create_symlink(in("base.ply"), dir_.file("link.ply"));
+  const auto before = snapshot(inputs_.path());
+  const RunResult r = run("roadmap build " + robot + "--nodes 10 --k 3 -o " + out("link.ply"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+  EXPECT_EQ(snapshot(inputs_.path()), before);
+}
+
+TEST_F(HostileOutputsAgain, FolderOutputsSpeltWithDotsOrASlash) {
+  const std::string scan = " --scan " + quoted(kExp3 / "scans" / "view_1.pcd") + kTarget;
+  RunResult r = run("scene build" + scan + "-o " + out("s"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string dotted = quoted(dir_.path() / "s" / ".." / "s");
+  r = run("scene update " + out("s") + " --scan " + quoted(kExp3 / "scans" / "view_2.pcd") +
+          " -o " + dotted);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = run("scene build" + scan + "-o " + dotted);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = run("scene build" + scan + "-o " + quoted(dir_.path() / "new") + "/");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  // Two scene folders and nothing else: no hidden staged folder, journal or stray folder.
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_.path()))
+    names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"new", "s"}));
+  EXPECT_TRUE(fs::exists(dir_.path() / "s" / "scene.yaml"));
+  EXPECT_TRUE(fs::exists(dir_.path() / "new" / "scene.yaml"));
+}
+
+TEST_F(HostileOutputsAgain, OnlyWhatSightlineWroteCountsAsItsFolder) {
+  const std::string build =
+      "scene build --scan " + quoted(kExp3 / "scans" / "view_1.pcd") + kTarget + "-o ";
+  // A folder of the user's that happens to hold a scene.yaml.
+  fs::create_directory(in("m"));
+  inputs_.write("m/scene.yaml", "my: settings\n");
+  expect_kept(build + q("m"), "holds 'scene.yaml'");
+  // A .ply of the user's in a scene folder's meshes/, which scene.yaml does not list.
+  RunResult r = run(build + q("sc"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  inputs_.write("sc/meshes/my_fixture.ply", "keep");
+  expect_kept(build + q("sc"), "holds 'meshes/my_fixture.ply'");
+  // A file of the user's among an eval folder's pictures.
+  const std::string eval =
+      "eval " + quoted(kExp3) + " --quick --queries 1 --no-pictures -o " + q("ev");
+  r = run(eval);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  inputs_.write("ev/pictures/my_notes.txt", "notes");
+  expect_kept(eval, "holds 'pictures/my_notes.txt'");
+  // --cache that is a file.
+  expect_kept("eval " + quoted(kExp3) + " --quick --queries 1 --no-pictures -o " + out("ev2") +
+                  " --cache " + q("points.csv"),
+              "points.csv: not a folder (--cache)");
+}
+
+TEST_F(HostileOutputsAgain, ANameTooLongForTheFileSystemIsBadInput) {
+  build_roadmap();
+  const std::string name(248, 'b');
+  fs::copy_file(in("r.slr"), in(name + ".sl"));
+  expect_kept("plan " + robot() + "--roadmap " + q(name + ".sl") + " --mesh " + q("panel.ply") +
+                  " --env " + q("panel.ply") + kTarget + "--start-node 0 --goal-node 5 -o " +
+                  out("p.json"),
+              "File name too long");
 }
 
 }  // namespace

@@ -370,6 +370,17 @@ TEST_F(RoadmapTest, CraftedWeightsAreRefusedAfterReading) {
   EXPECT_THROWS_MESSAGE(
       (void)load_edge_weights(crafted("far.weights", [](auto& w) { w.target_W.x() = 1e308; })),
       InputError, "far.weights: corrupted edge weights file (target not finite or beyond 1e6 m)");
+  // Occluders the boundary is rebuilt from (replan): each needs triangles and an id of its own.
+  const geometry::Occluder box{"box", geometry::make_box({0, 0, 0}, {1, 1, 1})};
+  EXPECT_THROWS_MESSAGE((void)load_edge_weights(crafted("flat.weights",
+                                                        [&](auto& w) {
+                                                          w.occluders = {box};
+                                                          w.occluders[0].mesh.triangles.clear();
+                                                        })),
+                        InputError, "flat.weights: corrupted edge weights file (an occluder without triangles: 'box')");
+  EXPECT_THROWS_MESSAGE(
+      (void)load_edge_weights(crafted("twice.weights", [&](auto& w) { w.occluders = {box, box}; })), InputError,
+      "twice.weights: corrupted edge weights file (occluder id 'box' twice)");
 }
 
 TEST_F(RoadmapTest, RequiredNodesComeFirstAndArbitraryConfigurationsConnect) {

@@ -358,3 +358,36 @@ TEST(RobotModel, RefusesEveryMalformedNumberAndNeverDropsCollisionGeometry) {
 
 }  // namespace
 }  // namespace sightline::planning
+
+namespace sightline::planning {
+namespace {
+
+// A joint off the chain that mimics one on it (a gripper finger): its own limits narrow the joint
+// it follows, so nothing sightline samples or plans drives it past them.
+TEST(RobotModel, AMimicJointsLimitsNarrowTheJointItFollows) {
+  const auto with_finger = [](const std::string& mimic, const std::string& limits = R"(lower="-1" upper="1")") {
+    std::string xml = test::kInlineUrdf;
+    xml.insert(xml.find("</robot>"),
+               R"(<joint name="finger" type="revolute"><parent link="link_2"/><child link="finger_link"/>
+  <axis xyz="0 0 1"/><limit )" + limits + R"( velocity="1" effort="1"/>)" + mimic + R"(</joint>
+  <link name="finger_link"/>
+)");
+    return RobotModel::from_urdf_string(xml, "arm.urdf", ".", test::mount_on("tool0"));
+  };
+  const auto robot = with_finger(R"(<mimic joint="j2" multiplier="2" offset="0.2"/>)");
+  EXPECT_DOUBLE_EQ(robot.joints()[1].lower, -0.6);
+  EXPECT_DOUBLE_EQ(robot.joints()[1].upper, 0.4);
+  std::string said;
+  for (const auto& d : robot.diagnostics()) said += d + "\n";
+  EXPECT_NE(said.find("joint 'j2' limited to [-0.6, 0.4] so that 'finger'"), std::string::npos) << said;
+  VectorXd q(3);
+  q << 0.0, 0.5, 0.1;  // within j2's own limits, the finger at 1.2
+  EXPECT_THROWS_MESSAGE(robot.check_configuration(q, "--q"), InputError, "joint 'j2' = 0.5 is outside [-0.6, 0.4]");
+  EXPECT_THROWS_MESSAGE((void)with_finger(R"(<mimic joint="j2" multiplier="1e300"/>)"), InputError,
+                        "'1e300' is beyond the workspace bound");
+  EXPECT_THROWS_MESSAGE((void)with_finger(R"(<mimic joint="j2"/>)", R"(lower="5" upper="6")"), InputError,
+                        "joint 'finger': mimics 'j2', which no value within its limits keeps within this joint's limits");
+}
+
+}  // namespace
+}  // namespace sightline::planning

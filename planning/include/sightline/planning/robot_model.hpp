@@ -96,6 +96,9 @@ class RobotModel {
   /// What loading noticed but accepted (e.g. a missing visual mesh, an off-chain joint held
   /// fixed), one line each.
   [[nodiscard]] const std::vector<std::string>& diagnostics() const { return diagnostics_; }
+  /// The mesh files the URDF names (collision and visual), resolved: inputs a command must never
+  /// write over.
+  [[nodiscard]] const std::vector<std::filesystem::path>& mesh_files() const { return files_; }
 
   /// Throws InputError unless q has dof() finite values within the limits (continuous joints
   /// excepted); `what` names q in the message.
@@ -168,6 +171,7 @@ class RobotModel {
   // the worst-case distance from each of them to the link's frame origin.
   std::vector<std::vector<std::pair<std::size_t, double>>> link_path_reach_;
   std::vector<std::string> diagnostics_;
+  std::vector<std::filesystem::path> files_;
 };
 
 }  // namespace sightline::planning
