@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <csignal>  // kill
 #include <fstream>
@@ -28,8 +30,25 @@ constexpr std::string_view kJournal = ".sightline-journal.";
 
 std::atomic<unsigned> g_counter{0};
 
+// This machine's name as it goes into staged names: a folder on a shared file system (NFS, a
+// cluster's home) holds files staged on other machines, whose processes cannot be seen here.
+const std::string& host() {
+  static const std::string name = [] {
+    std::array<char, 256> buffer{};
+    if (::gethostname(buffer.data(), buffer.size() - 1) != 0) return std::string();
+    std::string h(buffer.data());
+    for (char& c : h) {
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-') c = '_';
+    }
+    return h.substr(0, 64);
+  }();
+  return name;
+}
+
+// "PID.N@HOST": this process, a counter, this machine.
 std::string unique_suffix() {
-  return std::to_string(::getpid()) + "." + std::to_string(g_counter++);
+  return std::to_string(::getpid()) + "." + std::to_string(g_counter++) +
+         (host().empty() ? "" : "@" + host());
 }
 
 fs::path folder_of(const fs::path& p) {
@@ -43,20 +62,26 @@ fs::path sibling(const fs::path& destination, std::string_view tag, const std::s
   return folder_of(destination) / ("." + name + std::string(tag) + suffix);
 }
 
-// The process id a staged name carries, or 0 when the name is not one of ours.
-pid_t owner_of(const std::string& name) {
+// Who staged a file, from its name ("...TAG.PID.N@HOST"; no "@HOST" counts as this machine).
+struct Owner {
+  pid_t pid = 0;      // 0: not a name of ours
+  bool here = false;  // staged on this machine, so whether it runs can be told
+};
+Owner owner_of(const std::string& name) {
   for (const std::string_view tag : {kStaged, kOld, kJournal}) {
     const auto at = name.rfind(tag);
     if (at == std::string::npos) continue;
     const std::string rest = name.substr(at + tag.size());
     const auto dot = rest.find('.');
-    if (dot == std::string::npos || dot == 0 || dot > 9) return 0;
+    if (dot == std::string::npos || dot == 0 || dot > 9) return {};
     if (!std::all_of(rest.begin(), rest.begin() + static_cast<long>(dot),
                      [](char c) { return c >= '0' && c <= '9'; }))
-      return 0;
-    return static_cast<pid_t>(std::stol(rest.substr(0, dot)));
+      return {};
+    const auto at_host = rest.find('@');
+    const bool here = at_host == std::string::npos || rest.substr(at_host + 1) == host();
+    return {static_cast<pid_t>(std::stol(rest.substr(0, dot))), here};
   }
-  return 0;
+  return {};
 }
 
 bool alive(pid_t pid) { return pid == ::getpid() || ::kill(pid, 0) == 0 || errno == EPERM; }
@@ -208,7 +233,7 @@ void check_replaceable_folder(const fs::path& dir, const std::string& kind,
   for (auto it = fs::recursive_directory_iterator(dir, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const fs::path relative = it->path().lexically_relative(dir);
-    if (owner_of(it->path().filename().string()) != 0) {
+    if (owner_of(it->path().filename().string()).pid != 0) {
       it.disable_recursion_pending();  // staged by a run of ours
       continue;
     }
@@ -226,8 +251,8 @@ void recover_outputs(const fs::path& dir) {
   std::vector<fs::path> journals, stale;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    const pid_t pid = owner_of(name);
-    if (pid == 0 || alive(pid)) continue;
+    const Owner owner = owner_of(name);
+    if (owner.pid == 0 || !owner.here || alive(owner.pid)) continue;
     (name.rfind(kJournal, 0) == 0 ? journals : stale).push_back(e.path());
   }
   // Journals first: a commit that was cut short is completed from what it staged.

@@ -138,7 +138,8 @@ TEST(OutputFiles, ATransactionCommitsFilesAndAFolderTogether) {
   outputs.write(dir.file("a.txt"), writes("new a"));
   outputs.write_to(dir.file("b.txt"),
                    [](const fs::path& staged) { std::ofstream(staged) << "new b"; });
-  fs::permissions(dir.file("scene"), fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);
+  fs::permissions(dir.file("scene"),
+                  fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);
   const fs::path folder = outputs.stage_folder(dir.file("scene"));
   std::ofstream(folder / "new.txt") << "new scene";
   EXPECT_EQ(slurp(dir.file("a.txt")), "old a");
@@ -180,6 +181,9 @@ TEST(OutputFiles, AKilledRunIsCleanedUpOrCompletedByTheNext) {
   // Staged by a live run (this process): kept.
   const std::string live = ".y.json.sightline-tmp." + std::to_string(::getpid()) + ".99";
   dir.write(live, "in progress");
+  // Staged on another machine (a shared file system): whether it still runs cannot be seen: kept.
+  const std::string elsewhere = ".z.json.sightline-tmp." + dead + ".7@another-host";
+  dir.write(elsewhere, "in progress there");
   // A commit cut short after its journal: the first file was moved, the folder and the second
   // file were not.
   dir.write("a.txt", "new a");
@@ -208,8 +212,8 @@ TEST(OutputFiles, AKilledRunIsCleanedUpOrCompletedByTheNext) {
   EXPECT_EQ(slurp(dir.file("a.txt")), "new a");
   EXPECT_EQ(slurp(dir.file("b.txt")), "new b");
   EXPECT_EQ(slurp(dir.file("scene/new.txt")), "new scene");
-  EXPECT_EQ(listing(dir.path()),
-            (std::set<std::string>{"a.txt", "b.txt", "other.txt", "scene", "scene/new.txt", live}));
+  EXPECT_EQ(listing(dir.path()), (std::set<std::string>{"a.txt", "b.txt", "other.txt", "scene",
+                                                        "scene/new.txt", live, elsewhere}));
 }
 
 }  // namespace

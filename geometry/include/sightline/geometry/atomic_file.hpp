@@ -3,12 +3,13 @@
 /// Safe output: what a command writes can never destroy its inputs or a user's own files, and
 /// a failed, interrupted or killed run leaves the previous outputs as they were.
 ///
-/// - Every output is staged beside its destination (hidden `.NAME.sightline-tmp.PID.N`) and
+/// - Every output is staged beside its destination (hidden `.NAME.sightline-tmp.PID.N@HOST`) and
 ///   moved into place by one rename when complete. Several outputs of one command are committed
 ///   together by an OutputTransaction: a journal lists them before the first rename, so a run
 ///   killed between renames is completed by the next run that writes into the same folder.
 /// - Staged files and journals left by killed runs (their process is gone) are cleaned, or
-///   completed, by the next run that stages an output in the same folder.
+///   completed, by the next run on the same machine that stages an output in the same folder
+///   (on a shared file system another machine's are left alone).
 /// - A file output replaces only a regular file, keeping its permissions; a link is followed and
 ///   its target replaced. Device nodes, FIFOs, sockets and folders are refused.
 /// - A folder output replaces only a folder that passes the caller's check (a folder of the same
