@@ -151,7 +151,7 @@ TEST_F(HostileOutputs, EvalWritesOnlyIntoItsOwnFolders) {
   expect_kept(eval + quoted(kExp3 / "out"), "inside the input folder");
 }
 
-TEST_F(HostileOutputs, AFailedMultiFileCommitWritesNothing) {
+TEST_F(HostileOutputs, AMultiFileCommandWithOneBadOutputWritesNothing) {
   build_roadmap();
   RunResult r = run(plan_args() + "-o " + q("p.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;

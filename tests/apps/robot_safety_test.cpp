@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../support/robots.hpp"
 #include "cli_support.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 #include "sightline/geometry/mesh_io.hpp"
@@ -46,24 +47,13 @@ range:
   far: 20.0
 )";
 
-// The gantry with `ball` as the camera link's collision element (so a test can break it).
+// The gantry of tests/support/robots.hpp, z in [-1, 1] m, with `ball` as the camera link's
+// collision element (so a test can break it).
 std::string gantry(const std::string& ball =
                        R"(<origin xyz="0 0 0"/><geometry><sphere radius="0.15"/></geometry>)",
-                   const std::string& x_limit = "3") {
-  return R"(<?xml version="1.0"?>
-<robot name="gantry">
-  <link name="base"/><link name="x"/><link name="y"/>
-  <link name="camera"><collision>)" +
-         ball + R"(</collision></link>
-  <joint name="jx" type="prismatic"><parent link="base"/><child link="x"/><axis xyz="1 0 0"/>
-    <limit lower="-)" +
-         x_limit + R"(" upper=")" + x_limit + R"(" velocity="0.5" effort="1"/></joint>
-  <joint name="jy" type="prismatic"><parent link="x"/><child link="y"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" velocity="0.5" effort="1"/></joint>
-  <joint name="jz" type="prismatic"><parent link="y"/><child link="camera"/><axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" velocity="0.5" effort="1"/></joint>
-</robot>
-)";
+                   double xy_range = 3.0) {
+  return test::gantry_urdf(
+      {.xy_range = xy_range, .z_lower = -1.0, .z_upper = 1.0, .camera_collision = ball});
 }
 
 class RobotSafety : public test::Cli {
@@ -217,7 +207,7 @@ TEST_F(RobotSafety, AStartOrGoalNodeInCollisionIsRefused) {
 
 TEST_F(RobotSafety, ReplanRefusesARoadmapOfAnotherRobot) {
   build_without_wall();
-  inputs_.write("wider.urdf", gantry(R"(<geometry><sphere radius="0.15"/></geometry>)", "4"));
+  inputs_.write("wider.urdf", gantry(R"(<geometry><sphere radius="0.15"/></geometry>)", 4.0));
   expect_refused_keeping_inputs(
       "replan " + robot("wider.urdf") + "--roadmap " + input("r.slr") + " --mesh " +
           input("occluder.ply") + " --target 0,0,5 --start=-2,-2,0 --goal=2,-2,0 -o " +
@@ -277,19 +267,19 @@ TEST_F(RobotSafety, UrdfCollisionTyposAreRefusedNotDropped) {
   };
   const std::vector<Case> cases = {
       {"letter.urdf", R"(<origin xyz="0 0 O.1"/><geometry><sphere radius="0.15"/></geometry>)",
-       "letter.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute "
+       "letter.urdf: not a valid URDF: line 3: link 'camera' <collision> <origin> attribute "
        "xyz=\"0 0 O.1\": 'O.1' is "
        "not a number"},
       {"radius.urdf", R"(<geometry><sphere radius="0.l2"/></geometry>)",
-       "radius.urdf: not a valid URDF: line 4: link 'camera' <collision> <geometry> <sphere> "
+       "radius.urdf: not a valid URDF: line 3: link 'camera' <collision> <geometry> <sphere> "
        "attribute "
        "radius=\"0.l2\": '0.l2' is not a number"},
       {"nan.urdf", R"(<origin xyz="nan 0 0.1"/><geometry><sphere radius="0.15"/></geometry>)",
-       "nan.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute xyz=\"nan "
+       "nan.urdf: not a valid URDF: line 3: link 'camera' <collision> <origin> attribute xyz=\"nan "
        "0 0.1\": 'nan' is "
        "not a finite number"},
       {"rpy.urdf", R"(<origin rpy="0 0 1e400"/><geometry><sphere radius="0.15"/></geometry>)",
-       "rpy.urdf: not a valid URDF: line 4: link 'camera' <collision> <origin> attribute rpy"},
+       "rpy.urdf: not a valid URDF: line 3: link 'camera' <collision> <origin> attribute rpy"},
       {"size.urdf", R"(<geometry><box size="0.3 0.3 0,3"/></geometry>)",
        "link 'camera' <collision> <geometry> <box>"},
       {"length.urdf", R"(<geometry><cylinder radius="0.15" length="O.3"/></geometry>)",

@@ -55,6 +55,7 @@ struct GantrySpec {
   double xy_range = 3.0;                     ///< x and y joints in [-xy_range, xy_range] [m]
   double z_lower = -3.0, z_upper = 3.0;      ///< [m]
   double camera_ball = 0.0;                  ///< radius of a collision sphere at the camera [m]; 0: none
+  std::string camera_collision = {};         ///< the camera's <collision> element's content, as given (over camera_ball)
 };
 
 inline std::string gantry_urdf(const GantrySpec& spec = {}) {
@@ -62,10 +63,13 @@ inline std::string gantry_urdf(const GantrySpec& spec = {}) {
     return "<limit lower=\"" + std::to_string(lower) + "\" upper=\"" + std::to_string(upper) +
            "\" velocity=\"0.5\" effort=\"1\"/>";
   };
-  const std::string camera =
-      spec.camera_ball > 0.0 ? "<link name=\"camera\"><collision><geometry><sphere radius=\"" +
-                                   std::to_string(spec.camera_ball) + "\"/></geometry></collision></link>"
-                             : "<link name=\"camera\"/>";
+  const std::string collision =
+      !spec.camera_collision.empty()
+          ? spec.camera_collision
+          : spec.camera_ball > 0.0 ? "<geometry><sphere radius=\"" + std::to_string(spec.camera_ball) + "\"/></geometry>"
+                                   : "";
+  const std::string camera = collision.empty() ? "<link name=\"camera\"/>"
+                                               : "<link name=\"camera\"><collision>" + collision + "</collision></link>";
   return R"(<?xml version="1.0"?>
 <robot name="gantry">
   <link name="base"/><link name="x"/><link name="y"/>)" + camera + R"(
