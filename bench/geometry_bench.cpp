@@ -41,11 +41,11 @@ using sightline::geometry::OcclusionBoundary;
 using sightline::geometry::TriangleMesh;
 using sightline::test::TestScene;
 
-constexpr std::size_t kPoints = 4096;           // power of two: index with a mask
+constexpr std::size_t kPoints = 4096;  // power of two: index with a mask
 constexpr std::size_t kPointMask = kPoints - 1;
 constexpr unsigned kSeed = 2009;
-constexpr double kTrajectoryStep = 0.005;       // [m] between consecutive trajectory points
-constexpr double kTrajectoryMinLength = 1.0;    // [m]
+constexpr double kTrajectoryStep = 0.005;     // [m] between consecutive trajectory points
+constexpr double kTrajectoryMinLength = 1.0;  // [m]
 
 double as_double(std::size_t n) { return static_cast<double>(n); }
 
@@ -65,13 +65,14 @@ TriangleMesh subdivided(const TriangleMesh& mesh) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoints;
   const auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
     const auto key = std::minmax(a, b);
-    const auto [it, inserted] =
-        midpoints.try_emplace({key.first, key.second}, static_cast<std::uint32_t>(out.vertices.size()));
+    const auto [it, inserted] = midpoints.try_emplace(
+        {key.first, key.second}, static_cast<std::uint32_t>(out.vertices.size()));
     if (inserted) out.vertices.push_back(0.5 * (mesh.vertices[a] + mesh.vertices[b]));
     return it->second;
   };
   for (const auto& t : mesh.triangles) {
-    const std::uint32_t ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+    const std::uint32_t ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]),
+                        ca = midpoint(t[2], t[0]);
     out.triangles.push_back({t[0], ab, ca});
     out.triangles.push_back({ab, t[1], bc});
     out.triangles.push_back({ca, bc, t[2]});
@@ -84,9 +85,11 @@ enum class SceneId { car_body, s_panel, s_panel_r25, s_panel_fine, three_panels 
 
 TestScene make_scene(SceneId id) {
   switch (id) {
-    case SceneId::car_body: return sightline::test::car_body_scene();
+    case SceneId::car_body:
+      return sightline::test::car_body_scene();
     case SceneId::s_panel:
-    case SceneId::s_panel_r25: return sightline::test::s_panel_scene();
+    case SceneId::s_panel_r25:
+      return sightline::test::s_panel_scene();
     case SceneId::s_panel_fine: {
       // The S panel subdivided twice: a boundary of the size of the SPEC's 616-triangle
       // experiment-3-like panel (same shape, 16x the faces).
@@ -95,7 +98,8 @@ TestScene make_scene(SceneId id) {
       for (auto& o : s.occluders) o.mesh = subdivided(subdivided(o.mesh));
       return s;
     }
-    case SceneId::three_panels: return sightline::test::three_panels_scene();
+    case SceneId::three_panels:
+      return sightline::test::three_panels_scene();
   }
   return sightline::test::box_scene();
 }
@@ -170,11 +174,16 @@ const SceneContext& context(SceneId id) {
   static const SceneContext s_panel_fine(SceneId::s_panel_fine);
   static const SceneContext three_panels(SceneId::three_panels);
   switch (id) {
-    case SceneId::car_body: return car_body;
-    case SceneId::s_panel: return s_panel;
-    case SceneId::s_panel_r25: return s_panel_r25;
-    case SceneId::s_panel_fine: return s_panel_fine;
-    case SceneId::three_panels: return three_panels;
+    case SceneId::car_body:
+      return car_body;
+    case SceneId::s_panel:
+      return s_panel;
+    case SceneId::s_panel_r25:
+      return s_panel_r25;
+    case SceneId::s_panel_fine:
+      return s_panel_fine;
+    case SceneId::three_panels:
+      return three_panels;
   }
   return s_panel;
 }
@@ -356,7 +365,8 @@ void BM_ShadowDepth(benchmark::State& state, SceneId id) {
 void register_all() {
   using benchmark::kMicrosecond;
   // Experiment 4 (three panels); the thesis: 0.7 ms for a 72-triangle occluder mesh.
-  benchmark::RegisterBenchmark("BoundaryBuild/three_panels", BM_BoundaryBuild, SceneId::three_panels)
+  benchmark::RegisterBenchmark("BoundaryBuild/three_panels", BM_BoundaryBuild,
+                               SceneId::three_panels)
       ->Unit(kMicrosecond);
   benchmark::RegisterBenchmark("SetOccluder/three_panels/panel_b", BM_SetOccluder,
                                SceneId::three_panels, std::string("panel_b"), Vector3d(0.01, 0, 0))
@@ -364,7 +374,8 @@ void register_all() {
   // The other two scenes, for scale.
   benchmark::RegisterBenchmark("BoundaryBuild/s_panel", BM_BoundaryBuild, SceneId::s_panel)
       ->Unit(kMicrosecond);
-  benchmark::RegisterBenchmark("BoundaryBuild/s_panel_fine", BM_BoundaryBuild, SceneId::s_panel_fine)
+  benchmark::RegisterBenchmark("BoundaryBuild/s_panel_fine", BM_BoundaryBuild,
+                               SceneId::s_panel_fine)
       ->Unit(kMicrosecond);
   benchmark::RegisterBenchmark("BoundaryBuild/car_body", BM_BoundaryBuild, SceneId::car_body)
       ->Unit(kMicrosecond);

@@ -77,10 +77,10 @@ constexpr std::size_t kSegmentMask = kSegments - 1;
 constexpr std::size_t kMotionSegments = 256;
 constexpr std::size_t kMotionMask = kMotionSegments - 1;
 constexpr unsigned kSeed = 2009;
-constexpr double kShortFraction = 0.1;   // qb = qa + kShortFraction * (r - qa)
-constexpr int kDenseSamples = 100;       // FK samples per segment for the measured arc length
-constexpr double kNaiveStep = 0.01;      // [rad] joint-space (Euclidean) step of the naive check
-const Vector3d kTarget(0.02, 0.01, 1.8); // experiment 3's target (s_panel_scene)
+constexpr double kShortFraction = 0.1;    // qb = qa + kShortFraction * (r - qa)
+constexpr int kDenseSamples = 100;        // FK samples per segment for the measured arc length
+constexpr double kNaiveStep = 0.01;       // [rad] joint-space (Euclidean) step of the naive check
+const Vector3d kTarget(0.02, 0.01, 1.8);  // experiment 3's target (s_panel_scene)
 
 double as_double(std::size_t n) { return static_cast<double>(n); }
 
@@ -99,9 +99,10 @@ SensorMount crs_a465_mount() {
 }
 
 const RobotModel& robot() {
-  static const RobotModel model = RobotModel::from_urdf_file(
-      std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "robots" / "crs_a465" / "crs_a465.urdf",
-      crs_a465_mount());
+  static const RobotModel model =
+      RobotModel::from_urdf_file(std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" /
+                                     "robots" / "crs_a465" / "crs_a465.urdf",
+                                 crs_a465_mount());
   return model;
 }
 
@@ -113,7 +114,8 @@ class ConfigSampler {
     VectorXd q(static_cast<Eigen::Index>(model_.dof()));
     for (std::size_t j = 0; j < model_.dof(); ++j) {
       const auto& joint = model_.joints()[j];
-      q[static_cast<Eigen::Index>(j)] = std::uniform_real_distribution<double>(joint.lower, joint.upper)(rng_);
+      q[static_cast<Eigen::Index>(j)] =
+          std::uniform_real_distribution<double>(joint.lower, joint.upper)(rng_);
     }
     return q;
   }
@@ -288,7 +290,8 @@ struct BoundsContext {
       mean_worst_case += b.worst_case;
       const double camera_bound = robot().camera_frame_bound(s.qa, s.qb, kTarget);
       const double camera_measured = dense_camera_arc_length(robot(), s, q);
-      if (!(camera_measured <= camera_bound * (1 + 1e-9))) error = "camera-frame arc length > its bound";
+      if (!(camera_measured <= camera_bound * (1 + 1e-9)))
+        error = "camera-frame arc length > its bound";
       mean_camera_bound += camera_bound;
       mean_camera_measured += camera_measured;
       camera_measured_over_bound += camera_measured / camera_bound;
@@ -339,7 +342,8 @@ void BM_CameraFrameBound(benchmark::State& state) {
   const auto& c = bounds_context();
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(robot().camera_frame_bound(c.segments[i].qa, c.segments[i].qb, kTarget));
+    benchmark::DoNotOptimize(
+        robot().camera_frame_bound(c.segments[i].qa, c.segments[i].qb, kTarget));
     i = (i + 1) & kSegmentMask;
   }
   c.add_counters(state);
@@ -367,8 +371,10 @@ void BM_DenseArcLength(benchmark::State& state) {
 Environment workcell() {
   Environment env;
   env.meshes = sightline::test::s_panel_scene().occluders;
-  env.meshes.push_back({"pillar", sightline::geometry::make_box({-0.1, 0.45, 0.0}, {0.1, 0.6, 1.5})});
-  env.meshes.push_back({"floor", sightline::geometry::make_box({-2.0, -2.0, -0.05}, {2.0, 2.0, -0.001})});
+  env.meshes.push_back(
+      {"pillar", sightline::geometry::make_box({-0.1, 0.45, 0.0}, {0.1, 0.6, 1.5})});
+  env.meshes.push_back(
+      {"floor", sightline::geometry::make_box({-2.0, -2.0, -0.05}, {2.0, 2.0, -0.001})});
   return env;
 }
 
@@ -687,7 +693,8 @@ struct VisibilityContext {
       for (std::size_t e = 0; e < kEvaluators; ++e) {
         const auto o = options_for(static_cast<Evaluator>(e));
         const double t0 = thread_cpu_seconds();
-        results[i][e] = sightline::planning::evaluate_motion(robot(), scene.target, edges[i].qa, edges[i].qb, o);
+        results[i][e] = sightline::planning::evaluate_motion(robot(), scene.target, edges[i].qa,
+                                                             edges[i].qb, o);
         cpu_s[e] += thread_cpu_seconds() - t0;
       }
     }
@@ -697,14 +704,17 @@ struct VisibilityContext {
       mean_dq += (edges[i].qb - edges[i].qa).norm();
       mean_arc += dense.sensor_arc;
       mean_endpoint_distance += (robot().sensor_pose(edges[i].qa).translation() -
-                                 robot().sensor_pose(edges[i].qb).translation()).norm();
+                                 robot().sensor_pose(edges[i].qb).translation())
+                                    .norm();
       lossy_edges += dense.w_occ > 0.0 ? 1u : 0u;
       // What a dense sampler would need if it knew the true arcs instead of bounding them:
       // epsilon / 2 steps over the longer of the sensor's arc and the target's arc in the
       // camera frame (the latter measured as a kArcSamples polyline).
       const double cam = camera_frame_arc(edges[i]);
       mean_camera_arc += cam;
-      ideal_samples += std::ceil(std::max(dense.sensor_arc, cam) / (0.5 * options_for(Evaluator::dense).epsilon)) + 1.0;
+      ideal_samples += std::ceil(std::max(dense.sensor_arc, cam) /
+                                 (0.5 * options_for(Evaluator::dense).epsilon)) +
+                       1.0;
       dense_samples += as_double(dense.visibility_evaluations);
       for (std::size_t e = 0; e < kEvaluators; ++e) {
         const auto& r = results[i][e];
@@ -721,7 +731,9 @@ struct VisibilityContext {
     }
     const double n = as_double(edges.size());
     for (auto& m : means) {
-      for (double* v : {&m.distance, &m.visibility, &m.frustum, &m.fk, &m.crossings, &m.w_occ, &m.w_occ_error}) *v /= n;
+      for (double* v :
+           {&m.distance, &m.visibility, &m.frustum, &m.fk, &m.crossings, &m.w_occ, &m.w_occ_error})
+        *v /= n;
     }
     mean_dq /= n;
     mean_arc /= n;
@@ -734,7 +746,8 @@ struct VisibilityContext {
       // differently by the two evaluators.
       if (10 * means[e].mismatches > edges.size()) {
         std::fprintf(stderr, "warning: %zu of %zu edges: %s and dense count different crossings\n",
-                     means[e].mismatches, edges.size(), e == 0 ? "adaptive pose-aware" : "adaptive worst-case");
+                     means[e].mismatches, edges.size(),
+                     e == 0 ? "adaptive pose-aware" : "adaptive worst-case");
       }
     }
   }
@@ -790,7 +803,8 @@ struct VisibilityContext {
     const auto& m = means[static_cast<std::size_t>(e)];
     const double dense_s = cpu_s[static_cast<std::size_t>(Evaluator::dense)];
     // The same estimate as a time: dense's CPU time per sample times the ideal sample count.
-    state.counters["t/ideal_dense"] = cpu_s[static_cast<std::size_t>(e)] / (dense_s * ideal_samples / dense_samples);
+    state.counters["t/ideal_dense"] =
+        cpu_s[static_cast<std::size_t>(e)] / (dense_s * ideal_samples / dense_samples);
     state.counters["ideal_samples"] = ideal_samples;
     state.counters["cam_arc_m"] = mean_camera_arc;
     state.counters["dist_evals"] = m.distance;
@@ -798,9 +812,11 @@ struct VisibilityContext {
     state.counters["frustum_evals"] = m.frustum;
     state.counters["fk_evals"] = m.fk;
     state.counters["crossings"] = m.crossings;
-    state.counters["t/dense"] = cpu_s[static_cast<std::size_t>(e)] / cpu_s[static_cast<std::size_t>(Evaluator::dense)];
+    state.counters["t/dense"] =
+        cpu_s[static_cast<std::size_t>(e)] / cpu_s[static_cast<std::size_t>(Evaluator::dense)];
     state.counters["setup_us"] = 1e6 * cpu_s[static_cast<std::size_t>(e)] / as_double(edges.size());
-    state.counters["mismatch"] = as_double(m.mismatches);  // edges whose crossing count differs from dense
+    state.counters["mismatch"] =
+        as_double(m.mismatches);  // edges whose crossing count differs from dense
     state.counters["w_occ_m"] = m.w_occ;
     state.counters["dw_occ_m"] = m.w_occ_error;  // mean |w_occ - dense w_occ|
     state.counters["edges"] = as_double(edges.size());
@@ -902,7 +918,8 @@ void BM_MotionVisibility(benchmark::State& state, EdgeSet set, Evaluator e) {
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& s = c.edges[i];
-    benchmark::DoNotOptimize(sightline::planning::evaluate_motion(robot(), scene.target, s.qa, s.qb, options));
+    benchmark::DoNotOptimize(
+        sightline::planning::evaluate_motion(robot(), scene.target, s.qa, s.qb, options));
     i = i + 1 == c.edges.size() ? 0 : i + 1;
   }
   c.add_counters(state, e);
@@ -947,8 +964,8 @@ void BM_RoadmapBuild(benchmark::State& state, NeighbourMetric metric) {
     std::size_t seen = printed_tenths.load();
     while (tenths > seen) {
       if (printed_tenths.compare_exchange_weak(seen, tenths)) {
-        std::fprintf(stderr, "[roadmap %s] %.*s %zu0%% of %zu\n", name.c_str(), static_cast<int>(stage.size()),
-                     stage.data(), tenths, total);
+        std::fprintf(stderr, "[roadmap %s] %.*s %zu0%% of %zu\n", name.c_str(),
+                     static_cast<int>(stage.size()), stage.data(), tenths, total);
         break;
       }
     }
@@ -961,7 +978,8 @@ void BM_RoadmapBuild(benchmark::State& state, NeighbourMetric metric) {
     benchmark::DoNotOptimize(result.roadmap.edges().data());
     double sum = 0.0;
     for (const auto& e : result.roadmap.edges()) sum += e.joint_length;
-    mean_edge_rad = result.roadmap.edges().empty() ? 0.0 : sum / as_double(result.roadmap.edges().size());
+    mean_edge_rad =
+        result.roadmap.edges().empty() ? 0.0 : sum / as_double(result.roadmap.edges().size());
   }
   state.counters["nodes"] = as_double(stats.nodes);
   state.counters["edges"] = as_double(stats.edges);
@@ -982,7 +1000,8 @@ void BM_RoadmapBuild(benchmark::State& state, NeighbourMetric metric) {
   state.counters["collision_s"] = stats.collision_s;
   state.counters["total_s"] = stats.total_s;
   // Candidate edges collision-checked per second of the (parallel) collision stage.
-  state.counters["edges_per_s"] = stats.collision_s > 0.0 ? as_double(stats.candidate_edges) / stats.collision_s : 0.0;
+  state.counters["edges_per_s"] =
+      stats.collision_s > 0.0 ? as_double(stats.candidate_edges) / stats.collision_s : 0.0;
   state.counters["threads"] = as_double(std::thread::hardware_concurrency());
 }
 
@@ -1018,11 +1037,16 @@ struct PlannerContext {
     options.parameters.nodes = kPlannerNodes;
     options.parameters.k = kPlannerK;
     options.parameters.seed = kSeed;
-    roadmap = sightline::planning::build_roadmap(robot(), checker, env, sightline::planning::target_in_view(robot(), kTarget),
-                                                 options)
-                  .roadmap;
-    weights = {sightline::planning::roadmap_digest(roadmap), kTarget, {}, occluders,
-               sightline::planning::weigh_edges(roadmap, robot(), {&boundary, nullptr, 0, kTarget}, {})};
+    roadmap =
+        sightline::planning::build_roadmap(
+            robot(), checker, env, sightline::planning::target_in_view(robot(), kTarget), options)
+            .roadmap;
+    weights = {
+        sightline::planning::roadmap_digest(roadmap),
+        kTarget,
+        {},
+        occluders,
+        sightline::planning::weigh_edges(roadmap, robot(), {&boundary, nullptr, 0, kTarget}, {})};
     moved = occluders;
     for (auto& v : moved.front().mesh.vertices) v.x() += 0.05;
     std::mt19937_64 rng(kSeed);
@@ -1031,10 +1055,12 @@ struct PlannerContext {
     std::vector<std::uint32_t> seeing;
     for (std::uint32_t v = 0; v < n; ++v) {
       const auto& X = roadmap.nodes()[v].X_WS;
-      if (panel_boundary.visible(X.translation(), 0) && frustum.contains(X.inverse() * kTarget)) seeing.push_back(v);
+      if (panel_boundary.visible(X.translation(), 0) && frustum.contains(X.inverse() * kTarget))
+        seeing.push_back(v);
     }
     while (queries.size() < kPlannerQueries) {
-      const auto a = static_cast<std::uint32_t>(rng() % n), b = static_cast<std::uint32_t>(rng() % n);
+      const auto a = static_cast<std::uint32_t>(rng() % n),
+                 b = static_cast<std::uint32_t>(rng() % n);
       if (a != b) queries.emplace_back(a, b);
     }
     while (visible_queries.size() < kPlannerQueries && seeing.size() > 1) {
@@ -1042,7 +1068,8 @@ struct PlannerContext {
       if (a != b) visible_queries.emplace_back(a, b);
     }
     for (const auto& [a, b] : queries) {
-      trees.push_back(sightline::planning::path_tree(roadmap, weights.edges, a, sightline::planning::PathCriterion::weight));
+      trees.push_back(sightline::planning::path_tree(roadmap, weights.edges, a,
+                                                     sightline::planning::PathCriterion::weight));
     }
   }
 };
@@ -1057,9 +1084,11 @@ void BM_StaticQuery(benchmark::State& state, bool trees) {
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& [a, b] = c.queries[i % c.queries.size()];
-    auto path = trees ? sightline::planning::static_plan(c.roadmap, c.weights.edges, c.trees[i % c.queries.size()], b)
-                      : sightline::planning::static_plan(c.roadmap, c.weights.edges, a, b,
-                                                         sightline::planning::PathCriterion::weight);
+    auto path = trees
+                    ? sightline::planning::static_plan(c.roadmap, c.weights.edges,
+                                                       c.trees[i % c.queries.size()], b)
+                    : sightline::planning::static_plan(c.roadmap, c.weights.edges, a, b,
+                                                       sightline::planning::PathCriterion::weight);
     benchmark::DoNotOptimize(path.weight);
     ++i;
   }
@@ -1077,20 +1106,25 @@ void BM_SceneUpdate(benchmark::State& state, bool incremental, bool one_of_three
   for (auto& v : after.front().mesh.vertices) v.x() += one_of_three ? 0.20 : 0.05;
   const sightline::geometry::OcclusionBoundary old_boundary(before, {kTarget}, {});
   const sightline::planning::EdgeWeights weights =
-      one_of_three ? sightline::planning::EdgeWeights{c.weights.roadmap_digest, kTarget, {}, before,
+      one_of_three ? sightline::planning::EdgeWeights{c.weights.roadmap_digest,
+                                                      kTarget,
+                                                      {},
+                                                      before,
                                                       sightline::planning::weigh_edges(
-                                                          c.roadmap, robot(), {&old_boundary, nullptr, 0, kTarget}, {})}
+                                                          c.roadmap, robot(),
+                                                          {&old_boundary, nullptr, 0, kTarget}, {})}
                    : c.weights;
   const sightline::geometry::OcclusionBoundary moved(after, {kTarget}, {});
   std::size_t reweighed = 0;
   for (auto _ : state) {
     if (incremental) {
-      const auto update =
-          sightline::planning::update_for_scene_change(c.roadmap, weights, robot(), after, moved, nullptr, {});
+      const auto update = sightline::planning::update_for_scene_change(c.roadmap, weights, robot(),
+                                                                       after, moved, nullptr, {});
       reweighed = update.stats.edges_reweighed;
       benchmark::DoNotOptimize(update.weights.edges.data());
     } else {
-      const auto all = sightline::planning::weigh_edges(c.roadmap, robot(), {&moved, nullptr, 0, kTarget}, {});
+      const auto all =
+          sightline::planning::weigh_edges(c.roadmap, robot(), {&moved, nullptr, 0, kTarget}, {});
       reweighed = all.size();
       benchmark::DoNotOptimize(all.data());
     }
@@ -1109,8 +1143,8 @@ void BM_DynamicQuery(benchmark::State& state) {
     sightline::planning::DynamicOptions options;
     options.psi_max = 0.05;
     options.iterations = 50;
-    const auto path = sightline::planning::dynamic_plan(c.roadmap, robot(), {&c.panel_boundary, nullptr, 0, kTarget}, a,
-                                                        b, options);
+    const auto path = sightline::planning::dynamic_plan(
+        c.roadmap, robot(), {&c.panel_boundary, nullptr, 0, kTarget}, a, b, options);
     success += path.status == sightline::planning::PlanStatus::success ? 1 : 0;
     iterations += path.iterations;
     evaluated += path.evaluated_edges;
@@ -1140,7 +1174,8 @@ void register_all() {
   benchmark::RegisterBenchmark("Collision/check/random", BM_CheckRandom)->Unit(kMicrosecond);
   benchmark::RegisterBenchmark("Collision/check/free", BM_CheckFree)->Unit(kMicrosecond);
   benchmark::RegisterBenchmark("Collision/clearance/free", BM_ClearanceFree)->Unit(kMicrosecond);
-  benchmark::RegisterBenchmark("Collision/clearance/random", BM_ClearanceRandom)->Unit(kMicrosecond);
+  benchmark::RegisterBenchmark("Collision/clearance/random", BM_ClearanceRandom)
+      ->Unit(kMicrosecond);
   for (const char* id : {"self_only", "panel", "pillar", "floor"}) {
     const std::string n(id);
     benchmark::RegisterBenchmark(("Collision/check/free/" + n).c_str(), BM_CheckOnly, n)
@@ -1162,9 +1197,10 @@ void register_all() {
   for (const auto& [set, set_name, edges] :
        {std::tuple{EdgeSet::short_random, "short", kShortVisibilityEdges},
         std::tuple{EdgeSet::roadmap_like, "roadmap_like", kRoadmapLikeEdges}}) {
-    for (const auto& [e, e_name] : {std::pair{Evaluator::adaptive_pose_aware, "adaptive_pose_aware"},
-                                    std::pair{Evaluator::adaptive_worst_case, "adaptive_worst_case"},
-                                    std::pair{Evaluator::dense, "dense (baseline)"}}) {
+    for (const auto& [e, e_name] :
+         {std::pair{Evaluator::adaptive_pose_aware, "adaptive_pose_aware"},
+          std::pair{Evaluator::adaptive_worst_case, "adaptive_worst_case"},
+          std::pair{Evaluator::dense, "dense (baseline)"}}) {
       const std::string name = std::string("MotionVisibility/") + set_name + "/" + e_name;
       benchmark::RegisterBenchmark(name.c_str(), BM_MotionVisibility, set, e)
           ->Unit(kMicrosecond)
@@ -1172,17 +1208,24 @@ void register_all() {
     }
   }
 
-  for (const char* part : {"boundary_distance", "boundary_visible", "oracle_occluded", "frustum_bound"}) {
+  for (const char* part :
+       {"boundary_distance", "boundary_visible", "oracle_occluded", "frustum_bound"}) {
     const std::string n(part);
-    benchmark::RegisterBenchmark(("MotionVisibility/parts/" + n).c_str(), BM_VisibilityPart, n)->Unit(kNanosecond);
+    benchmark::RegisterBenchmark(("MotionVisibility/parts/" + n).c_str(), BM_VisibilityPart, n)
+        ->Unit(kNanosecond);
   }
 
-  benchmark::RegisterBenchmark("Planner/static_query/dijkstra", BM_StaticQuery, false)->Unit(kMicrosecond);
-  benchmark::RegisterBenchmark("Planner/static_query/path_tree", BM_StaticQuery, true)->Unit(kMicrosecond);
-  for (const auto& [scene, one_of_three] : {std::pair{"exp3_panel_5cm", false}, std::pair{"exp4_one_panel_20cm", true}}) {
-    for (const auto& [kind, incremental] : {std::pair{"incremental", true}, std::pair{"full (baseline)", false}}) {
-      benchmark::RegisterBenchmark((std::string("Planner/scene_update/") + scene + "/" + kind).c_str(), BM_SceneUpdate,
-                                   incremental, one_of_three)
+  benchmark::RegisterBenchmark("Planner/static_query/dijkstra", BM_StaticQuery, false)
+      ->Unit(kMicrosecond);
+  benchmark::RegisterBenchmark("Planner/static_query/path_tree", BM_StaticQuery, true)
+      ->Unit(kMicrosecond);
+  for (const auto& [scene, one_of_three] :
+       {std::pair{"exp3_panel_5cm", false}, std::pair{"exp4_one_panel_20cm", true}}) {
+    for (const auto& [kind, incremental] :
+         {std::pair{"incremental", true}, std::pair{"full (baseline)", false}}) {
+      benchmark::RegisterBenchmark(
+          (std::string("Planner/scene_update/") + scene + "/" + kind).c_str(), BM_SceneUpdate,
+          incremental, one_of_three)
           ->Unit(benchmark::kMillisecond)
           ->Iterations(1)
           ->UseRealTime();
@@ -1197,8 +1240,10 @@ void register_all() {
   // on all cores.
   const char* roadmap = std::getenv("SIGHTLINE_BENCH_ROADMAP");
   if (roadmap != nullptr && std::string(roadmap) == "1") {
-    for (const NeighbourMetric metric : {NeighbourMetric::task_space, NeighbourMetric::joint_space}) {
-      const std::string name = "RoadmapBuild/exp3_5000_k20/" + std::string(sightline::planning::to_string(metric));
+    for (const NeighbourMetric metric :
+         {NeighbourMetric::task_space, NeighbourMetric::joint_space}) {
+      const std::string name =
+          "RoadmapBuild/exp3_5000_k20/" + std::string(sightline::planning::to_string(metric));
       benchmark::RegisterBenchmark(name.c_str(), BM_RoadmapBuild, metric)
           ->Unit(benchmark::kSecond)
           ->Iterations(1)

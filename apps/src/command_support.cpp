@@ -37,7 +37,7 @@ LoadedRobot load_robot(const RobotArguments& args, std::ostream& diagnostics) {
 }
 
 std::vector<geometry::Occluder> occluder_meshes(const std::vector<std::filesystem::path>& files,
-                                               std::ostream& diagnostics) {
+                                                std::ostream& diagnostics) {
   std::vector<geometry::Occluder> occluders;
   for (auto& l : load_occluders(files)) {
     for (const auto& d : l.diagnostics) diagnostics << "warning: " << d << '\n';
@@ -46,26 +46,32 @@ std::vector<geometry::Occluder> occluder_meshes(const std::vector<std::filesyste
   return occluders;
 }
 
-Eigen::VectorXd configuration(const planning::RobotModel& robot, const std::string& text, const std::string& option) {
+Eigen::VectorXd configuration(const planning::RobotModel& robot, const std::string& text,
+                              const std::string& option) {
   const Eigen::VectorXd q = parse_vector(text, option);
   robot.check_configuration(q, option + " '" + text + "'");
   return q;
 }
 
-planning::Environment environment_of(const std::vector<std::filesystem::path>& files, const std::filesystem::path& scene) {
+planning::Environment environment_of(const std::vector<std::filesystem::path>& files,
+                                     const std::filesystem::path& scene) {
   planning::Environment env = read_environment(files);
   if (scene.empty()) return env;
   const SceneFolder folder = read_scene_folder(scene);
-  for (const auto* list : {&folder.occluders, &folder.obstacles}) env.meshes.insert(env.meshes.end(), list->begin(), list->end());
+  for (const auto* list : {&folder.occluders, &folder.obstacles})
+    env.meshes.insert(env.meshes.end(), list->begin(), list->end());
   if (!folder.octree.empty()) {
-    if (env.octree) throw InputError(folder.octree.string() + ": only one octree (.bt) may be given (--env and --scene)");
+    if (env.octree)
+      throw InputError(folder.octree.string() +
+                       ": only one octree (.bt) may be given (--env and --scene)");
     env.octree = read_octree(folder.octree);
   }
   return env;
 }
 
 std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::path>& meshes,
-                                             const std::filesystem::path& scene, std::ostream& diagnostics) {
+                                             const std::filesystem::path& scene,
+                                             std::ostream& diagnostics) {
   if (!meshes.empty()) return occluder_meshes(meshes, diagnostics);
   if (scene.empty()) throw InputError("give occluders: --mesh FILE or --scene DIR");
   return read_scene_folder(scene).occluders;
@@ -77,7 +83,8 @@ void check_file_outputs(const std::vector<std::filesystem::path>& inputs,
   for (const auto& o : outputs) check_file_output(o);
 }
 
-std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args, const LoadedRobot& robot) {
+std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args,
+                                                const LoadedRobot& robot) {
   std::vector<std::filesystem::path> inputs{args.urdf, args.mount};
   const auto& meshes = robot.model.mesh_files();
   inputs.insert(inputs.end(), meshes.begin(), meshes.end());
@@ -87,8 +94,9 @@ std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args, cons
 nlohmann::json segments_json(const planning::MotionVisibility& motion) {
   nlohmann::json segments = nlohmann::json::array();
   for (const auto& s : motion.segments) {
-    segments.push_back(
-        {{"tau", {s.tau_begin, s.tau_end}}, {"label", planning::to_string(s.label)}, {"arc_length", s.arc_length}});
+    segments.push_back({{"tau", {s.tau_begin, s.tau_end}},
+                        {"label", planning::to_string(s.label)},
+                        {"arc_length", s.arc_length}});
   }
   return segments;
 }

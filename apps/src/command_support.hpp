@@ -29,7 +29,7 @@ LoadedRobot load_robot(const RobotArguments& args, std::ostream& diagnostics);
 
 /// Occluders read and validated; their warnings to `diagnostics`.
 std::vector<geometry::Occluder> occluder_meshes(const std::vector<std::filesystem::path>& files,
-                                               std::ostream& diagnostics);
+                                                std::ostream& diagnostics);
 
 /// A configuration from "Q1,Q2,...", checked against the robot (count, limits); errors name
 /// the option.
@@ -38,11 +38,13 @@ Eigen::VectorXd configuration(const planning::RobotModel& robot, const std::stri
 
 /// The environment of --env files plus, when `scene` is not empty, a scene folder's occluders,
 /// obstacles and octree (one octree in all).
-planning::Environment environment_of(const std::vector<std::filesystem::path>& files, const std::filesystem::path& scene);
+planning::Environment environment_of(const std::vector<std::filesystem::path>& files,
+                                     const std::filesystem::path& scene);
 
 /// The occluders: the --mesh files, else the scene folder's; InputError when neither is given.
 std::vector<geometry::Occluder> occluders_of(const std::vector<std::filesystem::path>& meshes,
-                                             const std::filesystem::path& scene, std::ostream& diagnostics);
+                                             const std::filesystem::path& scene,
+                                             std::ostream& diagnostics);
 
 /// Refuses, before any work, file outputs that are an input, lie inside an input folder, are
 /// given twice or are not regular files. Empty paths are skipped.
@@ -50,7 +52,8 @@ void check_file_outputs(const std::vector<std::filesystem::path>& inputs,
                         const std::vector<std::filesystem::path>& outputs);
 
 /// The files a command reads for the robot: the URDF, the mount file and the URDF's meshes.
-[[nodiscard]] std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args, const LoadedRobot& robot);
+[[nodiscard]] std::vector<std::filesystem::path> robot_inputs(const RobotArguments& args,
+                                                              const LoadedRobot& robot);
 
 /// A motion's labelled segments as JSON.
 nlohmann::json segments_json(const planning::MotionVisibility& motion);

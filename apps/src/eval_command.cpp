@@ -44,15 +44,18 @@ void remove_empty_folders(const std::filesystem::path& dir) {
 
 // What eval wrote into an output folder, as its results.json says: report.md, results.json, the
 // pictures it lists, and the default cache/ (never deleted, only added to).
-std::function<bool(const std::filesystem::path&, bool)> eval_folder_entries(const std::filesystem::path& dir) {
+std::function<bool(const std::filesystem::path&, bool)> eval_folder_entries(
+    const std::filesystem::path& dir) {
   bool ours = false;
   std::set<std::string> pictures;
   std::error_code ec;
   const auto results = dir / "results.json";
-  if (std::filesystem::is_regular_file(results, ec) && std::filesystem::file_size(results, ec) <= (1u << 26)) {
+  if (std::filesystem::is_regular_file(results, ec) &&
+      std::filesystem::file_size(results, ec) <= (1u << 26)) {
     std::ifstream in(results, std::ios::binary);
     const auto json = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (json.is_object() && json.contains("name") && json.contains("trials") && json["trials"].is_array()) {
+    if (json.is_object() && json.contains("name") && json.contains("trials") &&
+        json["trials"].is_array()) {
       ours = true;
       for (const auto& t : json["trials"]) {
         if (!t.is_object() || !t.contains("pictures") || !t["pictures"].is_array()) continue;
@@ -67,7 +70,8 @@ std::function<bool(const std::filesystem::path&, bool)> eval_folder_entries(cons
     if (top == "cache") return true;
     if (!ours) return false;
     if (folder) return relative == "pictures";
-    return relative == "report.md" || relative == "results.json" || pictures.contains(relative.generic_string());
+    return relative == "report.md" || relative == "results.json" ||
+           pictures.contains(relative.generic_string());
   };
 }
 
@@ -111,7 +115,8 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
                           !std::filesystem::is_directory(args.cache, ec)) {
     throw InputError(args.cache.string() + ": not a folder (--cache)");
   }
-  for (const auto& x : experiments) check_replaceable_folder(out_dir(x), "eval output folder", eval_folder_entries(out_dir(x)));
+  for (const auto& x : experiments)
+    check_replaceable_folder(out_dir(x), "eval output folder", eval_folder_entries(out_dir(x)));
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& x : experiments) {
     EvaluationOptions options;
@@ -144,26 +149,36 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     }
     nlohmann::json trials = nlohmann::json::array();
     if (!args.json) {
-      out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s << " s\n";
+      out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s
+          << " s\n";
     }
     for (const auto& t : r.trials) {
       const auto& test = t.test;
-      trials.push_back({{"name", t.name}, {"queries", t.queries.size()}, {"tested", t.tested},
-                        {"aware_penalty", t.aware_penalty.mean}, {"shortest_penalty", t.shortest_penalty.mean},
+      trials.push_back({{"name", t.name},
+                        {"queries", t.queries.size()},
+                        {"tested", t.tested},
+                        {"aware_penalty", t.aware_penalty.mean},
+                        {"shortest_penalty", t.shortest_penalty.mean},
                         {"t", test.defined ? nlohmann::json(test.t) : nlohmann::json(nullptr)},
-                        {"p_one_sided", test.defined ? nlohmann::json(test.p_one_sided) : nlohmann::json(nullptr)},
+                        {"p_one_sided",
+                         test.defined ? nlohmann::json(test.p_one_sided) : nlohmann::json(nullptr)},
                         {"success", t.success}});
       if (args.json) continue;
       out << "  " << t.name << ": " << t.queries.size() << " queries";
-      if (r.dynamic) out << " (" << t.success << " success, " << t.iteration_limit << " iteration limit, " << t.no_candidates << " no candidates)";
-      out << "; penalty " << t.aware_penalty.mean << " m (visibility-aware) vs " << t.shortest_penalty.mean
-          << " m (shortest)";
-      if (test.defined) out << ", t(" << test.df << ") = " << test.t << ", one-sided p = " << test.p_one_sided;
+      if (r.dynamic)
+        out << " (" << t.success << " success, " << t.iteration_limit << " iteration limit, "
+            << t.no_candidates << " no candidates)";
+      out << "; penalty " << t.aware_penalty.mean << " m (visibility-aware) vs "
+          << t.shortest_penalty.mean << " m (shortest)";
+      if (test.defined)
+        out << ", t(" << test.df << ") = " << test.t << ", one-sided p = " << test.p_one_sided;
       out << '\n';
     }
     if (!args.json) out << "  report: " << (options.out_dir / "report.md").string() << '\n';
-    summary.push_back({{"name", x.name}, {"report", (options.out_dir / "report.md").string()},
-                       {"seconds", r.total_s}, {"trials", trials}});
+    summary.push_back({{"name", x.name},
+                       {"report", (options.out_dir / "report.md").string()},
+                       {"seconds", r.total_s},
+                       {"trials", trials}});
   }
   if (args.json)
     out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';

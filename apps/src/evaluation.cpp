@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "command_support.hpp"
-#include "sightline/apps/interrupt.hpp"
 #include "evaluation_output.hpp"
+#include "sightline/apps/interrupt.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/frustum.hpp"
 #include "sightline/geometry/mesh_io.hpp"
@@ -26,7 +26,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using geometry::Occluder;
 
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 std::string hex(std::uint64_t v) {
   char text[17];
@@ -72,7 +74,8 @@ struct TrialScene {
   double seconds = 0.0;
 };
 
-TrialScene trial_scene(const Experiment& x, const ExperimentTrial& trial, const EvaluationOptions& options) {
+TrialScene trial_scene(const Experiment& x, const ExperimentTrial& trial,
+                       const EvaluationOptions& options) {
   const auto begin = Clock::now();
   TrialScene scene;
   if (options.ground_truth || trial.scans.empty()) {
@@ -88,8 +91,8 @@ TrialScene trial_scene(const Experiment& x, const ExperimentTrial& trial, const 
 
 // Seeded query endpoints; the mapping from random numbers is our own so that every platform
 // draws the same queries (std::uniform_int_distribution is implementation-defined).
-std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(const std::vector<std::uint32_t>& candidates,
-                                                                 std::size_t count, std::uint64_t seed) {
+std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(
+    const std::vector<std::uint32_t>& candidates, std::size_t count, std::uint64_t seed) {
   if (candidates.size() < 2) return {};
   std::mt19937_64 rng(seed);
   auto pick = [&] { return candidates[rng() % candidates.size()]; };
@@ -104,12 +107,19 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(const std::vec
 }
 
 PathRecord record(const planning::PlannedPath& p, double seconds) {
-  return {std::string(planning::to_string(p.status)), p.nodes, p.w_occ, p.w_dist, p.psi, p.iterations,
-          p.evaluated_edges, seconds};
+  return {std::string(planning::to_string(p.status)),
+          p.nodes,
+          p.w_occ,
+          p.w_dist,
+          p.psi,
+          p.iterations,
+          p.evaluated_edges,
+          seconds};
 }
 
 void summarise_trial(TrialResult& t) {
-  std::vector<double> aware_penalty, shortest_penalty, aware_length, shortest_length, iterations, seconds;
+  std::vector<double> aware_penalty, shortest_penalty, aware_length, shortest_length, iterations,
+      seconds;
   for (const auto& q : t.queries) {
     if (q.aware.status == "success") ++t.success;
     if (q.aware.status == "iteration_limit") ++t.iteration_limit;
@@ -191,13 +201,20 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   }
   build.parameters.screen = x.roadmap.screen;
   const std::uint64_t fingerprint = planning::roadmap_fingerprint(robot.model, env);
-  const std::filesystem::path cache = options.cache_dir.empty() ? options.out_dir / "cache" : options.cache_dir;
+  const std::filesystem::path cache =
+      options.cache_dir.empty() ? options.out_dir / "cache" : options.cache_dir;
   std::filesystem::create_directories(cache);
   const auto& bp = build.parameters;
-  const std::filesystem::path roadmap_file =
-      cache / (x.name + "-roadmap-" +
-               hex(NameHash().add(fingerprint).add(bp.nodes).add(bp.k).add(bp.metric).add(bp.seed).add(bp.screen).value()) +
-               ".slr");
+  const std::filesystem::path roadmap_file = cache / (x.name + "-roadmap-" +
+                                                      hex(NameHash()
+                                                              .add(fingerprint)
+                                                              .add(bp.nodes)
+                                                              .add(bp.k)
+                                                              .add(bp.metric)
+                                                              .add(bp.seed)
+                                                              .add(bp.screen)
+                                                              .value()) +
+                                                      ".slr");
   planning::Roadmap roadmap;
   const auto roadmap_begin = Clock::now();
   bool reused = false;
@@ -212,7 +229,8 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     }
   }
   if (!reused) {
-    const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
+    const planning::CollisionChecker checker(robot.model, env,
+                                             {.allowed_pairs = robot.mount.allowed_collisions});
     roadmap = planning::build_roadmap(robot.model, checker, env, screen, build).roadmap;
     planning::save_roadmap(roadmap_file, roadmap);
   }
@@ -263,8 +281,8 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
                        geometry::OcclusionBoundary::Options{.cancelled = interrupted});
       t.components_rebuilt = boundary->components().size();
     } else {
-      t.components_rebuilt =
-          planning::apply_changes(*boundary, planning::compare_occluders(previous, scene.occluders), scene.occluders);
+      t.components_rebuilt = planning::apply_changes(
+          *boundary, planning::compare_occluders(previous, scene.occluders), scene.occluders);
     }
     t.boundary_s = seconds_since(start);
     t.components_reused = boundary->components().size() - t.components_rebuilt;
@@ -275,18 +293,23 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     std::vector<std::uint32_t> candidates;
     for (std::uint32_t v : component) {
       const auto& X = roadmap.nodes()[v].X_WS;
-      const bool sees = boundary->visible(X.translation(), 0) && frustum.contains(X.inverse() * x.target_W);
+      const bool sees =
+          boundary->visible(X.translation(), 0) && frustum.contains(X.inverse() * x.target_W);
       if (trial.endpoints == ExperimentTrial::Endpoints::any || sees) candidates.push_back(v);
     }
     t.endpoint_candidates = candidates.size();
-    const std::size_t count = options.queries ? *options.queries : options.quick ? x.quick.queries : trial.queries;
+    const std::size_t count = options.queries ? *options.queries
+                              : options.quick ? x.quick.queries
+                                              : trial.queries;
     const auto queries = draw_queries(candidates, count, trial.seed);
 
     std::vector<planning::MotionVisibility> weights;
     if (!dynamic) {
       start = Clock::now();
       const std::filesystem::path weights_file =
-          cache / (x.name + "-weights-" + hex(NameHash().add(planning::roadmap_digest(roadmap)).add(i).value()) + ".weights");
+          cache /
+          (x.name + "-weights-" +
+           hex(NameHash().add(planning::roadmap_digest(roadmap)).add(i).value()) + ".weights");
       if (std::filesystem::exists(weights_file)) {
         try {
           auto cached = planning::load_edge_weights(weights_file);
@@ -300,10 +323,12 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
       }
       if (!t.weights_reused) {
         planning::WeighOptions o = weigh;
-        o.progress = [&](std::size_t done, std::size_t total) { progress("weights: " + trial.name, done, total); };
+        o.progress = [&](std::size_t done, std::size_t total) {
+          progress("weights: " + trial.name, done, total);
+        };
         weights = planning::weigh_edges(roadmap, robot.model, visibility, o);
-        planning::save_edge_weights(weights_file,
-                                    {planning::roadmap_digest(roadmap), x.target_W, weigh.motion, scene.occluders, weights});
+        planning::save_edge_weights(weights_file, {planning::roadmap_digest(roadmap), x.target_W,
+                                                   weigh.motion, scene.occluders, weights});
       }
       t.weights_s = seconds_since(start);
     }
@@ -316,21 +341,23 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
       QueryRecord r{s, g, {}, {}};
       start = Clock::now();
       if (dynamic) {
-        const auto shortest = planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial);
+        const auto shortest =
+            planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial);
         r.shortest = record(shortest, seconds_since(start));
         start = Clock::now();
-        const auto aware = planning::dynamic_plan(
-            roadmap, robot.model, visibility, s, g,
-            {.motion = weigh.motion,
-             .psi_max = x.psi_max,
-             .iterations = trial.iterations,
-             .cancelled = interrupted});
+        const auto aware = planning::dynamic_plan(roadmap, robot.model, visibility, s, g,
+                                                  {.motion = weigh.motion,
+                                                   .psi_max = x.psi_max,
+                                                   .iterations = trial.iterations,
+                                                   .cancelled = interrupted});
         r.aware = record(aware, seconds_since(start));
       } else {
-        const auto shortest = planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length);
+        const auto shortest =
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length);
         r.shortest = record(shortest, seconds_since(start));
         start = Clock::now();
-        const auto aware = planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::weight);
+        const auto aware =
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::weight);
         r.aware = record(aware, seconds_since(start));
       }
       t.queries.push_back(std::move(r));
@@ -338,7 +365,8 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     progress("queries: " + trial.name, queries.size(), queries.size());
     summarise_trial(t);
     if (options.pictures) {
-      draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary}, options, pictures);
+      draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary},
+                          options, pictures);
     }
     result.trials.push_back(std::move(t));
   }

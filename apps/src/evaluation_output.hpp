@@ -15,8 +15,8 @@
 namespace sightline::apps {
 
 /// The occluders perception reconstructs from recorded scans (poses from their VIEWPOINTs).
-[[nodiscard]] std::vector<geometry::Occluder> occluders_from_scans(const std::vector<std::filesystem::path>& scans,
-                                                                 const Experiment::Perception& options);
+[[nodiscard]] std::vector<geometry::Occluder> occluders_from_scans(
+    const std::vector<std::filesystem::path>& scans, const Experiment::Perception& options);
 
 /// What the pictures of one trial are drawn from.
 struct PictureInputs {
@@ -30,11 +30,12 @@ struct PictureInputs {
 
 /// Draws the top-down plot and the sensor's frames for the first few queries of a trial into
 /// `folder` (what becomes out_dir/pictures/), listing them in trial.pictures.
-void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const EvaluationOptions& options,
-                         const std::filesystem::path& folder);
+void draw_trial_pictures(TrialResult& trial, const PictureInputs& in,
+                         const EvaluationOptions& options, const std::filesystem::path& folder);
 
 /// Stages report.md and results.json for out_dir in `outputs`, listing every file in
 /// result.outputs.
-void write_outputs(EvaluationResult& result, const EvaluationOptions& options, OutputTransaction& outputs);
+void write_outputs(EvaluationResult& result, const EvaluationOptions& options,
+                   OutputTransaction& outputs);
 
 }  // namespace sightline::apps

@@ -31,11 +31,13 @@ Sampled sample_path(const PictureInputs& in, const std::vector<std::uint32_t>& n
     throw_if_interrupted();
     const Eigen::VectorXd& qa = in.roadmap.nodes()[nodes[i]].q;
     const Eigen::VectorXd qb = in.robot.nearest_equivalent(qa, in.roadmap.nodes()[nodes[i + 1]].q);
-    const auto steps = std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kMaxJointStep)));
+    const auto steps = std::max<long>(
+        1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kMaxJointStep)));
     for (long k = i == 0 ? 0 : 1; k <= steps; ++k) {
       const double tau = static_cast<double>(k) / static_cast<double>(steps);
       const Eigen::Isometry3d X = in.robot.sensor_pose((1 - tau) * qa + tau * qb);
-      const bool in_view = !in.experiment.visibility.field_of_view || frustum.contains(X.inverse() * target);
+      const bool in_view =
+          !in.experiment.visibility.field_of_view || frustum.contains(X.inverse() * target);
       s.poses.push_back(X);
       s.seen.push_back(in_view && in.boundary.visible(X.translation(), 0));
     }
@@ -62,7 +64,8 @@ Eigen::Isometry3d frame_camera(const PictureInputs& in, const Eigen::Isometry3d&
 
 std::string slug(const std::string& name) {
   std::string out;
-  for (char c : name) out += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '_';
+  for (char c : name)
+    out += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '_';
   return out;
 }
 
@@ -75,12 +78,13 @@ std::string metres(double v) {
 
 }  // namespace
 
-void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const EvaluationOptions& options,
-                         const std::filesystem::path& folder) {
+void draw_trial_pictures(TrialResult& trial, const PictureInputs& in,
+                         const EvaluationOptions& options, const std::filesystem::path& folder) {
   TopDownPlot base;
   base.occluders = in.occluders;
   for (const auto& o : in.obstacles) {
-    if (geometry::bounding_box(o.mesh).max().z() > 0.01) base.obstacles.push_back(o);  // floors would cover the plot
+    if (geometry::bounding_box(o.mesh).max().z() > 0.01)
+      base.obstacles.push_back(o);  // floors would cover the plot
   }
   for (const auto& n : in.roadmap.nodes()) base.roadmap_W.push_back(n.X_WS.translation());
   base.target_W = in.experiment.target_W;
@@ -98,18 +102,21 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const Eval
     if (query.aware.nodes.empty() || query.shortest.nodes.empty()) continue;
     const Sampled shortest = sample_path(in, query.shortest.nodes);
     const Sampled aware = sample_path(in, query.aware.nodes);
-    const std::string stem = slug(in.experiment.name + "_" + trial.name) + "_query_" + std::to_string(q + 1);
+    const std::string stem =
+        slug(in.experiment.name + "_" + trial.name) + "_query_" + std::to_string(q + 1);
 
     TopDownPlot plot = base;
-    plot.title = in.experiment.name + ", " + trial.name + ", query " + std::to_string(q + 1) + ": node " +
-                 std::to_string(query.start) + " to " + std::to_string(query.goal);
+    plot.title = in.experiment.name + ", " + trial.name + ", query " + std::to_string(q + 1) +
+                 ": node " + std::to_string(query.start) + " to " + std::to_string(query.goal);
     auto plot_path = [](const std::string& label, Rgb colour, const Sampled& s) {
       PlotPath p{label, colour, {}, s.seen};
       for (const auto& X : s.poses) p.sensor_W.push_back(X.translation());
       return p;
     };
-    plot.paths.push_back(plot_path("shortest (" + metres(query.shortest.w_occ) + " unseen)", {230, 140, 0}, shortest));
-    plot.paths.push_back(plot_path("visibility-aware (" + metres(query.aware.w_occ) + " unseen)", {0, 90, 200}, aware));
+    plot.paths.push_back(plot_path("shortest (" + metres(query.shortest.w_occ) + " unseen)",
+                                   {230, 140, 0}, shortest));
+    plot.paths.push_back(plot_path("visibility-aware (" + metres(query.aware.w_occ) + " unseen)",
+                                   {0, 90, 200}, aware));
     const auto top = folder / (stem + "_top.png");
     write_png(top, plot_top_down(plot));
 
@@ -119,15 +126,19 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in, const Eval
       for (std::size_t f = 0; f < kFrames; ++f) {
         throw_if_interrupted();
         const std::size_t i = (s->poses.size() - 1) * f / (kFrames - 1);
-        const ViewCamera camera{frame_camera(in, s->poses[i]), fov.horizontal_fov, fov.vertical_fov, 160, 120};
+        const ViewCamera camera{frame_camera(in, s->poses[i]), fov.horizontal_fov, fov.vertical_fov,
+                                160, 120};
         row.push_back(render_view(scene, camera).image);
         draw_text(row.back(), 4, 4, std::to_string(f + 1), {255, 255, 255});
       }
       rows.push_back(std::move(row));
     }
     const auto frames = folder / (stem + "_frames.png");
-    write_png(frames, contact_sheet(rows, {"shortest path: " + metres(query.shortest.w_occ) + " without the target",
-                                           "visibility-aware path: " + metres(query.aware.w_occ) + " without the target"}));
+    write_png(
+        frames,
+        contact_sheet(
+            rows, {"shortest path: " + metres(query.shortest.w_occ) + " without the target",
+                   "visibility-aware path: " + metres(query.aware.w_occ) + " without the target"}));
     trial.pictures.push_back(std::filesystem::path("pictures") / top.filename());
     trial.pictures.push_back(std::filesystem::path("pictures") / frames.filename());
   }

@@ -1,10 +1,9 @@
 // sightline eval: report.md (tables laid out like the thesis's) and results.json.
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "evaluation_output.hpp"
@@ -42,7 +41,9 @@ std::string thesis_seconds(const ThesisFigures& f, const std::string& key) {
 }
 
 // The t-test rows are only meaningful when it is defined.
-std::string t_value(const PairedTTest& t, double v, int digits = 4) { return t.defined ? number(v, digits) : "n/a"; }
+std::string t_value(const PairedTTest& t, double v, int digits = 4) {
+  return t.defined ? number(v, digits) : "n/a";
+}
 
 void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult& t, bool dynamic) {
   const auto& f = t.thesis;
@@ -55,82 +56,109 @@ void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult
   }
   md << ". Query endpoints drawn from " << t.endpoint_candidates << " nodes.\n\n";
 
-  const std::string n = dynamic ? "n = " + std::to_string(t.tested) + " successful of " + std::to_string(t.queries.size())
+  const std::string n = dynamic ? "n = " + std::to_string(t.tested) + " successful of " +
+                                      std::to_string(t.queries.size())
                                 : "n = " + std::to_string(t.tested);
   const std::string aware = dynamic ? "Dynamic planner" : "Occlusion avoiding";
-  md << "| " << n << " | " << aware << " | Shortest path | Thesis: " << aware << " | Thesis: shortest path |\n"
+  md << "| " << n << " | " << aware << " | Shortest path | Thesis: " << aware
+     << " | Thesis: shortest path |\n"
      << "|---|---|---|---|---|\n"
-     << "| Length mean [rad] | " << number(t.aware_length.mean) << " | " << number(t.shortest_length.mean) << " | "
-     << thesis(f, "aware.length_mean") << " | " << thesis(f, "shortest.length_mean") << " |\n"
-     << "| Length S.D. | " << number(t.aware_length.sd) << " | " << number(t.shortest_length.sd) << " | "
-     << thesis(f, "aware.length_sd") << " | " << thesis(f, "shortest.length_sd") << " |\n"
-     << "| Penalty mean [m] | " << number(t.aware_penalty.mean) << " | " << number(t.shortest_penalty.mean) << " | "
-     << thesis(f, "aware.penalty_mean") << " | " << thesis(f, "shortest.penalty_mean") << " |\n"
-     << "| Penalty S.D. | " << number(t.aware_penalty.sd) << " | " << number(t.shortest_penalty.sd) << " | "
-     << thesis(f, "aware.penalty_sd") << " | " << thesis(f, "shortest.penalty_sd") << " |\n\n";
+     << "| Length mean [rad] | " << number(t.aware_length.mean) << " | "
+     << number(t.shortest_length.mean) << " | " << thesis(f, "aware.length_mean") << " | "
+     << thesis(f, "shortest.length_mean") << " |\n"
+     << "| Length S.D. | " << number(t.aware_length.sd) << " | " << number(t.shortest_length.sd)
+     << " | " << thesis(f, "aware.length_sd") << " | " << thesis(f, "shortest.length_sd") << " |\n"
+     << "| Penalty mean [m] | " << number(t.aware_penalty.mean) << " | "
+     << number(t.shortest_penalty.mean) << " | " << thesis(f, "aware.penalty_mean") << " | "
+     << thesis(f, "shortest.penalty_mean") << " |\n"
+     << "| Penalty S.D. | " << number(t.aware_penalty.sd) << " | " << number(t.shortest_penalty.sd)
+     << " | " << thesis(f, "aware.penalty_sd") << " | " << thesis(f, "shortest.penalty_sd")
+     << " |\n\n";
 
   const auto& test = t.test;
-  md << "| Paired t-test (shortest - " << (dynamic ? "dynamic" : "occlusion avoiding") << ") | ours | thesis |\n"
+  md << "| Paired t-test (shortest - " << (dynamic ? "dynamic" : "occlusion avoiding")
+     << ") | ours | thesis |\n"
      << "|---|---|---|\n"
-     << "| Difference mean [m] | " << number(test.difference.mean) << " | " << thesis(f, "difference_mean") << " |\n"
-     << "| Difference S.D. | " << number(test.difference.sd) << " | " << thesis(f, "difference_sd") << " |\n"
-     << "| T(df) | " << t_value(test, test.t) << " (" << (test.defined ? number(test.df) : "n/a") << ") | "
-     << thesis(f, "t") << (f.get("df") ? " (" + thesis(f, "df") + ")" : "") << " |\n"
-     << "| Tcrit, one-sided 0.05 | " << t_value(test, test.t_crit_one_sided) << " | " << thesis(f, "t_crit")
-     << " (as reported) |\n"
+     << "| Difference mean [m] | " << number(test.difference.mean) << " | "
+     << thesis(f, "difference_mean") << " |\n"
+     << "| Difference S.D. | " << number(test.difference.sd) << " | " << thesis(f, "difference_sd")
+     << " |\n"
+     << "| T(df) | " << t_value(test, test.t) << " (" << (test.defined ? number(test.df) : "n/a")
+     << ") | " << thesis(f, "t") << (f.get("df") ? " (" + thesis(f, "df") + ")" : "") << " |\n"
+     << "| Tcrit, one-sided 0.05 | " << t_value(test, test.t_crit_one_sided) << " | "
+     << thesis(f, "t_crit") << " (as reported) |\n"
      << "| Tcrit, two-sided 0.05 | " << t_value(test, test.t_crit_two_sided) << " | |\n"
      << "| p, one-sided | " << t_value(test, test.p_one_sided) << " | " << thesis(f, "p") << " |\n"
-     << "| 95% C.I. half-width [m] | " << t_value(test, test.ci95) << " | " << thesis(f, "ci95") << " |\n\n";
+     << "| 95% C.I. half-width [m] | " << t_value(test, test.ci95) << " | " << thesis(f, "ci95")
+     << " |\n\n";
   if (test.defined) {
-    md << (test.p_one_sided < 0.01 ? "The visibility-aware paths lose sight of the target over a significantly shorter "
-                                     "distance than the shortest paths (one-sided p < 0.01).\n\n"
-                                   : "The difference is not significant at p < 0.01.\n\n");
+    md << (test.p_one_sided < 0.01
+               ? "The visibility-aware paths lose sight of the target over a significantly shorter "
+                 "distance than the shortest paths (one-sided p < 0.01).\n\n"
+               : "The difference is not significant at p < 0.01.\n\n");
   }
 
   if (dynamic) {
     md << "| Outcomes | ours | thesis |\n|---|---|---|\n"
        << "| Queries | " << t.queries.size() << " | " << thesis(f, "queries") << " |\n"
-       << "| Success (psi <= psi_max) | " << t.success << " | " << thesis(f, "outcomes.success") << " |\n"
-       << "| Iteration limit | " << t.iteration_limit << " | " << thesis(f, "outcomes.iteration_limit") << " |\n"
-       << "| No candidates left | " << t.no_candidates << " | " << thesis(f, "outcomes.no_candidates") << " |\n"
+       << "| Success (psi <= psi_max) | " << t.success << " | " << thesis(f, "outcomes.success")
+       << " |\n"
+       << "| Iteration limit | " << t.iteration_limit << " | "
+       << thesis(f, "outcomes.iteration_limit") << " |\n"
+       << "| No candidates left | " << t.no_candidates << " | "
+       << thesis(f, "outcomes.no_candidates") << " |\n"
        << "| Mean iterations (successful) | " << number(t.aware_iterations.mean, 3) << " | "
        << thesis(f, "iterations_mean", 3) << " |\n"
        << "| Mean query time (successful) | " << seconds(t.aware_seconds.mean) << " | "
        << thesis_seconds(f, "query_s") << " |\n"
-       << "| Boundary built or updated | " << seconds(t.boundary_s) << " | " << thesis_seconds(f, "boundary_s")
-       << " |\n\n";
+       << "| Boundary built or updated | " << seconds(t.boundary_s) << " | "
+       << thesis_seconds(f, "boundary_s") << " |\n\n";
   } else {
     double query = 0.0;
     for (const auto& q : t.queries) query += q.aware.seconds;
     query /= static_cast<double>(std::max<std::size_t>(1, t.queries.size()));
     md << "| Computation | ours | thesis |\n|---|---|---|\n"
        << "| Roadmap edges | " << r.edges << " | " << thesis(f, "edges", 6) << " |\n"
-       << "| Total penalty computation | " << (t.weights_reused ? "cached" : seconds(t.weights_s)) << " | "
-       << thesis_seconds(f, "precompute_s") << " |\n"
+       << "| Total penalty computation | " << (t.weights_reused ? "cached" : seconds(t.weights_s))
+       << " | " << thesis_seconds(f, "precompute_s") << " |\n"
        << "| Mean penalty computation per edge | "
-       << (t.weights_reused || r.edges == 0 ? "cached" : seconds(t.weights_s / static_cast<double>(r.edges))) << " | "
-       << thesis_seconds(f, "per_edge_s") << " |\n"
-       << "| Mean query time | " << seconds(query) << " | " << thesis_seconds(f, "query_s") << " |\n\n";
+       << (t.weights_reused || r.edges == 0 ? "cached"
+                                            : seconds(t.weights_s / static_cast<double>(r.edges)))
+       << " | " << thesis_seconds(f, "per_edge_s") << " |\n"
+       << "| Mean query time | " << seconds(query) << " | " << thesis_seconds(f, "query_s")
+       << " |\n\n";
   }
-  for (const auto& p : t.pictures) md << "![" << p.filename().string() << "](" << p.generic_string() << ")\n\n";
+  for (const auto& p : t.pictures)
+    md << "![" << p.filename().string() << "](" << p.generic_string() << ")\n\n";
 }
 
 nlohmann::json path_json(const PathRecord& p) {
-  return {{"status", p.status}, {"nodes", p.nodes},   {"w_occ", p.w_occ},       {"w_dist", p.w_dist},
-          {"psi", p.psi},       {"iterations", p.iterations}, {"evaluated_edges", p.evaluated_edges},
+  return {{"status", p.status},
+          {"nodes", p.nodes},
+          {"w_occ", p.w_occ},
+          {"w_dist", p.w_dist},
+          {"psi", p.psi},
+          {"iterations", p.iterations},
+          {"evaluated_edges", p.evaluated_edges},
           {"seconds", p.seconds}};
 }
 
-nlohmann::json summary_json(const Summary& s) { return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}}; }
+nlohmann::json summary_json(const Summary& s) {
+  return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}};
+}
 
-nlohmann::json finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json finite(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 nlohmann::json results_json(const EvaluationResult& r) {
   nlohmann::json trials = nlohmann::json::array();
   for (const auto& t : r.trials) {
     nlohmann::json queries = nlohmann::json::array();
     for (const auto& q : t.queries) {
-      queries.push_back({{"start", q.start}, {"goal", q.goal}, {"shortest", path_json(q.shortest)},
+      queries.push_back({{"start", q.start},
+                         {"goal", q.goal},
+                         {"shortest", path_json(q.shortest)},
                          {"aware", path_json(q.aware)}});
     }
     const auto& test = t.test;
@@ -138,48 +166,79 @@ nlohmann::json results_json(const EvaluationResult& r) {
     thesis["table"] = t.thesis.table;
     nlohmann::json pictures = nlohmann::json::array();
     for (const auto& p : t.pictures) pictures.push_back(p.generic_string());
-    trials.push_back(
-        {{"name", t.name},
-         {"scene", {{"source", t.scene_source}, {"occluders", t.occluders}, {"triangles", t.occluder_triangles},
-                    {"boundary_polygons", t.boundary_polygons}, {"components_rebuilt", t.components_rebuilt},
-                    {"components_reused", t.components_reused}, {"scene_s", t.scene_s}, {"boundary_s", t.boundary_s}}},
-         {"endpoint_candidates", t.endpoint_candidates},
-         {"weights", {{"reused", t.weights_reused}, {"seconds", t.weights_s}}},
-         {"outcomes", {{"success", t.success}, {"iteration_limit", t.iteration_limit},
-                       {"no_candidates", t.no_candidates}, {"no_path", t.no_path}}},
-         {"tested", t.tested},
-         {"aware", {{"penalty", summary_json(t.aware_penalty)}, {"length", summary_json(t.aware_length)},
-                    {"iterations", summary_json(t.aware_iterations)}, {"seconds", summary_json(t.aware_seconds)}}},
-         {"shortest", {{"penalty", summary_json(t.shortest_penalty)}, {"length", summary_json(t.shortest_length)}}},
-         {"t_test", {{"defined", test.defined}, {"n", test.n}, {"difference", summary_json(test.difference)},
-                     {"t", finite(test.t)}, {"df", test.df}, {"t_crit_one_sided", test.t_crit_one_sided},
-                     {"t_crit_two_sided", test.t_crit_two_sided}, {"p_one_sided", test.p_one_sided},
-                     {"p_two_sided", test.p_two_sided}, {"ci95", test.ci95}}},
-         {"thesis", thesis},
-         {"pictures", pictures},
-         {"queries", queries}});
+    trials.push_back({{"name", t.name},
+                      {"scene",
+                       {{"source", t.scene_source},
+                        {"occluders", t.occluders},
+                        {"triangles", t.occluder_triangles},
+                        {"boundary_polygons", t.boundary_polygons},
+                        {"components_rebuilt", t.components_rebuilt},
+                        {"components_reused", t.components_reused},
+                        {"scene_s", t.scene_s},
+                        {"boundary_s", t.boundary_s}}},
+                      {"endpoint_candidates", t.endpoint_candidates},
+                      {"weights", {{"reused", t.weights_reused}, {"seconds", t.weights_s}}},
+                      {"outcomes",
+                       {{"success", t.success},
+                        {"iteration_limit", t.iteration_limit},
+                        {"no_candidates", t.no_candidates},
+                        {"no_path", t.no_path}}},
+                      {"tested", t.tested},
+                      {"aware",
+                       {{"penalty", summary_json(t.aware_penalty)},
+                        {"length", summary_json(t.aware_length)},
+                        {"iterations", summary_json(t.aware_iterations)},
+                        {"seconds", summary_json(t.aware_seconds)}}},
+                      {"shortest",
+                       {{"penalty", summary_json(t.shortest_penalty)},
+                        {"length", summary_json(t.shortest_length)}}},
+                      {"t_test",
+                       {{"defined", test.defined},
+                        {"n", test.n},
+                        {"difference", summary_json(test.difference)},
+                        {"t", finite(test.t)},
+                        {"df", test.df},
+                        {"t_crit_one_sided", test.t_crit_one_sided},
+                        {"t_crit_two_sided", test.t_crit_two_sided},
+                        {"p_one_sided", test.p_one_sided},
+                        {"p_two_sided", test.p_two_sided},
+                        {"ci95", test.ci95}}},
+                      {"thesis", thesis},
+                      {"pictures", pictures},
+                      {"queries", queries}});
   }
   return {{"name", r.name},
           {"title", r.title},
           {"dataset", r.dataset.generic_string()},
           {"quick", r.quick},
-          {"roadmap", {{"nodes", r.nodes}, {"edges", r.edges}, {"components", r.components},
-                       {"largest_component", r.largest_component}, {"k", r.k}, {"neighbours", r.neighbours},
-                       {"screen", r.screen}, {"reused", r.roadmap_reused}, {"seconds", r.roadmap_s}}},
+          {"roadmap",
+           {{"nodes", r.nodes},
+            {"edges", r.edges},
+            {"components", r.components},
+            {"largest_component", r.largest_component},
+            {"k", r.k},
+            {"neighbours", r.neighbours},
+            {"screen", r.screen},
+            {"reused", r.roadmap_reused},
+            {"seconds", r.roadmap_s}}},
           {"trials", trials},
           {"total_s", r.total_s}};
 }
 
 }  // namespace
 
-void write_outputs(EvaluationResult& r, const EvaluationOptions& options, OutputTransaction& outputs) {
+void write_outputs(EvaluationResult& r, const EvaluationOptions& options,
+                   OutputTransaction& outputs) {
   std::ostringstream md;
   md << "# " << r.title << "\n\n"
-     << "Dataset `" << r.dataset.generic_string() << "`" << (r.quick ? ", quick run (small roadmap, few queries)" : "")
-     << ". Roadmap: " << r.nodes << " nodes, " << r.edges << " edges, k = " << r.k << ", " << r.neighbours
-     << "-space neighbours, node screen " << r.screen << ", " << r.components << " components (largest "
-     << r.largest_component << " nodes); " << (r.roadmap_reused ? "loaded from the cache" : "built in " + seconds(r.roadmap_s))
-     << ". Penalties are the sensor's distance travelled without the target in sight [m]; lengths are joint-space "
+     << "Dataset `" << r.dataset.generic_string() << "`"
+     << (r.quick ? ", quick run (small roadmap, few queries)" : "") << ". Roadmap: " << r.nodes
+     << " nodes, " << r.edges << " edges, k = " << r.k << ", " << r.neighbours
+     << "-space neighbours, node screen " << r.screen << ", " << r.components
+     << " components (largest " << r.largest_component << " nodes); "
+     << (r.roadmap_reused ? "loaded from the cache" : "built in " + seconds(r.roadmap_s))
+     << ". Penalties are the sensor's distance travelled without the target in sight [m]; lengths "
+        "are joint-space "
         "[rad]. Whole run: "
      << seconds(r.total_s) << ".\n\n";
   for (const auto& t : r.trials) trial_tables(md, r, t, r.dynamic);

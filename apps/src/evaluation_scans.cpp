@@ -7,8 +7,8 @@
 
 namespace sightline::apps {
 
-std::vector<geometry::Occluder> occluders_from_scans(const std::vector<std::filesystem::path>& files,
-                                                     const Experiment::Perception& options) {
+std::vector<geometry::Occluder> occluders_from_scans(
+    const std::vector<std::filesystem::path>& files, const Experiment::Perception& options) {
   std::vector<perception::Scan> scans;
   for (const auto& f : files) {
     throw_if_interrupted();

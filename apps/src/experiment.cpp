@@ -58,7 +58,8 @@ class ExperimentReader : public internal::YamlReader {
   }
 
   // Flattens a mapping of numbers (nested one level) into "key" / "parent.key".
-  void figures(const YAML::Node& node, const std::string& prefix, const std::string& field, ThesisFigures& out) const {
+  void figures(const YAML::Node& node, const std::string& prefix, const std::string& field,
+               ThesisFigures& out) const {
     if (!node.IsMap()) fail(field, "expected a mapping", &node);
     for (const auto& entry : node) {
       const std::string key = text(entry.first, field);
@@ -79,17 +80,20 @@ class ExperimentReader : public internal::YamlReader {
         node, field,
         {"name", "occluders", "scans", "queries", "iterations", "seed", "endpoints", "thesis"});
     t.name = text(child(node, "name", field + ".name", true), field + ".name");
-    t.occluders = meshes(child(node, "occluders", field + ".occluders", true), field + ".occluders");
+    t.occluders =
+        meshes(child(node, "occluders", field + ".occluders", true), field + ".occluders");
     if (const auto scans = child(node, "scans", field + ".scans", false)) {
       if (!scans.IsSequence()) fail(field + ".scans", "expected a list of PCD files", &scans);
       for (const auto& [item, f] : items(scans, field + ".scans")) t.scans.push_back(file(item, f));
     }
-    if (const auto q = child(node, "queries", field + ".queries", false)) t.queries = count(q, field + ".queries");
+    if (const auto q = child(node, "queries", field + ".queries", false))
+      t.queries = count(q, field + ".queries");
     if (const auto it = child(node, "iterations", field + ".iterations", false)) {
       t.iterations = count(it, field + ".iterations");
     }
     if (const auto s = child(node, "seed", field + ".seed", false)) {
-      t.seed = static_cast<std::uint64_t>(integer(s, field + ".seed", 0, std::numeric_limits<long long>::max()));
+      t.seed = static_cast<std::uint64_t>(
+          integer(s, field + ".seed", 0, std::numeric_limits<long long>::max()));
     }
     if (const auto e = child(node, "endpoints", field + ".endpoints", false)) {
       const std::string v = text(e, field + ".endpoints");
@@ -132,29 +136,34 @@ class ExperimentReader : public internal::YamlReader {
     const auto k = child(r, "k", "roadmap.k", true);
     x.roadmap.k = count(k, "roadmap.k");
     if (x.roadmap.k >= x.roadmap.nodes) fail("roadmap.k", "must be less than roadmap.nodes", &k);
-    x.roadmap.neighbours = text(child(r, "neighbours", "roadmap.neighbours", true), "roadmap.neighbours");
-    if (x.roadmap.neighbours != "task" && x.roadmap.neighbours != "pose" && x.roadmap.neighbours != "joint") {
-      fail("roadmap.neighbours", "'" + x.roadmap.neighbours + "': expected task, pose or joint", &r);
+    x.roadmap.neighbours =
+        text(child(r, "neighbours", "roadmap.neighbours", true), "roadmap.neighbours");
+    if (x.roadmap.neighbours != "task" && x.roadmap.neighbours != "pose" &&
+        x.roadmap.neighbours != "joint") {
+      fail("roadmap.neighbours", "'" + x.roadmap.neighbours + "': expected task, pose or joint",
+           &r);
     }
     x.roadmap.screen = text(child(r, "screen", "roadmap.screen", true), "roadmap.screen");
     if (x.roadmap.screen != "fov" && x.roadmap.screen != "visible" && x.roadmap.screen != "none") {
       fail("roadmap.screen", "'" + x.roadmap.screen + "': expected fov, visible or none", &r);
     }
     if (const auto s = child(r, "seed", "roadmap.seed", false)) {
-      x.roadmap.seed = static_cast<std::uint64_t>(integer(s, "roadmap.seed", 0, std::numeric_limits<long long>::max()));
+      x.roadmap.seed = static_cast<std::uint64_t>(
+          integer(s, "roadmap.seed", 0, std::numeric_limits<long long>::max()));
     }
 
     const auto v = child(root, "visibility", "visibility", true);
     allow_only(v, "visibility", {"field_of_view", "epsilon", "merge", "lambda"});
-    x.visibility.field_of_view = boolean(child(v, "field_of_view", "visibility.field_of_view", true),
-                                         "visibility.field_of_view");
+    x.visibility.field_of_view = boolean(
+        child(v, "field_of_view", "visibility.field_of_view", true), "visibility.field_of_view");
     x.visibility.epsilon =
         positive(child(v, "epsilon", "visibility.epsilon", true), "visibility.epsilon");
     x.visibility.merge =
         non_negative(child(v, "merge", "visibility.merge", true), "visibility.merge");
     x.visibility.lambda =
         number(child(v, "lambda", "visibility.lambda", true), "visibility.lambda");
-    if (!(x.visibility.lambda >= 0.0 && x.visibility.lambda < 1.0)) fail("visibility.lambda", "must be in [0, 1)", &v);
+    if (!(x.visibility.lambda >= 0.0 && x.visibility.lambda < 1.0))
+      fail("visibility.lambda", "must be in [0, 1)", &v);
 
     const auto p = child(root, "planner", "planner", true);
     allow_only(p, "planner", {"kind", "psi_max"});
@@ -169,7 +178,8 @@ class ExperimentReader : public internal::YamlReader {
     }
 
     const auto trials = child(root, "trials", "trials", true);
-    if (!trials.IsSequence() || trials.size() == 0) fail("trials", "expected a list of trials", &trials);
+    if (!trials.IsSequence() || trials.size() == 0)
+      fail("trials", "expected a list of trials", &trials);
     for (const auto& [item, f] : items(trials, "trials")) x.trials.push_back(trial(item, f));
 
     if (const auto c = child(root, "perception", "perception", false)) {
@@ -190,7 +200,8 @@ class ExperimentReader : public internal::YamlReader {
       allow_only(q, "quick", {"nodes", "k", "queries"});
       if (const auto n = child(q, "nodes", "quick.nodes", false))
         x.quick.nodes = count(n, "quick.nodes");
-      if (const auto n = child(q, "queries", "quick.queries", false)) x.quick.queries = count(n, "quick.queries");
+      if (const auto n = child(q, "queries", "quick.queries", false))
+        x.quick.queries = count(n, "quick.queries");
       if (const auto quick_k = child(q, "k", "quick.k", false)) {
         x.quick.k = count(quick_k, "quick.k");
         if (x.quick.k >= x.quick.nodes) fail("quick.k", "must be less than quick.nodes", &quick_k);
@@ -234,7 +245,8 @@ void check_experiment_files(const Experiment& x) {
 
 Experiment read_experiment(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw FileError(path.string() + ": no such dataset folder or experiment file");
+  if (!std::filesystem::exists(path, ec))
+    throw FileError(path.string() + ": no such dataset folder or experiment file");
   const auto file = std::filesystem::is_directory(path, ec) ? path / "experiment.yaml" : path;
   return ExperimentReader(file).read();
 }

@@ -42,9 +42,11 @@ struct SceneOptions {
 };
 
 void add_scene_options(CLI::App& command, SceneOptions& o) {
-  command.add_option("--mesh", o.meshes, "Occluder mesh (OFF, PLY, OBJ or STL); repeat for several")
+  command
+      .add_option("--mesh", o.meshes, "Occluder mesh (OFF, PLY, OBJ or STL); repeat for several")
       ->required();
-  command.add_option("--target", o.targets, "Target point X,Y,Z [m]; repeat for several")->required();
+  command.add_option("--target", o.targets, "Target point X,Y,Z [m]; repeat for several")
+      ->required();
   command
       .add_option("--radius", o.radius, "Separating faces reach this far beyond the occluders [m]")
       ->check(kPositive)
@@ -55,7 +57,8 @@ void add_scene_options(CLI::App& command, SceneOptions& o) {
 void add_robot_files(CLI::App& command, apps::RobotArguments& robot) {
   command.add_option("--robot", robot.urdf, "Robot description (URDF)")->required();
   command.add_option("--mount", robot.mount, "Sensor mount (YAML, see the README)")->required();
-  command.add_option("--package", robot.packages, "Resolve package://NAME/ to DIR (NAME=DIR); repeat for several");
+  command.add_option("--package", robot.packages,
+                     "Resolve package://NAME/ to DIR (NAME=DIR); repeat for several");
 }
 
 void add_robot_options(CLI::App& command, apps::RobotArguments& robot, std::string& q) {
@@ -81,14 +84,17 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
   add_robot_files(command, a.robot);
   command.add_option("--roadmap", a.roadmap, "Roadmap file (sightline roadmap build)")->required();
   command.add_option("--mesh", a.meshes, "Occluder mesh; repeat for several (or --scene)");
-  command.add_option("--env", a.environment, "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
-  command.add_option("--scene", a.scene, "Scene folder (sightline scene build): occluders, obstacles, octree");
+  command.add_option("--env", a.environment,
+                     "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
+  command.add_option("--scene", a.scene,
+                     "Scene folder (sightline scene build): occluders, obstacles, octree");
   command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
   x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I")
                        ->check(whole_number(0, kMaxNode));
   x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J")
                       ->check(whole_number(0, kMaxNode));
-  command.add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
+  command
+      .add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
       ->excludes(x.start_option);
   command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
   command.add_option("--planner", a.planner, "static, dynamic or shortest")
@@ -106,7 +112,8 @@ void add_plan_options(CLI::App& command, apps::PlanArguments& a, PlanExtras& x) 
   command.add_option("--epsilon", a.epsilon, "Visibility sampling parameter [m]")
       ->check(kPositive)
       ->capture_default_str();
-  command.add_option("--fov", x.fov, "Field of view: on or off")->check(CLI::IsMember({"on", "off"}));
+  command.add_option("--fov", x.fov, "Field of view: on or off")
+      ->check(CLI::IsMember({"on", "off"}));
   command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
@@ -139,7 +146,8 @@ int main(int argc, char** argv) {
   auto* boundary = app.add_subcommand(
       "boundary", "Build the occlusion boundary of targets among occluder meshes");
   add_scene_options(*boundary, boundary_scene);
-  boundary->add_option("--out", boundary_out, "Write the boundary mesh (.ply with colours, .off, .obj, .stl)");
+  boundary->add_option("--out", boundary_out,
+                       "Write the boundary mesh (.ply with colours, .off, .obj, .stl)");
   boundary->add_flag("--json", boundary_json, "Print the counts as JSON");
 
   SceneOptions classify_scene;
@@ -161,9 +169,12 @@ int main(int argc, char** argv) {
   std::string unknown = "free";
   auto* check = app.add_subcommand("check", "Collision check of one configuration");
   add_robot_options(*check, check_args.robot, check_args.q);
-  check->add_option("--env", check_args.environment,
-                    "Obstacle mesh (OFF, PLY, OBJ, STL) or OctoMap octree (.bt); repeat for several");
-  check->add_option("--unknown", unknown, "The octree's unknown space inside its bounds: free or occupied")
+  check->add_option(
+      "--env", check_args.environment,
+      "Obstacle mesh (OFF, PLY, OBJ, STL) or OctoMap octree (.bt); repeat for several");
+  check
+      ->add_option("--unknown", unknown,
+                   "The octree's unknown space inside its bounds: free or occupied")
       ->check(CLI::IsMember({"free", "occupied"}))
       ->capture_default_str();
   check->add_flag("--json", check_args.json, "Print JSON");
@@ -174,8 +185,10 @@ int main(int argc, char** argv) {
   std::string build_unknown = "free";
   auto* build = roadmap->add_subcommand("build", "Sample, connect and save a roadmap");
   add_robot_files(*build, build_args.robot);
-  build->add_option("--env", build_args.environment, "Obstacle mesh or OctoMap octree (.bt); repeat for several");
-  build->add_option("--scene", build_args.scene, "Scene folder (sightline scene build): its objects and octree are obstacles");
+  build->add_option("--env", build_args.environment,
+                    "Obstacle mesh or OctoMap octree (.bt); repeat for several");
+  build->add_option("--scene", build_args.scene,
+                    "Scene folder (sightline scene build): its objects and octree are obstacles");
   build->add_option("--unknown", build_unknown, "The octree's unknown space: free or occupied")
       ->check(CLI::IsMember({"free", "occupied"}));
   build->add_option("--nodes", build_args.nodes, "Number of nodes")
@@ -196,7 +209,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fov", "visible", "none"}))
       ->capture_default_str();
   build->add_option("--target", build_args.target, "Target X,Y,Z for the screen [m]");
-  build->add_option("--require", build_args.required, "A node to add first, Q1,Q2,...; repeat for several");
+  build->add_option("--require", build_args.required,
+                    "A node to add first, Q1,Q2,...; repeat for several");
   build->add_option("--seed", build_args.seed, "Random seed")
       ->check(whole_number(0, kMaxSeed))
       ->capture_default_str();
@@ -213,14 +227,18 @@ int main(int argc, char** argv) {
 
   apps::MotionArguments motion_args;
   std::string fov = "on";
-  auto* motion = app.add_subcommand("motion", "Where one motion loses sight of the target, and its penalties");
+  auto* motion =
+      app.add_subcommand("motion", "Where one motion loses sight of the target, and its penalties");
   add_robot_files(*motion, motion_args.robot);
   motion->add_option("--mesh", motion_args.meshes, "Occluder mesh; repeat for several")->required();
   motion->add_option("--target", motion_args.target, "Target X,Y,Z [m]")->required();
   motion->add_option("--from", motion_args.from, "Start configuration Q1,Q2,...")->required();
   motion->add_option("--to", motion_args.to, "End configuration Q1,Q2,...")->required();
-  motion->add_option("--fov", fov, "Field of view segmentation: on or off")->check(CLI::IsMember({"on", "off"}));
-  motion->add_option("--evaluator", motion_args.evaluator, "adaptive (bisection) or dense (ray casts)")
+  motion->add_option("--fov", fov, "Field of view segmentation: on or off")
+      ->check(CLI::IsMember({"on", "off"}));
+  motion
+      ->add_option("--evaluator", motion_args.evaluator,
+                   "adaptive (bisection) or dense (ray casts)")
       ->check(CLI::IsMember({"adaptive", "dense"}))
       ->capture_default_str();
   motion->add_option("--bound", motion_args.bound, "Displacement bound: pose or worst")
@@ -236,33 +254,42 @@ int main(int argc, char** argv) {
 
   apps::PlanArguments plan_args;
   PlanExtras plan_extras;
-  auto* plan = app.add_subcommand("plan", "Plan a path that keeps the target in sight (or the shortest)");
+  auto* plan =
+      app.add_subcommand("plan", "Plan a path that keeps the target in sight (or the shortest)");
   add_plan_options(*plan, plan_args, plan_extras);
 
   apps::ReplanArguments replan_args;
   PlanExtras replan_extras;
   std::string save_roadmap, save_weights;
-  auto* replan = app.add_subcommand("replan", "The same query after the scene changed, re-using what the change did not reach");
+  auto* replan = app.add_subcommand(
+      "replan", "The same query after the scene changed, re-using what the change did not reach");
   add_plan_options(*replan, replan_args.plan, replan_extras);
-  replan->add_option("--changed-obstacle", replan_args.changed_obstacles,
-                     "An obstacle mesh that is new or moved (changed occluders count too); repeat for several");
+  replan->add_option(
+      "--changed-obstacle", replan_args.changed_obstacles,
+      "An obstacle mesh that is new or moved (changed occluders count too); repeat for several");
   replan->add_option("--save-roadmap", save_roadmap, "Write the updated roadmap here");
   replan->add_option("--save-weights", save_weights, "Write the updated edge weights here");
 
   apps::EvalArguments eval_args;
   std::size_t eval_queries = 0;
   bool no_pictures = false;
-  auto* eval = app.add_subcommand("eval", "Run the thesis's experiments on datasets: tables, t-tests, pictures");
-  eval->add_option("dataset", eval_args.datasets, "Dataset folder (with experiment.yaml); several allowed");
+  auto* eval = app.add_subcommand(
+      "eval", "Run the thesis's experiments on datasets: tables, t-tests, pictures");
+  eval->add_option("dataset", eval_args.datasets,
+                   "Dataset folder (with experiment.yaml); several allowed");
   eval->add_flag("--all", eval_args.all, "Every exp* dataset under --datasets");
-  eval->add_option("--datasets", eval_args.datasets_root, "Where --all looks")->capture_default_str();
-  eval->add_option("-o,--out", eval_args.out, "Report folder (several datasets: their parent; default out/NAME)");
+  eval->add_option("--datasets", eval_args.datasets_root, "Where --all looks")
+      ->capture_default_str();
+  eval->add_option("-o,--out", eval_args.out,
+                   "Report folder (several datasets: their parent; default out/NAME)");
   eval->add_option("--cache", eval_args.cache, "Roadmap and weights cache (default OUT/cache)");
   auto* queries_option =
       eval->add_option("--queries", eval_queries, "Queries per trial (default: the experiment's)")
           ->check(whole_number(1, geometry::kMaxCount));
-  eval->add_flag("--quick", eval_args.quick, "Small roadmaps and few queries (the experiments' quick settings)");
-  eval->add_flag("--ground-truth", eval_args.ground_truth, "Occluders from the dataset's meshes instead of its scans");
+  eval->add_flag("--quick", eval_args.quick,
+                 "Small roadmaps and few queries (the experiments' quick settings)");
+  eval->add_flag("--ground-truth", eval_args.ground_truth,
+                 "Occluders from the dataset's meshes instead of its scans");
   eval->add_flag("--no-pictures", no_pictures, "Skip the PNG pictures");
   eval->add_option("--threads", eval_args.threads, "Threads (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
@@ -322,7 +349,8 @@ int main(int argc, char** argv) {
       return apps::run_check(check_args, std::cout, std::cerr);
     }
     if (*classify) {
-      apps::ClassifyArguments a{to_scene(classify_scene), classify_points, std::nullopt, classify_json};
+      apps::ClassifyArguments a{to_scene(classify_scene), classify_points, std::nullopt,
+                                classify_json};
       if (!classify_out.empty()) a.out = classify_out;
       return apps::run_classify(a, std::cout, std::cerr);
     }

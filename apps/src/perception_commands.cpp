@@ -21,13 +21,13 @@
 #include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/scene_folder.hpp"
 #include "sightline/apps/text_input.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 #include "sightline/perception/scan.hpp"
 #include "sightline/perception/scene_build.hpp"
 #include "sightline/perception/scene_change.hpp"
 #include "sightline/perception/simulator.hpp"
-#include "sightline/geometry/atomic_file.hpp"
 #include "yaml_reader.hpp"
 
 namespace sightline::apps {
@@ -428,7 +428,8 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
   const auto scans = load_scans(scan_args);
   // In place (no -o) replaces the scene folder read above; --changes must lie outside both.
   const fs::path out_dir = args.out.value_or(args.scene);
-  check_outputs(scans, {args.config.value_or(fs::path())}, out_dir, {args.changes.value_or(fs::path())});
+  check_outputs(scans, {args.config.value_or(fs::path())}, out_dir,
+                {args.changes.value_or(fs::path())});
   if (args.changes) check_outputs_distinct({args.scene}, {*args.changes});
   config.options.cancelled = interrupted;
   const auto built =
@@ -542,8 +543,8 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out, std::o
     list("unchanged", change.unchanged);
     out << "octree regions changed: " << change.changed_regions_W.size() << " ("
         << change.changed_voxels << " voxels)\n";
-    out << "wrote " << out_dir.string()
-        << (args.changes ? " and " + args.changes->string() : "") << '\n';
+    out << "wrote " << out_dir.string() << (args.changes ? " and " + args.changes->string() : "")
+        << '\n';
   }
   return 0;
 }

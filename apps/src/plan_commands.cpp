@@ -12,24 +12,26 @@
 #include "sightline/apps/interrupt.hpp"
 #include "sightline/apps/robot_files.hpp"
 #include "sightline/apps/text_input.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/planning/edge_weights.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
 #include "sightline/planning/roadmap.hpp"
-#include "sightline/geometry/atomic_file.hpp"
 
 namespace sightline::apps {
 namespace {
 
 using internal::configuration;
-using internal::LoadedRobot;
 using internal::load_robot;
+using internal::LoadedRobot;
 using internal::occluder_meshes;
 using internal::to_json;
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 planning::MotionVisibilityOptions motion_options(const PlanArguments& args) {
   planning::MotionVisibilityOptions motion;
@@ -53,15 +55,18 @@ planning::WeighOptions weigh_options(const PlanArguments& args, std::ostream& di
 }
 
 std::filesystem::path weights_file(const PlanArguments& args) {
-  return args.weights.empty() ? std::filesystem::path(args.roadmap.string() + ".weights") : args.weights;
+  return args.weights.empty() ? std::filesystem::path(args.roadmap.string() + ".weights")
+                              : args.weights;
 }
 
 // The files plan and replan read (the weights file aside).
-std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args, const LoadedRobot& robot) {
+std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args,
+                                               const LoadedRobot& robot) {
   auto inputs = internal::robot_inputs(args.robot, robot);
   inputs.push_back(args.roadmap);
   inputs.push_back(args.scene);
-  for (const auto* list : {&args.meshes, &args.environment}) inputs.insert(inputs.end(), list->begin(), list->end());
+  for (const auto* list : {&args.meshes, &args.environment})
+    inputs.insert(inputs.end(), list->begin(), list->end());
   return inputs;
 }
 
@@ -94,16 +99,19 @@ std::uint32_t query_node(planning::Roadmap& roadmap, const LoadedRobot& robot,
                          const std::string& what) {
   check_endpoint(roadmap, robot, node, q_text, what);
   // A node too is checked in the scene now: after a change it may collide (an isolated node).
-  const Eigen::VectorXd q = node ? roadmap.nodes()[*node].q : configuration(robot.model, q_text, "--" + what);
+  const Eigen::VectorXd q =
+      node ? roadmap.nodes()[*node].q : configuration(robot.model, q_text, "--" + what);
   const auto contact = checker.check(q);
   if (contact.collision) {
     const std::string given = node ? "-node " + std::to_string(*node) : " '" + q_text + "'";
-    throw InputError("--" + what + given + " is in collision: " + contact.first + " touches " + contact.second);
+    throw InputError("--" + what + given + " is in collision: " + contact.first + " touches " +
+                     contact.second);
   }
   if (node) return *node;
-  const auto connections =
-      planning::connect_configuration(roadmap, robot.model, checker, q, std::max<std::size_t>(roadmap.parameters().k, 1));
-  if (connections.empty()) throw InputError("--" + what + " '" + q_text + "': no collision-free motion into the roadmap");
+  const auto connections = planning::connect_configuration(
+      roadmap, robot.model, checker, q, std::max<std::size_t>(roadmap.parameters().k, 1));
+  if (connections.empty())
+    throw InputError("--" + what + " '" + q_text + "': no collision-free motion into the roadmap");
   roadmap = planning::with_node(roadmap, robot.model, q, connections);
   return static_cast<std::uint32_t>(roadmap.nodes().size() - 1);
 }
@@ -131,19 +139,24 @@ struct Answer {
 };
 
 // Connects start and goal, extends the weights (if any) to the new edges, and plans.
-Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<planning::MotionVisibility>* weights) {
+Answer answer(const Query& query, planning::Roadmap roadmap,
+              std::vector<planning::MotionVisibility>* weights) {
   const auto& args = query.args;
   const auto begin = Clock::now();
-  const std::uint32_t start = query_node(roadmap, query.robot, query.checker, args.start_node, args.start, "start");
-  const std::uint32_t goal = query_node(roadmap, query.robot, query.checker, args.goal_node, args.goal, "goal");
+  const std::uint32_t start =
+      query_node(roadmap, query.robot, query.checker, args.start_node, args.start, "start");
+  const std::uint32_t goal =
+      query_node(roadmap, query.robot, query.checker, args.goal_node, args.goal, "goal");
   const planning::WeighOptions options = weigh_options(args, query.diagnostics);
   std::size_t evaluated = 0;  // edges whose visibility this call evaluated
   if (weights && weights->size() < roadmap.edges().size()) {
     std::vector<std::uint32_t> added;
-    for (auto e = static_cast<std::uint32_t>(weights->size()); e < roadmap.edges().size(); ++e) added.push_back(e);
+    for (auto e = static_cast<std::uint32_t>(weights->size()); e < roadmap.edges().size(); ++e)
+      added.push_back(e);
     planning::WeighOptions quiet = options;
     quiet.progress = nullptr;
-    for (auto& m : planning::weigh_edges(roadmap, query.robot.model, query.visibility, quiet, added)) {
+    for (auto& m :
+         planning::weigh_edges(roadmap, query.robot.model, query.visibility, quiet, added)) {
       weights->push_back(std::move(m));
     }
     evaluated = added.size();
@@ -161,10 +174,12 @@ Answer answer(const Query& query, planning::Roadmap roadmap, std::vector<plannin
     a.path.evaluated_edges = evaluated;
   } else if (args.planner == "shortest") {
     if (weights) {
-      a.path = planning::static_plan(roadmap, *weights, start, goal, planning::PathCriterion::joint_length);
+      a.path = planning::static_plan(roadmap, *weights, start, goal,
+                                     planning::PathCriterion::joint_length);
       a.path.evaluated_edges = evaluated;
     } else {
-      a.path = planning::shortest_plan(roadmap, query.robot.model, query.visibility, start, goal, options);
+      a.path = planning::shortest_plan(roadmap, query.robot.model, query.visibility, start, goal,
+                                       options);
     }
   } else {
     throw InputError("--planner '" + args.planner + "': expected static, dynamic or shortest");
@@ -183,7 +198,8 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
   const auto& path = a.path;
   nlohmann::json joint_names = nlohmann::json::array();
   for (const auto& j : robot.joints()) joint_names.push_back(j.name);
-  nlohmann::json waypoints = nlohmann::json::array(), edges = nlohmann::json::array(), samples = nlohmann::json::array();
+  nlohmann::json waypoints = nlohmann::json::array(), edges = nlohmann::json::array(),
+                 samples = nlohmann::json::array();
   for (std::uint32_t n : path.nodes) {
     const auto& q = a.roadmap.nodes()[n].q;
     waypoints.push_back(std::vector<double>(q.data(), q.data() + q.size()));
@@ -191,33 +207,41 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
   constexpr double kStep = 0.01;  // [rad or m] largest joint change between trajectory samples
   for (std::size_t i = 0; i < path.motions.size(); ++i) {
     const auto& m = path.motions[i];
-    edges.push_back({{"from", path.nodes[i]}, {"to", path.nodes[i + 1]}, {"w_occ", m.w_occ}, {"w_dist", m.w_dist},
-                     {"longest_loss", m.longest_loss}, {"segments", internal::segments_json(m)}});
+    edges.push_back({{"from", path.nodes[i]},
+                     {"to", path.nodes[i + 1]},
+                     {"w_occ", m.w_occ},
+                     {"w_dist", m.w_dist},
+                     {"longest_loss", m.longest_loss},
+                     {"segments", internal::segments_json(m)}});
     const auto& qa = a.roadmap.nodes()[path.nodes[i]].q;
     const Eigen::VectorXd qb = robot.nearest_equivalent(qa, a.roadmap.nodes()[path.nodes[i + 1]].q);
-    const auto steps = std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kStep)));
+    const auto steps =
+        std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kStep)));
     for (long k = i == 0 ? 0 : 1; k <= steps; ++k) {
       const double tau = static_cast<double>(k) / static_cast<double>(steps);
       const Eigen::VectorXd q = (1 - tau) * qa + tau * qb;
-      samples.push_back({{"edge", i}, {"tau", tau}, {"positions", std::vector<double>(q.data(), q.data() + q.size())},
+      samples.push_back({{"edge", i},
+                         {"tau", tau},
+                         {"positions", std::vector<double>(q.data(), q.data() + q.size())},
                          {"label", label_at(m, tau)}});
     }
   }
-  nlohmann::json result{{"status", std::string(planning::to_string(path.status))},
-                        {"planner", args.planner},
-                        {"roadmap", args.roadmap.string()},
-                        {"target", to_json(query.visibility.target_W)},
-                        {"nodes", path.nodes},
-                        {"waypoints", waypoints},
-                        {"w_occ", path.w_occ},
-                        {"w_dist", path.w_dist},
-                        {"weight", path.weight},
-                        {"psi", path.psi},
-                        {"iterations", path.iterations},
-                        {"evaluated_edges", path.evaluated_edges},
-                        {"query_s", a.seconds},
-                        {"edges", edges},
-                        {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
+  nlohmann::json result{
+      {"status", std::string(planning::to_string(path.status))},
+      {"planner", args.planner},
+      {"roadmap", args.roadmap.string()},
+      {"target", to_json(query.visibility.target_W)},
+      {"nodes", path.nodes},
+      {"waypoints", waypoints},
+      {"w_occ", path.w_occ},
+      {"w_dist", path.w_dist},
+      {"weight", path.weight},
+      {"psi", path.psi},
+      {"iterations", path.iterations},
+      {"evaluated_edges", path.evaluated_edges},
+      {"query_s", a.seconds},
+      {"edges", edges},
+      {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
   for (auto& [key, value] : extra.items()) result[key] = value;
   outputs.write(args.out, [&](std::ostream& os) {
     os << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
@@ -228,14 +252,16 @@ int write_answer(const Query& query, const Answer& a, nlohmann::json extra,
     result.erase("edges");
     out << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
-    out << args.planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size() << " nodes, w_occ "
-        << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi << " m, " << path.evaluated_edges
-        << " edges evaluated, " << a.seconds << " s\nwrote " << args.out.string() << '\n';
+    out << args.planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size()
+        << " nodes, w_occ " << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi
+        << " m, " << path.evaluated_edges << " edges evaluated, " << a.seconds << " s\nwrote "
+        << args.out.string() << '\n';
   }
   if (path.status != planning::PlanStatus::no_path) return 0;
   // An answer, not an error: the path file says so too; one line for whoever reads the terminal.
-  diagnostics << "sightline: no path: start and goal are in different components of the roadmap (wrote "
-              << args.out.string() << ")\n";
+  diagnostics
+      << "sightline: no path: start and goal are in different components of the roadmap (wrote "
+      << args.out.string() << ")\n";
   return 1;
 }
 
@@ -246,11 +272,15 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const planning::Environment env = internal::environment_of(args.environment, args.scene);
   const planning::Roadmap roadmap =
       planning::load_roadmap(args.roadmap, robot.model, env, planning::SceneMatch::same);
-  internal::check_file_outputs(plan_inputs(args, robot), {args.out, args.no_cache ? std::filesystem::path() : weights_file(args)});
+  internal::check_file_outputs(
+      plan_inputs(args, robot),
+      {args.out, args.no_cache ? std::filesystem::path() : weights_file(args)});
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   check_query(args, roadmap, robot);
-  const std::vector<geometry::Occluder> occluders = internal::occluders_of(args.meshes, args.scene, diagnostics);
-  const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
+  const std::vector<geometry::Occluder> occluders =
+      internal::occluders_of(args.meshes, args.scene, diagnostics);
+  const planning::CollisionChecker checker(robot.model, env,
+                                           {.allowed_pairs = robot.mount.allowed_collisions});
   const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
   const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};
@@ -267,13 +297,15 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
       weights = std::move(cached);
       cache = {{"file", file.string()}, {"reused", true}, {"seconds", 0.0}};
     } else {
-      diagnostics << "note: " << file.string() << " is for another scene, target or options; weighing again\n";
+      diagnostics << "note: " << file.string()
+                  << " is for another scene, target or options; weighing again\n";
     }
   }
   if (args.planner == "static" && !weights) {
     const auto begin = Clock::now();
-    weights = planning::EdgeWeights{planning::roadmap_digest(roadmap), target, motion_options(args), occluders,
-                                    planning::weigh_edges(roadmap, robot.model, visibility, weigh_options(args, diagnostics))};
+    weights = planning::EdgeWeights{
+        planning::roadmap_digest(roadmap), target, motion_options(args), occluders,
+        planning::weigh_edges(roadmap, robot.model, visibility, weigh_options(args, diagnostics))};
     if (!args.no_cache) {
       outputs.write_to(file, [&](const std::filesystem::path& staged) {
         planning::save_edge_weights(staged, *weights);
@@ -283,7 +315,8 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
              {"reused", false},
              {"seconds", seconds_since(begin)}};
   }
-  const std::size_t weighed_now = weights && !cache["reused"].get<bool>() ? weights->edges.size() : 0;
+  const std::size_t weighed_now =
+      weights && !cache["reused"].get<bool>() ? weights->edges.size() : 0;
   Answer a = answer(query, roadmap, weights ? &weights->edges : nullptr);
   a.path.evaluated_edges += weighed_now;
   return write_answer(query, a, {{"weights", cache}}, outputs, out, diagnostics);
@@ -295,23 +328,28 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   auto inputs = plan_inputs(plan, robot);
   inputs.push_back(weights_file(plan));
   inputs.insert(inputs.end(), args.changed_obstacles.begin(), args.changed_obstacles.end());
-  internal::check_file_outputs(inputs, {plan.out, args.save_roadmap.value_or(std::filesystem::path()),
-                                        args.save_weights.value_or(std::filesystem::path())});
+  internal::check_file_outputs(inputs,
+                               {plan.out, args.save_roadmap.value_or(std::filesystem::path()),
+                                args.save_weights.value_or(std::filesystem::path())});
   const planning::Environment env = internal::environment_of(plan.environment, plan.scene);
-  // For this robot; the obstacles of the scene now that it was not checked against are checked below.
+  // For this robot; the obstacles of the scene now that it was not checked against are checked
+  // below.
   const planning::Roadmap before = planning::load_roadmap(plan.roadmap, robot.model);
   const auto file = weights_file(plan);
   if (!std::filesystem::exists(file)) {
-    throw InputError(file.string() + ": no such file; replan needs the edge weights of the scene before the change "
+    throw InputError(file.string() +
+                     ": no such file; replan needs the edge weights of the scene before the change "
                      "(run sightline plan --planner static first)");
   }
   const planning::EdgeWeights weights = planning::load_edge_weights(file);
   const Eigen::Vector3d target = parse_point(plan.target, "--target");
   check_query(plan, before, robot);
   if (target != weights.target_W) {
-    throw InputError("--target differs from the target of " + file.string() + "; plan from scratch for a new target");
+    throw InputError("--target differs from the target of " + file.string() +
+                     "; plan from scratch for a new target");
   }
-  const std::vector<geometry::Occluder> after = internal::occluders_of(plan.meshes, plan.scene, diagnostics);
+  const std::vector<geometry::Occluder> after =
+      internal::occluders_of(plan.meshes, plan.scene, diagnostics);
 
   // The boundary of the scene before, updated in place: only changed occluders are rebuilt.
   auto begin = Clock::now();
@@ -327,7 +365,8 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
     if (o.id.rfind("after:", 0) == 0) changed_env.meshes.push_back(o);
   }
   if (!args.changed_obstacles.empty()) {
-    for (auto& o : occluder_meshes(args.changed_obstacles, diagnostics)) changed_env.meshes.push_back(std::move(o));
+    for (auto& o : occluder_meshes(args.changed_obstacles, diagnostics))
+      changed_env.meshes.push_back(std::move(o));
   }
   std::unique_ptr<planning::CollisionChecker> obstacles;
   if (!changed_env.meshes.empty() || changed_env.octree) {
@@ -337,11 +376,12 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
     obstacles = std::make_unique<planning::CollisionChecker>(robot.model, changed_env, options);
   }
   planning::SceneUpdate update =
-      planning::update_for_scene_change(before, weights, robot.model, after, boundary, obstacles.get(),
-                                        weigh_options(plan, diagnostics));
+      planning::update_for_scene_change(before, weights, robot.model, after, boundary,
+                                        obstacles.get(), weigh_options(plan, diagnostics));
   // The updated roadmap records what it is now checked against: every obstacle of the scene now.
   update.roadmap = planning::rechecked(update.roadmap, env, changed_env);
-  planning::check_scene(update.roadmap, robot.model, env, planning::SceneMatch::same, plan.roadmap.string());
+  planning::check_scene(update.roadmap, robot.model, env, planning::SceneMatch::same,
+                        plan.roadmap.string());
   update.weights.roadmap_digest = planning::roadmap_digest(update.roadmap);
   OutputTransaction outputs;
   if (args.save_roadmap) {
@@ -357,24 +397,39 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
 
   const auto& s = update.stats;
   const std::size_t components = boundary.components().size();
-  const nlohmann::json report{
-      {"occluders", {{"added", changes.added}, {"moved", changes.moved}, {"removed", changes.removed},
-                     {"unchanged", changes.unchanged}}},
-      {"boundary", {{"components_rebuilt", rebuilt}, {"components_reused", components - rebuilt}, {"seconds", boundary_s}}},
-      {"roadmap", {{"edges_before", s.edges_before}, {"edges_invalidated", s.edges_invalidated},
-                   {"nodes_isolated", s.nodes_isolated}, {"seconds", s.collision_s}}},
-      {"weights", {{"reweighed", s.edges_reweighed}, {"reused", s.edges_reused}, {"screen_seconds", s.screen_s},
-                   {"weigh_seconds", s.weigh_s}}}};
+  const nlohmann::json report{{"occluders",
+                               {{"added", changes.added},
+                                {"moved", changes.moved},
+                                {"removed", changes.removed},
+                                {"unchanged", changes.unchanged}}},
+                              {"boundary",
+                               {{"components_rebuilt", rebuilt},
+                                {"components_reused", components - rebuilt},
+                                {"seconds", boundary_s}}},
+                              {"roadmap",
+                               {{"edges_before", s.edges_before},
+                                {"edges_invalidated", s.edges_invalidated},
+                                {"nodes_isolated", s.nodes_isolated},
+                                {"seconds", s.collision_s}}},
+                              {"weights",
+                               {{"reweighed", s.edges_reweighed},
+                                {"reused", s.edges_reused},
+                                {"screen_seconds", s.screen_s},
+                                {"weigh_seconds", s.weigh_s}}}};
   if (!plan.json) {
-    out << "scene change: " << changes.added.size() << " occluders added, " << changes.moved.size() << " moved, "
-        << changes.removed.size() << " removed, " << changes.unchanged.size() << " unchanged\n"
-        << "boundary: " << rebuilt << " components rebuilt, " << components - rebuilt << " reused (" << boundary_s
-        << " s)\nroadmap: " << s.edges_invalidated << " of " << s.edges_before << " edges now collide ("
-        << s.nodes_isolated << " nodes isolated)\nweights: " << s.edges_reweighed << " edges re-weighed, "
-        << s.edges_reused << " reused (screen " << s.screen_s << " s, weighing " << s.weigh_s << " s)\n";
+    out << "scene change: " << changes.added.size() << " occluders added, " << changes.moved.size()
+        << " moved, " << changes.removed.size() << " removed, " << changes.unchanged.size()
+        << " unchanged\n"
+        << "boundary: " << rebuilt << " components rebuilt, " << components - rebuilt << " reused ("
+        << boundary_s << " s)\nroadmap: " << s.edges_invalidated << " of " << s.edges_before
+        << " edges now collide (" << s.nodes_isolated
+        << " nodes isolated)\nweights: " << s.edges_reweighed << " edges re-weighed, "
+        << s.edges_reused << " reused (screen " << s.screen_s << " s, weighing " << s.weigh_s
+        << " s)\n";
   }
 
-  const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
+  const planning::CollisionChecker checker(robot.model, env,
+                                           {.allowed_pairs = robot.mount.allowed_collisions});
   const geometry::LineOfSightOracle oracle(after);
   const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};
   const Query query{plan, robot, checker, visibility, diagnostics};

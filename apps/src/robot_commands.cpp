@@ -29,7 +29,8 @@ using internal::to_json;
 
 nlohmann::json pose_json(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond r(X.linear());
-  return {{"position", to_json(X.translation())}, {"quaternion_wxyz", {r.w(), r.x(), r.y(), r.z()}}};
+  return {{"position", to_json(X.translation())},
+          {"quaternion_wxyz", {r.w(), r.x(), r.y(), r.z()}}};
 }
 
 }  // namespace
@@ -42,7 +43,8 @@ int run_fk(const FkArguments& args, std::ostream& out, std::ostream& diagnostics
   robot.model.link_poses(q, X_WL);
   if (args.json) {
     nlohmann::json links = nlohmann::json::object();
-    for (std::size_t k = 0; k < X_WL.size(); ++k) links[robot.model.links()[k].name] = pose_json(X_WL[k]);
+    for (std::size_t k = 0; k < X_WL.size(); ++k)
+      links[robot.model.links()[k].name] = pose_json(X_WL[k]);
     nlohmann::json joints = nlohmann::json::array();
     for (const auto& j : robot.model.joints()) joints.push_back(j.name);
     out << nlohmann::json{{"robot", robot.model.name()},
@@ -57,11 +59,12 @@ int run_fk(const FkArguments& args, std::ostream& out, std::ostream& diagnostics
   }
   auto line = [&](const std::string& name, const Eigen::Isometry3d& X) {
     const Eigen::Quaterniond r(X.linear());
-    out << name << ": position " << X.translation().transpose() << "  quaternion (w x y z) " << r.w() << ' '
-        << r.x() << ' ' << r.y() << ' ' << r.z() << '\n';
+    out << name << ": position " << X.translation().transpose() << "  quaternion (w x y z) "
+        << r.w() << ' ' << r.x() << ' ' << r.y() << ' ' << r.z() << '\n';
   };
   line("sensor", X_WS);
-  for (std::size_t k = 0; k < X_WL.size(); ++k) line("link " + robot.model.links()[k].name, X_WL[k]);
+  for (std::size_t k = 0; k < X_WL.size(); ++k)
+    line("link " + robot.model.links()[k].name, X_WL[k]);
   return 0;
 }
 
@@ -97,7 +100,11 @@ nlohmann::json stats_json(const planning::RoadmapStats& s) {
           {"edges", s.edges},
           {"components", s.components},
           {"largest_component", s.largest_component},
-          {"degree", {{"min", s.min_degree}, {"mean", s.mean_degree}, {"max", s.max_degree}, {"histogram", s.degree_histogram}}}};
+          {"degree",
+           {{"min", s.min_degree},
+            {"mean", s.mean_degree},
+            {"max", s.max_degree},
+            {"histogram", s.degree_histogram}}}};
 }
 
 nlohmann::json parameters_json(const planning::RoadmapParameters& p) {
@@ -112,13 +119,14 @@ nlohmann::json parameters_json(const planning::RoadmapParameters& p) {
 void print_structure(std::ostream& out, const planning::RoadmapStats& s) {
   out << "nodes: " << s.nodes << ", edges: " << s.edges << ", components: " << s.components
       << " (largest " << s.largest_component << " nodes)\n"
-      << "degree: min " << s.min_degree << ", mean " << std::fixed << std::setprecision(2) << s.mean_degree
-      << std::defaultfloat << ", max " << s.max_degree << '\n';
+      << "degree: min " << s.min_degree << ", mean " << std::fixed << std::setprecision(2)
+      << s.mean_degree << std::defaultfloat << ", max " << s.max_degree << '\n';
 }
 
 }  // namespace
 
-int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std::ostream& diagnostics) {
+int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
+                      std::ostream& diagnostics) {
   const auto robot = load_robot(args.robot, diagnostics);
   auto inputs = internal::robot_inputs(args.robot, robot);
   inputs.insert(inputs.end(), args.environment.begin(), args.environment.end());
@@ -139,7 +147,8 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
   options.parameters.orientation_weight = args.orientation_weight;
   options.parameters.seed = args.seed;
   options.threads = args.threads;
-  for (const auto& q : args.required) options.required.push_back(configuration(robot.model, q, "--require"));
+  for (const auto& q : args.required)
+    options.required.push_back(configuration(robot.model, q, "--require"));
 
   planning::NodeScreen screen;
   std::optional<geometry::OcclusionBoundary> boundary;
@@ -147,7 +156,8 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     if (args.target.empty()) throw InputError("--screen " + args.screen + " needs --target X,Y,Z");
     const Eigen::Vector3d target = parse_point(args.target, "--target");
     std::ostringstream what;
-    what << args.screen << " of target (" << target.x() << ", " << target.y() << ", " << target.z() << ")";
+    what << args.screen << " of target (" << target.x() << ", " << target.y() << ", " << target.z()
+         << ")";
     options.parameters.screen = what.str();
     if (args.screen == "fov") {
       screen = planning::target_in_view(robot.model, target);
@@ -165,7 +175,8 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     if (show) line.update(stage, done, total);
   };
   options.cancelled = interrupted;
-  const planning::CollisionChecker checker(robot.model, env, {.allowed_pairs = robot.mount.allowed_collisions});
+  const planning::CollisionChecker checker(robot.model, env,
+                                           {.allowed_pairs = robot.mount.allowed_collisions});
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
   planning::save_roadmap(args.out, result.roadmap);
   const auto& s = result.stats;
@@ -173,7 +184,9 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     nlohmann::json j = stats_json(s);
     j["parameters"] = parameters_json(result.roadmap.parameters());
     j["output"] = args.out.string();
-    j["samples"] = {{"drawn", s.samples}, {"in_collision", s.rejected_collision}, {"screened_out", s.rejected_screen}};
+    j["samples"] = {{"drawn", s.samples},
+                    {"in_collision", s.rejected_collision},
+                    {"screened_out", s.rejected_screen}};
     j["candidate_edges"] = s.candidate_edges;
     j["rejected_edges"] = s.rejected_edges;
     j["time_s"] = {{"sampling", s.sampling_s},
@@ -184,10 +197,12 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std:
     return 0;
   }
   print_structure(out, s);
-  out << "samples: " << s.samples << " (" << s.rejected_collision << " in collision, " << s.rejected_screen
-      << " screened out); candidate edges: " << s.candidate_edges << " (" << s.rejected_edges << " in collision)\n"
-      << "time: sampling " << s.sampling_s << " s, neighbours " << s.neighbours_s << " s, collision " << s.collision_s
-      << " s, total " << s.total_s << " s\nwrote " << args.out.string() << '\n';
+  out << "samples: " << s.samples << " (" << s.rejected_collision << " in collision, "
+      << s.rejected_screen << " screened out); candidate edges: " << s.candidate_edges << " ("
+      << s.rejected_edges << " in collision)\n"
+      << "time: sampling " << s.sampling_s << " s, neighbours " << s.neighbours_s
+      << " s, collision " << s.collision_s << " s, total " << s.total_s << " s\nwrote "
+      << args.out.string() << '\n';
   return 0;
 }
 
@@ -199,14 +214,15 @@ int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out) {
     nlohmann::json j = stats_json(s);
     j["parameters"] = parameters_json(p);
     char fingerprint[17];
-    std::snprintf(fingerprint, sizeof fingerprint, "%016llx", static_cast<unsigned long long>(roadmap.fingerprint()));
+    std::snprintf(fingerprint, sizeof fingerprint, "%016llx",
+                  static_cast<unsigned long long>(roadmap.fingerprint()));
     j["fingerprint"] = fingerprint;
     j["dof"] = roadmap.nodes().empty() ? 0 : roadmap.nodes()[0].q.size();
     out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return 0;
   }
-  out << args.file.string() << ": k " << p.k << ", neighbours " << planning::to_string(p.metric) << ", seed " << p.seed
-      << ", screen " << p.screen << '\n';
+  out << args.file.string() << ": k " << p.k << ", neighbours " << planning::to_string(p.metric)
+      << ", seed " << p.seed << ", screen " << p.screen << '\n';
   print_structure(out, s);
   return 0;
 }
@@ -214,26 +230,30 @@ int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out) {
 int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const auto robot = load_robot(args.robot, diagnostics);
   const Eigen::VectorXd qa = configuration(robot.model, args.from, "--from");
-  const Eigen::VectorXd qb = robot.model.nearest_equivalent(qa, configuration(robot.model, args.to, "--to"));
+  const Eigen::VectorXd qb =
+      robot.model.nearest_equivalent(qa, configuration(robot.model, args.to, "--to"));
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   const std::vector<geometry::Occluder> occluders = occluder_meshes(args.meshes, diagnostics);
   const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
   planning::MotionVisibilityOptions options;
-  options.evaluator = args.evaluator == "dense" ? planning::MotionVisibilityOptions::Evaluator::dense
-                                                : planning::MotionVisibilityOptions::Evaluator::adaptive;
+  options.evaluator = args.evaluator == "dense"
+                          ? planning::MotionVisibilityOptions::Evaluator::dense
+                          : planning::MotionVisibilityOptions::Evaluator::adaptive;
   options.bound = args.bound == "worst" ? planning::MotionVisibilityOptions::Bound::worst_case
                                         : planning::MotionVisibilityOptions::Bound::pose_aware;
   options.field_of_view = args.field_of_view;
   options.epsilon = args.epsilon;
   options.lambda = args.lambda;
-  const auto mv = planning::evaluate_motion(robot.model, {&boundary, &oracle, 0, target}, qa, qb, options);
+  const auto mv =
+      planning::evaluate_motion(robot.model, {&boundary, &oracle, 0, target}, qa, qb, options);
   auto kind = [](planning::VisibilityCrossing::Kind k) {
     return k == planning::VisibilityCrossing::Kind::occlusion ? "occlusion" : "field_of_view";
   };
   if (args.json) {
     nlohmann::json crossings = nlohmann::json::array();
-    for (const auto& c : mv.crossings) crossings.push_back({{"tau", c.tau}, {"position", to_json(c.p_W)}, {"kind", kind(c.kind)}});
+    for (const auto& c : mv.crossings)
+      crossings.push_back({{"tau", c.tau}, {"position", to_json(c.p_W)}, {"kind", kind(c.kind)}});
     out << nlohmann::json{{"crossings", crossings},
                           {"segments", internal::segments_json(mv)},
                           {"w_occ", mv.w_occ},
@@ -257,13 +277,14 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
   }
   out << "segments:\n";
   for (const auto& seg : mv.segments) {
-    out << "  [" << seg.tau_begin << ", " << seg.tau_end << "]  " << planning::to_string(seg.label) << "  "
-        << seg.arc_length << " m\n";
+    out << "  [" << seg.tau_begin << ", " << seg.tau_end << "]  " << planning::to_string(seg.label)
+        << "  " << seg.arc_length << " m\n";
   }
-  out << "w_occ " << mv.w_occ << " m, w_dist " << mv.w_dist << ", weight " << mv.weight << ", longest loss "
-      << mv.longest_loss << " m, time out of sight " << mv.time_out_of_sight << " s\n"
-      << "evaluations: " << mv.distance_evaluations << " distance, " << mv.visibility_evaluations << " visibility, "
-      << mv.frustum_evaluations << " frustum, " << mv.fk_evaluations << " FK\n";
+  out << "w_occ " << mv.w_occ << " m, w_dist " << mv.w_dist << ", weight " << mv.weight
+      << ", longest loss " << mv.longest_loss << " m, time out of sight " << mv.time_out_of_sight
+      << " s\n"
+      << "evaluations: " << mv.distance_evaluations << " distance, " << mv.visibility_evaluations
+      << " visibility, " << mv.frustum_evaluations << " frustum, " << mv.fk_evaluations << " FK\n";
   return 0;
 }
 

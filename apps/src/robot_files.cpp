@@ -22,12 +22,15 @@ class MountReader : public internal::YamlReader {
                 "allowed_collisions", "packages"});
     MountFile out;
     auto& m = out.mount;
-    if (const auto base = child(root, "base_link", "base_link", false)) m.base_link = text(base, "base_link");
+    if (const auto base = child(root, "base_link", "base_link", false))
+      m.base_link = text(base, "base_link");
     m.sensor_link = text(child(root, "sensor_link", "sensor_link", true), "sensor_link");
     const auto origin = child(root, "camera_origin", "camera_origin", true);
     allow_only(origin, "camera_origin", {"xyz", "rpy"});
-    const Eigen::Vector3d xyz = triple(child(origin, "xyz", "camera_origin.xyz", true), "camera_origin.xyz");
-    const Eigen::Vector3d rpy = triple(child(origin, "rpy", "camera_origin.rpy", true), "camera_origin.rpy");
+    const Eigen::Vector3d xyz =
+        triple(child(origin, "xyz", "camera_origin.xyz", true), "camera_origin.xyz");
+    const Eigen::Vector3d rpy =
+        triple(child(origin, "rpy", "camera_origin.rpy", true), "camera_origin.rpy");
     m.X_LC = Eigen::Isometry3d::Identity();
     m.X_LC.translation() = xyz;
     m.X_LC.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
@@ -36,8 +39,10 @@ class MountReader : public internal::YamlReader {
                           .toRotationMatrix();
     const auto fov = child(root, "field_of_view", "field_of_view", true);
     allow_only(fov, "field_of_view", {"horizontal", "vertical"});
-    m.field_of_view.horizontal_fov = number(child(fov, "horizontal", "field_of_view.horizontal", true), "field_of_view.horizontal");
-    m.field_of_view.vertical_fov = number(child(fov, "vertical", "field_of_view.vertical", true), "field_of_view.vertical");
+    m.field_of_view.horizontal_fov = number(
+        child(fov, "horizontal", "field_of_view.horizontal", true), "field_of_view.horizontal");
+    m.field_of_view.vertical_fov =
+        number(child(fov, "vertical", "field_of_view.vertical", true), "field_of_view.vertical");
     if (const auto range = child(root, "range", "range", false)) {
       allow_only(range, "range", {"near", "far"});
       optional(range, "range", "near", m.field_of_view.near, &YamlReader::number);
@@ -49,7 +54,8 @@ class MountReader : public internal::YamlReader {
       throw InputError(path().string() + ": " + e.what());
     }
     if (const auto allowed = child(root, "allowed_collisions", "allowed_collisions", false)) {
-      if (!allowed.IsSequence()) fail("allowed_collisions", "expected a list of [link, link] pairs", &allowed);
+      if (!allowed.IsSequence())
+        fail("allowed_collisions", "expected a list of [link, link] pairs", &allowed);
       for (const auto& [pair, field] : items(allowed, "allowed_collisions")) {
         if (!pair.IsSequence() || pair.size() != 2) fail(field, "expected [link, link]", &pair);
         out.allowed_collisions.emplace_back(text(pair[0], field), text(pair[1], field));
@@ -64,7 +70,6 @@ class MountReader : public internal::YamlReader {
     }
     return out;
   }
-
 };
 
 }  // namespace
@@ -93,12 +98,14 @@ planning::Environment read_environment(const std::vector<std::filesystem::path>&
 }
 
 void treat_unknown_as_occupied(planning::Environment& environment) {
-  if (!environment.octree) throw InputError("--unknown occupied needs an octree (.bt) among the --env files");
+  if (!environment.octree)
+    throw InputError("--unknown occupied needs an octree (.bt) among the --env files");
   double x0, y0, z0, x1, y1, z1;
   environment.octree->getMetricMin(x0, y0, z0);
   environment.octree->getMetricMax(x1, y1, z1);
   environment.unknown = planning::Environment::Unknown::occupied;
-  environment.unknown_region = Eigen::AlignedBox3d(Eigen::Vector3d(x0, y0, z0), Eigen::Vector3d(x1, y1, z1));
+  environment.unknown_region =
+      Eigen::AlignedBox3d(Eigen::Vector3d(x0, y0, z0), Eigen::Vector3d(x1, y1, z1));
 }
 
 }  // namespace sightline::apps

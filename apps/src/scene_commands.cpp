@@ -1,5 +1,3 @@
-#include "sightline/apps/commands.hpp"
-
 #include <chrono>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -7,6 +5,7 @@
 #include <sstream>
 
 #include "command_support.hpp"
+#include "sightline/apps/commands.hpp"
 #include "sightline/apps/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
@@ -58,9 +57,12 @@ nlohmann::json occluders_json(const std::vector<LoadedOccluder>& loaded) {
 // A distinct colour per face kind, so MeshLab shows the parts apart.
 geometry::FaceColour colour_of(OcclusionBoundary::FaceKind kind) {
   switch (kind) {
-    case OcclusionBoundary::FaceKind::front: return {230, 180, 40};
-    case OcclusionBoundary::FaceKind::separating: return {70, 130, 220};
-    case OcclusionBoundary::FaceKind::cap: return {160, 160, 160};
+    case OcclusionBoundary::FaceKind::front:
+      return {230, 180, 40};
+    case OcclusionBoundary::FaceKind::separating:
+      return {70, 130, 220};
+    case OcclusionBoundary::FaceKind::cap:
+      return {160, 160, 160};
   }
   return {};
 }
@@ -116,8 +118,8 @@ int run_boundary(const BoundaryArguments& args, std::ostream& out, std::ostream&
   }
   std::size_t occluder_triangles = 0;
   for (const auto& l : scene.loaded) occluder_triangles += l.occluder.mesh.triangles.size();
-  out << "occluders: " << scene.loaded.size() << " (" << occluder_triangles << " triangles), targets: "
-      << args.scene.targets_W.size() << "\n"
+  out << "occluders: " << scene.loaded.size() << " (" << occluder_triangles
+      << " triangles), targets: " << args.scene.targets_W.size() << "\n"
       << "boundary: " << stats.components << " components, " << stats.polygons() << " polygons ("
       << stats.front_faces << " front faces, " << stats.separating_faces << " separating faces, "
       << stats.cap_faces << " cap faces; " << stats.triangles << " triangles)\n"
@@ -171,7 +173,10 @@ int run_classify(const ClassifyArguments& args, std::ostream& out, std::ostream&
     }
     csv << '\n';
     if (args.json && !args.out) {
-      rows.push_back({{"point", to_json(p)}, {"visible", all}, {"distance", distance}, {"per_target", per_target}});
+      rows.push_back({{"point", to_json(p)},
+                      {"visible", all},
+                      {"distance", distance},
+                      {"per_target", per_target}});
     }
   }
   const double classify_ms = milliseconds_since(start);

@@ -356,7 +356,8 @@ std::function<bool(const fs::path&, bool)> scene_folder_entries(const fs::path& 
   // What the folder's scene.yaml says it holds, when it is one that sightline wrote.
   std::string listed;
   std::error_code ec;
-  if (fs::is_regular_file(dir / "scene.yaml", ec) && fs::file_size(dir / "scene.yaml", ec) <= (1u << 24)) {
+  if (fs::is_regular_file(dir / "scene.yaml", ec) &&
+      fs::file_size(dir / "scene.yaml", ec) <= (1u << 24)) {
     std::ifstream in(dir / "scene.yaml", std::ios::binary);
     listed.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     if (listed.rfind(std::string("format: ") + kFormat + "\n", 0) != 0) listed.clear();
@@ -410,7 +411,8 @@ void stage_scene_folder(OutputTransaction& outputs, const fs::path& dir, const S
   if (!out) throw FileError(dir.string() + ": cannot write scene.yaml");
 }
 
-void write_scene_folder(const fs::path& dir, const SceneFolder& scene, const octomap::OcTree* octree) {
+void write_scene_folder(const fs::path& dir, const SceneFolder& scene,
+                        const octomap::OcTree* octree) {
   OutputTransaction outputs;
   stage_scene_folder(outputs, dir, scene, octree);
   outputs.commit();

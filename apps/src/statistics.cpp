@@ -1,7 +1,6 @@
 #include "sightline/apps/statistics.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
-
 #include <cmath>
 #include <stdexcept>
 
@@ -22,7 +21,8 @@ Summary summarise(const std::vector<double>& values) {
 }
 
 PairedTTest paired_t_test(const std::vector<double>& first, const std::vector<double>& second) {
-  if (first.size() != second.size()) throw std::invalid_argument("paired_t_test: samples of different sizes");
+  if (first.size() != second.size())
+    throw std::invalid_argument("paired_t_test: samples of different sizes");
   std::vector<double> d(first.size());
   for (std::size_t i = 0; i < d.size(); ++i) d[i] = first[i] - second[i];
   PairedTTest r;

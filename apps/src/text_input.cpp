@@ -110,7 +110,8 @@ std::vector<Eigen::Vector3d> read_points_csv(std::istream& in, std::string_view 
 
 std::vector<Eigen::Vector3d> read_points_csv(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw FileError(path.string() + ": no such file");
   geometry::check_file_size(path, geometry::kMaxDataFileBytes, "points file");
   std::ifstream in(path);
   if (!in) throw FileError(path.string() + ": cannot open for reading");

@@ -23,7 +23,8 @@ YAML::Node YamlReader::root(const YAML::Node& root, const std::string& what) con
 
 YAML::Node YamlReader::load(const std::string& what) const {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path_, ec)) throw FileError(path_.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(path_, ec))
+    throw FileError(path_.string() + ": no such file");
   geometry::check_file_size(path_, geometry::kMaxTextFileBytes, what);
   YAML::Node node;
   try {
@@ -31,7 +32,8 @@ YAML::Node YamlReader::load(const std::string& what) const {
   } catch (const YAML::BadFile&) {
     throw FileError(path_.string() + ": cannot open for reading");
   } catch (const YAML::Exception& e) {
-    throw InputError(path_.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+    throw InputError(path_.string() + ":" + std::to_string(e.mark.line + 1) +
+                     ": not valid YAML: " + e.msg);
   }
   return root(node, what);
 }
@@ -47,7 +49,8 @@ YAML::Node YamlReader::parse(const std::string& text, const std::string& what) c
   return root(node, what);
 }
 
-void YamlReader::fail(const std::string& field, const std::string& problem, const YAML::Node* node) const {
+void YamlReader::fail(const std::string& field, const std::string& problem,
+                      const YAML::Node* node) const {
   std::string where = path_.string();
   // Lines of embedded text count inside the text, not the file.
   if (prefix_.empty() && node != nullptr && node->Mark().line >= 0)
@@ -58,8 +61,8 @@ void YamlReader::fail(const std::string& field, const std::string& problem, cons
   throw InputError(where + (name.empty() ? "" : ": field '" + name + "'") + ": " + problem);
 }
 
-YAML::Node YamlReader::child(const YAML::Node& parent, const std::string& key, const std::string& field,
-                             bool required) const {
+YAML::Node YamlReader::child(const YAML::Node& parent, const std::string& key,
+                             const std::string& field, bool required) const {
   if (!parent.IsMap()) {
     const auto dot = field.rfind('.');
     fail(dot == std::string::npos ? field : field.substr(0, dot), "expected a mapping", &parent);
@@ -133,9 +136,12 @@ long long YamlReader::integer(const YAML::Node& node, const std::string& field, 
                               long long maximum) const {
   if (!node.IsScalar()) fail(field, "expected a whole number", &node);
   long long value = 0;
-  if (!YAML::convert<long long>::decode(node, value)) fail(field, "'" + node.Scalar() + "' is not a whole number", &node);
+  if (!YAML::convert<long long>::decode(node, value))
+    fail(field, "'" + node.Scalar() + "' is not a whole number", &node);
   if (value < minimum || value > maximum) {
-    fail(field, std::to_string(value) + " is outside [" + std::to_string(minimum) + ", " + std::to_string(maximum) + "]",
+    fail(field,
+         std::to_string(value) + " is outside [" + std::to_string(minimum) + ", " +
+             std::to_string(maximum) + "]",
          &node);
   }
   return value;
@@ -143,7 +149,8 @@ long long YamlReader::integer(const YAML::Node& node, const std::string& field, 
 
 bool YamlReader::boolean(const YAML::Node& node, const std::string& field) const {
   bool value = false;
-  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) fail(field, "expected true or false", &node);
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value))
+    fail(field, "expected true or false", &node);
   return value;
 }
 
@@ -153,8 +160,10 @@ std::string YamlReader::text(const YAML::Node& node, const std::string& field) c
 }
 
 Eigen::Vector3d YamlReader::triple(const YAML::Node& node, const std::string& field) const {
-  if (!node.IsSequence() || node.size() != 3) fail(field, "expected a list of three numbers", &node);
-  return {number(node[0], field + "[0]"), number(node[1], field + "[1]"), number(node[2], field + "[2]")};
+  if (!node.IsSequence() || node.size() != 3)
+    fail(field, "expected a list of three numbers", &node);
+  return {number(node[0], field + "[0]"), number(node[1], field + "[1]"),
+          number(node[2], field + "[2]")};
 }
 
 std::filesystem::path YamlReader::file(const YAML::Node& node, const std::string& field) const {

@@ -27,10 +27,11 @@ class YamlReader {
   /// As load(), from text (for embedded readers); an empty text is an empty mapping.
   [[nodiscard]] YAML::Node parse(const std::string& text, const std::string& what) const;
 
-  [[noreturn]] void fail(const std::string& field, const std::string& problem, const YAML::Node* node = nullptr) const;
+  [[noreturn]] void fail(const std::string& field, const std::string& problem,
+                         const YAML::Node* node = nullptr) const;
   /// parent[key]; missing and required -> error; `field` is the dotted name for messages.
-  [[nodiscard]] YAML::Node child(const YAML::Node& parent, const std::string& key, const std::string& field,
-                                 bool required) const;
+  [[nodiscard]] YAML::Node child(const YAML::Node& parent, const std::string& key,
+                                 const std::string& field, bool required) const;
   /// Fails on a key of the mapping `node` that is not in `keys` (a misspelt option would
   /// otherwise be ignored silently). `field` is the mapping's dotted name, empty for the root.
   void allow_only(const YAML::Node& node, const std::string& field,
@@ -67,8 +68,8 @@ class YamlReader {
   /// A number() >= 0.
   [[nodiscard]] double non_negative(const YAML::Node& node, const std::string& field) const;
   /// A whole number in [minimum, maximum].
-  [[nodiscard]] long long integer(const YAML::Node& node, const std::string& field, long long minimum,
-                                  long long maximum) const;
+  [[nodiscard]] long long integer(const YAML::Node& node, const std::string& field,
+                                  long long minimum, long long maximum) const;
   [[nodiscard]] bool boolean(const YAML::Node& node, const std::string& field) const;
   /// A non-empty scalar.
   [[nodiscard]] std::string text(const YAML::Node& node, const std::string& field) const;

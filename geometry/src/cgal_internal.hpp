@@ -3,6 +3,7 @@
 // public headers.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
 #include <Eigen/Core>
 
 namespace sightline::geometry::internal {

@@ -77,7 +77,8 @@ double CameraFrustum::signed_distance(const Eigen::Vector3d& p_C) const {
       N.row(1) = normals_[j].transpose();
       const Eigen::Matrix2d G = N * N.transpose();
       if (std::abs(G.determinant()) < 1e-12) continue;  // parallel walls
-      const Eigen::Vector2d r(normals_[i].dot(p_C) + offsets_[i], normals_[j].dot(p_C) + offsets_[j]);
+      const Eigen::Vector2d r(normals_[i].dot(p_C) + offsets_[i],
+                              normals_[j].dot(p_C) + offsets_[j]);
       consider(p_C - N.transpose() * G.inverse() * r);
       for (int k = j + 1; k < wall_count_; ++k) {
         Eigen::Matrix3d M;

@@ -28,7 +28,8 @@ LineOfSightOracle::~LineOfSightOracle() = default;
 LineOfSightOracle::LineOfSightOracle(LineOfSightOracle&&) noexcept = default;
 LineOfSightOracle& LineOfSightOracle::operator=(LineOfSightOracle&&) noexcept = default;
 
-bool LineOfSightOracle::occluded(const Eigen::Vector3d& p_W, const Eigen::Vector3d& target_W) const {
+bool LineOfSightOracle::occluded(const Eigen::Vector3d& p_W,
+                                 const Eigen::Vector3d& target_W) const {
   if (p_W == target_W) return false;
   const internal::Segment3 segment(internal::to_cgal(p_W), internal::to_cgal(target_W));
   if (!impl_->two_sided.empty() && impl_->two_sided.tree().do_intersect(segment)) return true;

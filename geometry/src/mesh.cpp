@@ -47,7 +47,8 @@ TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Isometry3d& X) {
 void append(TriangleMesh& a, const TriangleMesh& b) {
   const auto offset = static_cast<std::uint32_t>(a.vertices.size());
   a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
-  for (const auto& t : b.triangles) a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  for (const auto& t : b.triangles)
+    a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
 }
 
 std::vector<TriangleMesh> connected_parts(const TriangleMesh& mesh) {

@@ -70,12 +70,13 @@ void mark_nesting(Cdt& cdt) {
 
 TriangleMesh make_box(const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
   if (!((max.array() > min.array()).all())) throw InputError("make_box: max must exceed min");
-  const Polygon2 rectangle{{min.x(), min.y()}, {max.x(), min.y()}, {max.x(), max.y()}, {min.x(), max.y()}};
+  const Polygon2 rectangle{
+      {min.x(), min.y()}, {max.x(), min.y()}, {max.x(), max.y()}, {min.x(), max.y()}};
   return extrude_polygon(rectangle, {}, min.z(), max.z());
 }
 
-TriangleMesh extrude_polygon(const Polygon2& outer, const std::vector<Polygon2>& holes, double z_min,
-                             double z_max) {
+TriangleMesh extrude_polygon(const Polygon2& outer, const std::vector<Polygon2>& holes,
+                             double z_min, double z_max) {
   if (!(z_max > z_min)) {
     throw InputError("extrude_polygon: z_max = " + std::to_string(z_max) +
                      " must exceed z_min = " + std::to_string(z_min));
@@ -109,7 +110,8 @@ TriangleMesh extrude_polygon(const Polygon2& outer, const std::vector<Polygon2>&
   add_ring(outer, true);
   for (const auto& hole : holes) add_ring(hole, false);
   if (cdt.number_of_vertices() != mesh.vertices.size()) {
-    throw InputError("extrude_polygon: repeated vertices or crossing edges in the outline or holes");
+    throw InputError(
+        "extrude_polygon: repeated vertices or crossing edges in the outline or holes");
   }
   mark_nesting(cdt);
 
@@ -121,9 +123,10 @@ TriangleMesh extrude_polygon(const Polygon2& outer, const std::vector<Polygon2>&
   }
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (f->info().nesting % 2 != 1) continue;
-    const std::uint32_t a = f->vertex(0)->info(), b = f->vertex(1)->info(), c = f->vertex(2)->info();
+    const std::uint32_t a = f->vertex(0)->info(), b = f->vertex(1)->info(),
+                        c = f->vertex(2)->info();
     mesh.triangles.push_back({a + bottom_count, b + bottom_count, c + bottom_count});  // top, +z
-    mesh.triangles.push_back({a, c, b});                                                // bottom
+    mesh.triangles.push_back({a, c, b});                                               // bottom
   }
   for (const auto& ring : rings) {
     for (std::size_t i = 0; i < ring.size(); ++i) {

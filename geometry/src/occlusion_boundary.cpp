@@ -97,7 +97,8 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
     poll(f);
     for (int k = 0; k < 3; ++k) {
       const auto& tri = mesh.triangles[f];
-      edge_faces[edge_key(tri[static_cast<std::size_t>(k)], tri[static_cast<std::size_t>((k + 1) % 3)])]
+      edge_faces[edge_key(tri[static_cast<std::size_t>(k)],
+                          tri[static_cast<std::size_t>((k + 1) % 3)])]
           .push_back(f);
     }
   }
@@ -123,9 +124,10 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
       members.back().push_back(f);
       const auto& tri = mesh.triangles[f];
       for (int k = 0; k < 3; ++k) {
-        const std::ptrdiff_t n =
-            neighbour(f, tri[static_cast<std::size_t>(k)], tri[static_cast<std::size_t>((k + 1) % 3)]);
-        if (n >= 0 && front[static_cast<std::size_t>(n)] && label[static_cast<std::size_t>(n)] < 0) {
+        const std::ptrdiff_t n = neighbour(f, tri[static_cast<std::size_t>(k)],
+                                           tri[static_cast<std::size_t>((k + 1) % 3)]);
+        if (n >= 0 && front[static_cast<std::size_t>(n)] &&
+            label[static_cast<std::size_t>(n)] < 0) {
           label[static_cast<std::size_t>(n)] = id;
           stack.push_back(static_cast<std::size_t>(n));
         }
@@ -162,7 +164,8 @@ std::vector<BuiltComponent> build_components(const Occluder& occluder, const Eig
         const std::uint32_t ia = tri[static_cast<std::size_t>(k)];
         const std::uint32_t ib = tri[static_cast<std::size_t>((k + 1) % 3)];
         const std::ptrdiff_t n = neighbour(f, ia, ib);
-        if (n >= 0 && label[static_cast<std::size_t>(n)] == static_cast<std::ptrdiff_t>(c)) continue;
+        if (n >= 0 && label[static_cast<std::size_t>(n)] == static_cast<std::ptrdiff_t>(c))
+          continue;
         const Eigen::Vector3d& a = mesh.vertices[ia];
         const Eigen::Vector3d& b = mesh.vertices[ib];
         const Point3 a_far = push_out(a), b_far = push_out(b);
@@ -229,7 +232,8 @@ struct OcclusionBoundary::Impl {
           triangle_component.push_back(index);
           triangle_kind.push_back(comp.kinds[i]);
           per_target[comp.info.target].push_back(comp.triangles[i]);
-          if (comp.kinds[i] == FaceKind::front) front[comp.info.target].push_back(comp.triangles[i]);
+          if (comp.kinds[i] == FaceKind::front)
+            front[comp.info.target].push_back(comp.triangles[i]);
         }
       }
     }
@@ -304,7 +308,8 @@ std::size_t OcclusionBoundary::set_occluder(Occluder occluder) {
 }
 
 bool OcclusionBoundary::remove_occluder(std::string_view id) {
-  const auto removed = std::erase_if(impl_->occluders, [&](const auto& e) { return e.occluder.id == id; });
+  const auto removed =
+      std::erase_if(impl_->occluders, [&](const auto& e) { return e.occluder.id == id; });
   if (removed == 0) return false;
   impl_->flatten();
   return true;
@@ -346,7 +351,8 @@ bool OcclusionBoundary::visible(const Eigen::Vector3d& p_W, std::size_t target) 
   const auto& tree = impl_->target_front[target];
   const Eigen::Vector3d& t = impl_->targets[target];
   if (tree.empty() || p_W == t) return true;
-  return !tree.tree().do_intersect(internal::Segment3(internal::to_cgal(p_W), internal::to_cgal(t)));
+  return !tree.tree().do_intersect(
+      internal::Segment3(internal::to_cgal(p_W), internal::to_cgal(t)));
 }
 
 std::size_t OcclusionBoundary::shadow_depth(const Eigen::Vector3d& p_W, std::size_t target) const {
@@ -358,8 +364,8 @@ std::size_t OcclusionBoundary::shadow_depth(const Eigen::Vector3d& p_W, std::siz
       internal::Segment3(internal::to_cgal(p_W), internal::to_cgal(t)));
 }
 
-std::vector<OcclusionBoundary::Crossing> OcclusionBoundary::crossings(const Eigen::Vector3d& a_W,
-                                                                      const Eigen::Vector3d& b_W) const {
+std::vector<OcclusionBoundary::Crossing> OcclusionBoundary::crossings(
+    const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W) const {
   std::vector<Crossing> out;
   if (impl_->all_triangles.empty() || a_W == b_W) return out;
   using Tree = internal::TriangleTree::Tree;
@@ -373,7 +379,8 @@ std::vector<OcclusionBoundary::Crossing> OcclusionBoundary::crossings(const Eige
       x = internal::to_eigen(*point);
     } else if (const auto* seg = boost::get<internal::Segment3>(&object)) {
       // The segment lies in the triangle's plane: report where it first touches it.
-      const Eigen::Vector3d s0 = internal::to_eigen(seg->source()), s1 = internal::to_eigen(seg->target());
+      const Eigen::Vector3d s0 = internal::to_eigen(seg->source()),
+                            s1 = internal::to_eigen(seg->target());
       x = (s0 - a_W).dot(ab) <= (s1 - a_W).dot(ab) ? s0 : s1;
     } else {
       continue;
@@ -417,7 +424,8 @@ OcclusionBoundary::Surface OcclusionBoundary::surface() const {
   const auto& triangles = impl_->all_triangles.triangles();
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     const auto base = static_cast<std::uint32_t>(out.mesh.vertices.size());
-    for (int k = 0; k < 3; ++k) out.mesh.vertices.push_back(internal::to_eigen(triangles[f].vertex(k)));
+    for (int k = 0; k < 3; ++k)
+      out.mesh.vertices.push_back(internal::to_eigen(triangles[f].vertex(k)));
     out.mesh.triangles.push_back({base, base + 1, base + 2});
   }
   out.kinds = impl_->triangle_kind;

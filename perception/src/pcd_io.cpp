@@ -487,8 +487,7 @@ Scan load_pcd(const std::filesystem::path& path, const std::optional<Eigen::Isom
       throw InputError(where(path) + "PCL cannot read the file: " + e.what());
     }
   }
-  if (status < 0)
-    throw InputError(where(path) + "malformed point data (PCL cannot read it)");
+  if (status < 0) throw InputError(where(path) + "malformed point data (PCL cannot read it)");
   const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
   if (n == 0) throw InputError(where(path) + "the scan has zero points");
   if (cloud.data.size() < n * cloud.point_step) throw InputError(where(path) + "truncated data");
@@ -597,7 +596,8 @@ void save_pcd(const std::filesystem::path& path, const Scan& scan, PcdFormat for
       pcl_error = e.what();
     }
     if (status < 0) {
-      throw FileError(where(path) + "cannot write the PCD file" + (pcl_error.empty() ? std::string() : ": " + pcl_error));
+      throw FileError(where(path) + "cannot write the PCD file" +
+                      (pcl_error.empty() ? std::string() : ": " + pcl_error));
     }
   });
   outputs.commit();

@@ -92,7 +92,8 @@ void check_options(const SceneBuildOptions& o) {
   if (!(o.octree_resolution >= 1e-3) || !(o.octree_resolution <= 10.0))
     bad("octree resolution " + std::to_string(o.octree_resolution) + " m is outside [0.001, 10] m");
   if (std::isnan(o.octree_max_range)) bad("octree max range is not a number");
-  if (!(o.plane_min_area >= 0.0) || !std::isfinite(o.plane_min_area)) bad("plane min area must be finite and >= 0");
+  if (!(o.plane_min_area >= 0.0) || !std::isfinite(o.plane_min_area))
+    bad("plane min area must be finite and >= 0");
   if (o.outlier_mean_k < 0 || !(o.outlier_stddev > 0.0))
     bad("outlier mean_k must be >= 0 and stddev positive");
   if (!(o.plane_distance > 0.0) || !(o.cluster_tolerance > 0.0))
@@ -271,7 +272,9 @@ std::vector<pcl::PointIndices> euclidean_clusters(const Cloud::Ptr& cloud,
     clusters.push_back(std::move(cluster));
   }
   std::sort(clusters.rbegin(), clusters.rend(),
-            [](const pcl::PointIndices& a, const pcl::PointIndices& b) { return a.indices.size() < b.indices.size(); });
+            [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
+              return a.indices.size() < b.indices.size();
+            });
   return clusters;
 }
 

@@ -56,7 +56,8 @@ std::string read_checksummed(const std::filesystem::path& path, const char (&mag
   std::memcpy(&stored, data.data() + body, sizeof stored);
   Hasher h;
   h.bytes(data.data(), body);
-  if (h.value() != stored) throw InputError(source + ": truncated or corrupted " + what + " (checksum mismatch)");
+  if (h.value() != stored)
+    throw InputError(source + ": truncated or corrupted " + what + " (checksum mismatch)");
   data.resize(body);
   return data;
 }

@@ -3,8 +3,8 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <string_view>
 

@@ -34,7 +34,7 @@ struct Part {
 struct LinkGeometry {
   std::size_t link = 0;  // index into RobotModel::links()
   std::vector<Part> parts;
-  double radius = 0.0;   // every point of the parts lies within this distance of the link origin
+  double radius = 0.0;  // every point of the parts lies within this distance of the link origin
 };
 
 struct EnvObject {
@@ -44,7 +44,8 @@ struct EnvObject {
 
 Geometry bvh_of(const geometry::TriangleMesh& mesh, const Eigen::Vector3d& scale) {
   auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-  model->beginModel(static_cast<int>(mesh.triangles.size()), static_cast<int>(mesh.vertices.size()));
+  model->beginModel(static_cast<int>(mesh.triangles.size()),
+                    static_cast<int>(mesh.vertices.size()));
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     model->addTriangle(scale.cwiseProduct(mesh.corner(f, 0)), scale.cwiseProduct(mesh.corner(f, 1)),
                        scale.cwiseProduct(mesh.corner(f, 2)));
@@ -71,7 +72,8 @@ std::pair<Geometry, double> make_shape(const CollisionShape& shape, const std::s
       }
       const auto mesh = geometry::read_mesh(shape.mesh_file).mesh;
       double radius = 0.0;
-      for (const auto& v : mesh.vertices) radius = std::max(radius, shape.mesh_scale.cwiseProduct(v).norm());
+      for (const auto& v : mesh.vertices)
+        radius = std::max(radius, shape.mesh_scale.cwiseProduct(v).norm());
       return {bvh_of(mesh, shape.mesh_scale), radius};
     }
   }
@@ -79,7 +81,8 @@ std::pair<Geometry, double> make_shape(const CollisionShape& shape, const std::s
 }
 
 // A copy of the octree with every unknown cell of `region` marked occupied.
-std::shared_ptr<const octomap::OcTree> fill_unknown(const octomap::OcTree& tree, const Eigen::AlignedBox3d& region) {
+std::shared_ptr<const octomap::OcTree> fill_unknown(const octomap::OcTree& tree,
+                                                    const Eigen::AlignedBox3d& region) {
   auto filled = std::make_shared<octomap::OcTree>(tree);
   const double res = tree.getResolution();
   for (double x = region.min().x() + res / 2; x < region.max().x(); x += res) {
@@ -126,9 +129,10 @@ struct CollisionChecker::Impl {
   struct State {
     Contact contact;
     std::vector<fcl::CollisionObjectd> objects;
-    std::vector<std::size_t> first;      // objects of links[l]: [first[l], first[l + 1])
+    std::vector<std::size_t> first;       // objects of links[l]: [first[l], first[l + 1])
     std::vector<Eigen::Vector3d> origin;  // per entry of links: the link frame's origin
-    std::vector<double> env_exact;   // per (link, environment object): links[l] x env[e]; NaN until computed
+    std::vector<double>
+        env_exact;  // per (link, environment object): links[l] x env[e]; NaN until computed
     std::vector<double> pair_exact;  // per self pair; NaN until computed
   };
 
@@ -139,7 +143,8 @@ struct CollisionChecker::Impl {
     for (const auto& link : links) {
       s.first.push_back(s.objects.size());
       s.origin.push_back(X_WL[link.link].translation());
-      for (const auto& part : link.parts) s.objects.emplace_back(part.geometry, X_WL[link.link] * part.X_LG);
+      for (const auto& part : link.parts)
+        s.objects.emplace_back(part.geometry, X_WL[link.link] * part.X_LG);
     }
     s.first.push_back(s.objects.size());
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -150,7 +155,8 @@ struct CollisionChecker::Impl {
       for (std::size_t i = s.first[a]; i < s.first[a + 1] && !s.contact.collision; ++i) {
         for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j) {
           if (collide(s.objects[i], s.objects[j])) {
-            s.contact = {true, robot.links()[links[a].link].name, robot.links()[links[b].link].name};
+            s.contact = {true, robot.links()[links[a].link].name,
+                         robot.links()[links[b].link].name};
             break;
           }
         }
@@ -172,7 +178,8 @@ struct CollisionChecker::Impl {
   // Link l's bounding sphere against environment object e's bounding box.
   double env_lower_bound(const State& s, std::size_t l, std::size_t e) const {
     const auto& box = env[e].object->getAABB();
-    const Eigen::Vector3d gap = (box.min_ - s.origin[l]).cwiseMax(s.origin[l] - box.max_).cwiseMax(0.0);
+    const Eigen::Vector3d gap =
+        (box.min_ - s.origin[l]).cwiseMax(s.origin[l] - box.max_).cwiseMax(0.0);
     return std::max(0.0, gap.norm() - links[l].radius);
   }
 
@@ -180,7 +187,8 @@ struct CollisionChecker::Impl {
     double& d = s.env_exact[l * env.size() + e];
     if (std::isnan(d)) {
       d = std::numeric_limits<double>::infinity();
-      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) d = std::min(d, distance(s.objects[i], *env[e].object));
+      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i)
+        d = std::min(d, distance(s.objects[i], *env[e].object));
     }
     return d;
   }
@@ -210,7 +218,8 @@ struct CollisionChecker::Impl {
       const auto [a, b] = self_pairs[p];
       double d = std::numeric_limits<double>::infinity();
       for (std::size_t i = s.first[a]; i < s.first[a + 1]; ++i) {
-        for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j) d = std::min(d, distance(s.objects[i], s.objects[j]));
+        for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j)
+          d = std::min(d, distance(s.objects[i], s.objects[j]));
       }
       s.pair_exact[p] = d;
     }
@@ -218,7 +227,8 @@ struct CollisionChecker::Impl {
   }
 };
 
-CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environment, const Options& options)
+CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environment,
+                                   const Options& options)
     : impl_(std::make_unique<Impl>(Impl{robot, options, {}, {}, {}})) {
   const auto& all = robot.links();
   for (std::size_t k = 0; k < all.size(); ++k) {
@@ -235,7 +245,8 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
 
   // Adjacent links (one joint apart once fixed joints are folded) are never checked.
   auto body = [&](int k) {
-    while (k > 0 && all[static_cast<std::size_t>(k)].motion == Link::Motion::fixed) k = all[static_cast<std::size_t>(k)].parent;
+    while (k > 0 && all[static_cast<std::size_t>(k)].motion == Link::Motion::fixed)
+      k = all[static_cast<std::size_t>(k)].parent;
     return k;
   };
   auto adjacent = [&](std::size_t a, std::size_t b) {
@@ -250,17 +261,20 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
   std::vector<std::pair<int, int>> allowed;
   for (const auto& [a, b] : options.allowed_pairs) {
     for (const auto& name : {a, b}) {
-      if (!index.count(name)) throw InputError("allowed collision pair names unknown link '" + name + "'");
+      if (!index.count(name))
+        throw InputError("allowed collision pair names unknown link '" + name + "'");
     }
     allowed.emplace_back(index[a], index[b]);
   }
   for (std::size_t i = 0; i < impl_->links.size(); ++i) {
     for (std::size_t j = i + 1; j < impl_->links.size(); ++j) {
-      const auto a = static_cast<int>(impl_->links[i].link), b = static_cast<int>(impl_->links[j].link);
+      const auto a = static_cast<int>(impl_->links[i].link),
+                 b = static_cast<int>(impl_->links[j].link);
       const bool is_allowed = std::any_of(allowed.begin(), allowed.end(), [&](const auto& p) {
         return (p.first == a && p.second == b) || (p.first == b && p.second == a);
       });
-      if (options.self_collision && !is_allowed && !adjacent(impl_->links[i].link, impl_->links[j].link)) {
+      if (options.self_collision && !is_allowed &&
+          !adjacent(impl_->links[i].link, impl_->links[j].link)) {
         impl_->self_pairs.emplace_back(i, j);
       }
     }
@@ -272,19 +286,22 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
   for (const auto& mesh : environment.meshes) {
     for (const auto& part : geometry::connected_parts(mesh.mesh)) {
       impl_->env.push_back({"env:" + mesh.id, std::make_unique<fcl::CollisionObjectd>(
-                                                  bvh_of(part, Eigen::Vector3d::Ones()), Eigen::Isometry3d::Identity())});
+                                                  bvh_of(part, Eigen::Vector3d::Ones()),
+                                                  Eigen::Isometry3d::Identity())});
     }
   }
   if (environment.octree) {
     auto tree = environment.octree;
     if (environment.unknown == Environment::Unknown::occupied) {
       if (environment.unknown_region.isEmpty()) {
-        throw InputError("collision environment: unknown space counts as occupied but no region is given");
+        throw InputError(
+            "collision environment: unknown space counts as occupied but no region is given");
       }
       tree = fill_unknown(*tree, environment.unknown_region);
     }
-    impl_->env.push_back({"env:octree", std::make_unique<fcl::CollisionObjectd>(
-                                            std::make_shared<fcl::OcTreed>(tree), Eigen::Isometry3d::Identity())});
+    impl_->env.push_back(
+        {"env:octree", std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::OcTreed>(tree),
+                                                               Eigen::Isometry3d::Identity())});
   }
 }
 
@@ -292,7 +309,8 @@ CollisionChecker::~CollisionChecker() = default;
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
 
-CollisionChecker::Contact CollisionChecker::check(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+CollisionChecker::Contact CollisionChecker::check(
+    const Eigen::Ref<const Eigen::VectorXd>& q) const {
   return impl_->evaluate(q).contact;
 }
 
@@ -309,8 +327,9 @@ double CollisionChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) c
   return d;
 }
 
-CollisionChecker::MotionResult CollisionChecker::check_motion(const Eigen::Ref<const Eigen::VectorXd>& qa,
-                                                              const Eigen::Ref<const Eigen::VectorXd>& qb) const {
+CollisionChecker::MotionResult CollisionChecker::check_motion(
+    const Eigen::Ref<const Eigen::VectorXd>& qa,
+    const Eigen::Ref<const Eigen::VectorXd>& qb) const {
   const Impl& m = *impl_;
   MotionResult result;
   auto at = [&](double tau) -> Eigen::VectorXd { return (1.0 - tau) * qa + tau * qb; };
@@ -347,7 +366,8 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(const Eigen::Ref<c
     double largest = 0.0;
     if (!m.env.empty()) {
       for (std::size_t l = 0; l < m.links.size(); ++l) {
-        const double moved = m.robot.link_displacement_bound(m.links[l].link, m.links[l].radius, q1, q2);
+        const double moved =
+            m.robot.link_displacement_bound(m.links[l].link, m.links[l].radius, q1, q2);
         if (m.env_clear(s1, s2, l, moved)) continue;
         free = false;
         largest = std::max(largest, moved);
@@ -356,7 +376,8 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(const Eigen::Ref<c
     for (std::size_t p = 0; p < m.self_pairs.size(); ++p) {
       const auto& la = m.links[m.self_pairs[p].first];
       const auto& lb = m.links[m.self_pairs[p].second];
-      const double both = m.robot.relative_displacement_bound(la.link, la.radius, lb.link, lb.radius, q1, q2);
+      const double both =
+          m.robot.relative_displacement_bound(la.link, la.radius, lb.link, lb.radius, q1, q2);
       if (m.pair_lower_bound(s1, p) + m.pair_lower_bound(s2, p) > both) continue;
       if (m.pair_clearance(s1, p) + m.pair_clearance(s2, p) > both) continue;
       free = false;
@@ -375,7 +396,8 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(const Eigen::Ref<c
 std::vector<std::pair<std::string, std::string>> CollisionChecker::self_collision_pairs() const {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& [a, b] : impl_->self_pairs) {
-    out.emplace_back(impl_->robot.links()[impl_->links[a].link].name, impl_->robot.links()[impl_->links[b].link].name);
+    out.emplace_back(impl_->robot.links()[impl_->links[a].link].name,
+                     impl_->robot.links()[impl_->links[b].link].name);
   }
   return out;
 }

@@ -111,8 +111,10 @@ void write_motion(Writer& w, const MotionVisibility& m) {
     w.pod(static_cast<std::uint8_t>(s.label));
     w.pod(s.arc_length);
   }
-  for (double v : {m.w_occ, m.w_dist, m.weight, m.time_out_of_sight, m.longest_loss, m.sensor_arc}) w.pod(v);
-  for (std::size_t v : {m.distance_evaluations, m.visibility_evaluations, m.frustum_evaluations, m.fk_evaluations}) {
+  for (double v : {m.w_occ, m.w_dist, m.weight, m.time_out_of_sight, m.longest_loss, m.sensor_arc})
+    w.pod(v);
+  for (std::size_t v : {m.distance_evaluations, m.visibility_evaluations, m.frustum_evaluations,
+                        m.fk_evaluations}) {
     w.pod(static_cast<std::uint64_t>(v));
   }
 }
@@ -137,7 +139,8 @@ MotionVisibility read_motion(Reader& r, const std::string& source) {
     s.label = read_enum<SegmentLabel>(r, 4, source, "segment label");
     s.arc_length = read_amount(r, source, "segment arc length");
   }
-  for (double* v : {&m.w_occ, &m.w_dist, &m.weight, &m.time_out_of_sight, &m.longest_loss, &m.sensor_arc}) {
+  for (double* v :
+       {&m.w_occ, &m.w_dist, &m.weight, &m.time_out_of_sight, &m.longest_loss, &m.sensor_arc}) {
     *v = read_amount(r, source, "edge penalty or length");
   }
   for (std::size_t* v : {&m.distance_evaluations, &m.visibility_evaluations, &m.frustum_evaluations,
@@ -156,15 +159,17 @@ bool same_results(const Options& a, const Options& b) {
          a.temporal == b.temporal && a.hard == b.hard && a.prohibitive == b.prohibitive;
 }
 
-bool weights_match(const EdgeWeights& weights, const Roadmap& roadmap, const std::vector<geometry::Occluder>& occluders,
+bool weights_match(const EdgeWeights& weights, const Roadmap& roadmap,
+                   const std::vector<geometry::Occluder>& occluders,
                    const Eigen::Vector3d& target_W, const Options& options) {
-  if (weights.roadmap_digest != roadmap_digest(roadmap) || weights.edges.size() != roadmap.edges().size() ||
-      weights.target_W != target_W || !same_results(weights.options, options) ||
-      weights.occluders.size() != occluders.size()) {
+  if (weights.roadmap_digest != roadmap_digest(roadmap) ||
+      weights.edges.size() != roadmap.edges().size() || weights.target_W != target_W ||
+      !same_results(weights.options, options) || weights.occluders.size() != occluders.size()) {
     return false;
   }
   for (std::size_t i = 0; i < occluders.size(); ++i) {
-    if (weights.occluders[i].id != occluders[i].id || !same_mesh(weights.occluders[i].mesh, occluders[i].mesh)) {
+    if (weights.occluders[i].id != occluders[i].id ||
+        !same_mesh(weights.occluders[i].mesh, occluders[i].mesh)) {
       return false;
     }
   }
@@ -212,7 +217,8 @@ EdgeWeights load_edge_weights(const std::filesystem::path& path) {
     for (auto& t : o.mesh.triangles) {
       for (auto& i : t) {
         i = r.pod<std::uint32_t>();
-        if (i >= o.mesh.vertices.size()) throw InputError(source + ": corrupted edge weights file (vertex index)");
+        if (i >= o.mesh.vertices.size())
+          throw InputError(source + ": corrupted edge weights file (vertex index)");
       }
     }
     // The boundary is rebuilt from these occluders: each needs an id of its own and a surface.
@@ -222,12 +228,15 @@ EdgeWeights load_edge_weights(const std::filesystem::path& path) {
     }
     for (const auto& other : weights.occluders) {
       if (&other == &o) break;
-      if (other.id == o.id) throw InputError(source + ": corrupted edge weights file (occluder id '" + o.id + "' twice)");
+      if (other.id == o.id)
+        throw InputError(source + ": corrupted edge weights file (occluder id '" + o.id +
+                         "' twice)");
     }
   }
   weights.edges.resize(read_count(r, 96, source));  // two counts, six doubles, four counters
   for (auto& m : weights.edges) m = read_motion(r, source);
-  if (r.remaining() != 0) throw InputError(source + ": corrupted edge weights file (trailing bytes)");
+  if (r.remaining() != 0)
+    throw InputError(source + ": corrupted edge weights file (trailing bytes)");
   return weights;
 }
 

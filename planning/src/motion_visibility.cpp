@@ -25,10 +25,15 @@ struct Sample {
 
 class Motion {
  public:
-  Motion(const RobotModel& robot, const VisibilityTarget& target, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
-         const Options& options, MotionVisibility& counts)
-      : robot_(robot), target_(target), qa_(qa), qb_(qb), options_(options),
-        frustum_(robot.mount().field_of_view), counts_(counts) {}
+  Motion(const RobotModel& robot, const VisibilityTarget& target, const Eigen::VectorXd& qa,
+         const Eigen::VectorXd& qb, const Options& options, MotionVisibility& counts)
+      : robot_(robot),
+        target_(target),
+        qa_(qa),
+        qb_(qb),
+        options_(options),
+        frustum_(robot.mount().field_of_view),
+        counts_(counts) {}
 
   [[nodiscard]] Eigen::VectorXd q(double tau) const { return (1.0 - tau) * qa_ + tau * qb_; }
 
@@ -39,7 +44,8 @@ class Motion {
 
   bool occluded_exact(const Eigen::Vector3d& p) const {
     ++counts_.visibility_evaluations;
-    if (options_.evaluator == Options::Evaluator::dense) return target_.oracle->occluded(p, target_.target_W);
+    if (options_.evaluator == Options::Evaluator::dense)
+      return target_.oracle->occluded(p, target_.target_W);
     return !target_.boundary->visible(p, target_.index);
   }
 
@@ -106,10 +112,11 @@ class Motion {
         return false;
       };
       const bool occlusion = iv.occlusion && settle(a.occlusion_distance, b.occlusion_distance,
-                                                    sensor_bound(a.tau, b.tau), a.visible != b.visible,
-                                                    Kind::occlusion);
-      const bool view = iv.view && settle(a.view_distance, b.view_distance, camera_bound(a.tau, b.tau),
-                                          a.in_view != b.in_view, Kind::field_of_view);
+                                                    sensor_bound(a.tau, b.tau),
+                                                    a.visible != b.visible, Kind::occlusion);
+      const bool view =
+          iv.view && settle(a.view_distance, b.view_distance, camera_bound(a.tau, b.tau),
+                            a.in_view != b.in_view, Kind::field_of_view);
       if (!occlusion && !view) continue;
       samples.push_back(sample(mid));
       const std::size_t m = samples.size() - 1;
@@ -122,7 +129,8 @@ class Motion {
   std::vector<VisibilityCrossing> dense_crossings() const {
     const double occlusion = robot_.segment_bounds(qa_, qb_).pose_aware;
     const double view = options_.field_of_view ? camera_bound(0.0, 1.0) : 0.0;
-    const auto steps = static_cast<std::size_t>(std::ceil(std::max(occlusion, view) / (0.5 * options_.epsilon)));
+    const auto steps =
+        static_cast<std::size_t>(std::ceil(std::max(occlusion, view) / (0.5 * options_.epsilon)));
     const std::size_t n = std::max<std::size_t>(1, steps);
     std::vector<VisibilityCrossing> crossings;
     bool previous_visible = true, previous_in_view = true;
@@ -133,8 +141,10 @@ class Motion {
       const bool seen = in_view(X);
       if (i > 0) {
         const double mid = (static_cast<double>(i) - 0.5) / static_cast<double>(n);
-        if (visible != previous_visible) crossings.push_back({mid, pose(mid).translation(), Kind::occlusion});
-        if (seen != previous_in_view) crossings.push_back({mid, pose(mid).translation(), Kind::field_of_view});
+        if (visible != previous_visible)
+          crossings.push_back({mid, pose(mid).translation(), Kind::occlusion});
+        if (seen != previous_in_view)
+          crossings.push_back({mid, pose(mid).translation(), Kind::field_of_view});
       }
       previous_visible = visible;
       previous_in_view = seen;
@@ -145,7 +155,8 @@ class Motion {
   // Arc length of the sensor over [t1, t2]: chords, halved where one more halving changes the
   // length by more than arc_accuracy * (t2 - t1). The chord sum converges to the arc from below
   // (quadratically for the smooth FK curve), so the total is within about arc_accuracy.
-  double arc_length(double t1, double t2, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, int depth = 0) const {
+  double arc_length(double t1, double t2, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                    int depth = 0) const {
     const double mid = 0.5 * (t1 + t2);
     const Eigen::Vector3d pm = pose(mid).translation();
     const double chord = (p2 - p1).norm();
@@ -177,7 +188,8 @@ class Motion {
 // Merges crossings of one kind closer than mu in tau: a cluster with an even number of label
 // changes cancels out, an odd one becomes its middle crossing.
 std::vector<VisibilityCrossing> merge(std::vector<VisibilityCrossing> crossings, double mu) {
-  std::sort(crossings.begin(), crossings.end(), [](const auto& l, const auto& r) { return l.tau < r.tau; });
+  std::sort(crossings.begin(), crossings.end(),
+            [](const auto& l, const auto& r) { return l.tau < r.tau; });
   std::vector<VisibilityCrossing> out;
   for (const Kind kind : {Kind::occlusion, Kind::field_of_view}) {
     std::vector<VisibilityCrossing> mine;
@@ -201,16 +213,21 @@ bool is_visible(SegmentLabel label) { return label == SegmentLabel::visible; }
 
 const char* to_string(SegmentLabel label) {
   switch (label) {
-    case SegmentLabel::visible: return "visible";
-    case SegmentLabel::occluded: return "occluded";
-    case SegmentLabel::out_of_view: return "out_of_view";
-    case SegmentLabel::occluded_and_out_of_view: return "occluded_and_out_of_view";
+    case SegmentLabel::visible:
+      return "visible";
+    case SegmentLabel::occluded:
+      return "occluded";
+    case SegmentLabel::out_of_view:
+      return "out_of_view";
+    case SegmentLabel::occluded_and_out_of_view:
+      return "occluded_and_out_of_view";
   }
   return "?";
 }
 
-MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget& target, const Eigen::VectorXd& qa,
-                                 const Eigen::VectorXd& qb, const MotionVisibilityOptions& options) {
+MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget& target,
+                                 const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
+                                 const MotionVisibilityOptions& options) {
   if (options.evaluator == Options::Evaluator::adaptive && target.boundary == nullptr) {
     throw InputError("motion visibility: the adaptive evaluator needs an occlusion boundary");
   }
@@ -218,16 +235,19 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
     throw InputError("motion visibility: the dense evaluator needs a line-of-sight oracle");
   }
   if (!(options.epsilon > 0.0) || !(options.merge >= 0.0) || !(options.arc_accuracy > 0.0)) {
-    throw InputError("motion visibility: epsilon and arc accuracy must be positive, merge non-negative");
+    throw InputError(
+        "motion visibility: epsilon and arc accuracy must be positive, merge non-negative");
   }
   if (!(options.lambda >= 0.0 && options.lambda < 1.0)) {
-    throw InputError("motion visibility: lambda = " + std::to_string(options.lambda) + " is outside [0, 1)");
+    throw InputError("motion visibility: lambda = " + std::to_string(options.lambda) +
+                     " is outside [0, 1)");
   }
   MotionVisibility result;
   const Motion motion(robot, target, qa, qb, options, result);
-  result.crossings = merge(options.evaluator == Options::Evaluator::adaptive ? motion.adaptive_crossings()
-                                                                            : motion.dense_crossings(),
-                           options.merge);
+  result.crossings =
+      merge(options.evaluator == Options::Evaluator::adaptive ? motion.adaptive_crossings()
+                                                              : motion.dense_crossings(),
+            options.merge);
 
   // Classification: split at the crossings, label each piece at its midpoint, join equal
   // neighbours.
@@ -253,7 +273,10 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
   double duration = 0.0;  // [s] of the synchronous linear motion under the velocity limits
   for (std::size_t i = 0; i < robot.dof(); ++i) {
     const double v = robot.joints()[i].max_velocity;
-    if (v > 0.0) duration = std::max(duration, std::abs(qb[static_cast<Eigen::Index>(i)] - qa[static_cast<Eigen::Index>(i)]) / v);
+    if (v > 0.0)
+      duration = std::max(
+          duration,
+          std::abs(qb[static_cast<Eigen::Index>(i)] - qa[static_cast<Eigen::Index>(i)]) / v);
   }
   double run = 0.0, lost_arc = 0.0;
   for (const auto& s : result.segments) {
@@ -268,11 +291,14 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
     result.longest_loss = std::max(result.longest_loss, run);
   }
   result.w_occ = options.temporal ? result.time_out_of_sight : lost_arc;
-  result.w_dist = options.length == Options::LengthMetric::joint_space ? robot.joint_distance(qa, qb) : result.sensor_arc;
+  result.w_dist = options.length == Options::LengthMetric::joint_space
+                      ? robot.joint_distance(qa, qb)
+                      : result.sensor_arc;
   const bool lossy = std::any_of(result.segments.begin(), result.segments.end(),
                                  [](const auto& s) { return !is_visible(s.label); });
-  result.weight = options.hard && lossy ? options.prohibitive
-                                        : (1.0 - options.lambda) * result.w_dist + options.lambda * result.w_occ;
+  result.weight = options.hard && lossy
+                      ? options.prohibitive
+                      : (1.0 - options.lambda) * result.w_dist + options.lambda * result.w_occ;
   return result;
 }
 

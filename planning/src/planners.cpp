@@ -32,8 +32,9 @@ std::uint32_t edge_between(const Roadmap& roadmap, std::uint32_t u, std::uint32_
 void check_nodes(const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal) {
   const auto n = roadmap.nodes().size();
   if (start >= n || goal >= n) {
-    throw InputError("planner: start node " + std::to_string(start) + " or goal node " + std::to_string(goal) +
-                     " is not among the roadmap's " + std::to_string(n) + " nodes");
+    throw InputError("planner: start node " + std::to_string(start) + " or goal node " +
+                     std::to_string(goal) + " is not among the roadmap's " + std::to_string(n) +
+                     " nodes");
   }
 }
 
@@ -57,16 +58,21 @@ void summarise(PlannedPath& path, const Roadmap& roadmap,
 
 std::string_view to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::success: return "success";
-    case PlanStatus::iteration_limit: return "iteration_limit";
-    case PlanStatus::no_candidates: return "no_candidates";
-    case PlanStatus::no_path: return "no_path";
+    case PlanStatus::success:
+      return "success";
+    case PlanStatus::iteration_limit:
+      return "iteration_limit";
+    case PlanStatus::no_candidates:
+      return "no_candidates";
+    case PlanStatus::no_path:
+      return "no_path";
   }
   return "?";
 }
 
 std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                          const VisibilityTarget& target, const WeighOptions& options,
+                                          const VisibilityTarget& target,
+                                          const WeighOptions& options,
                                           const std::vector<std::uint32_t>& which) {
   const auto& edges = roadmap.edges();
   for (std::uint32_t e : which) {
@@ -75,7 +81,8 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
   std::vector<MotionVisibility> out(which.size());
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;  // the callback is called from one thread at a time
-  const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(options.threads);
+  const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency()
+                                           : static_cast<int>(options.threads);
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, which.size(), 8), [&](const auto& range) {
@@ -83,7 +90,8 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
         throw_if_cancelled(options.cancelled);  // per edge: a range can hold thousands
         const auto& edge = edges[which[i]];
         const auto& qa = roadmap.nodes()[edge.a].q;
-        out[i] = evaluate_motion(robot, target, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
+        out[i] = evaluate_motion(robot, target, qa,
+                                 robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
                                  options.motion);
       }
       const std::size_t now = done += range.size();
@@ -97,7 +105,8 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
 }
 
 std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                          const VisibilityTarget& target, const WeighOptions& options) {
+                                          const VisibilityTarget& target,
+                                          const WeighOptions& options) {
   std::vector<std::uint32_t> all(roadmap.edges().size());
   std::iota(all.begin(), all.end(), 0u);
   return weigh_edges(roadmap, robot, target, options, all);
@@ -146,13 +155,15 @@ PathTree dijkstra(const Roadmap& roadmap, std::uint32_t start, std::uint32_t sto
   return tree;
 }
 
-std::function<double(std::uint32_t)> criterion_cost(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+std::function<double(std::uint32_t)> criterion_cost(const Roadmap& roadmap,
+                                                    const std::vector<MotionVisibility>& edges,
                                                     PathCriterion criterion) {
   if (edges.size() != roadmap.edges().size()) {
     throw InputError("static planner: " + std::to_string(edges.size()) + " edge weights for " +
                      std::to_string(roadmap.edges().size()) + " roadmap edges");
   }
-  if (criterion == PathCriterion::weight) return [&edges](std::uint32_t e) { return edges[e].weight; };
+  if (criterion == PathCriterion::weight)
+    return [&edges](std::uint32_t e) { return edges[e].weight; };
   return [&roadmap](std::uint32_t e) { return roadmap.edges()[e].joint_length; };
 }
 
@@ -182,51 +193,60 @@ std::vector<std::uint32_t> PathTree::path_to(std::uint32_t goal) const {
   return path;
 }
 
-std::vector<std::uint32_t> cheapest_path(const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal,
+std::vector<std::uint32_t> cheapest_path(const Roadmap& roadmap, std::uint32_t start,
+                                         std::uint32_t goal,
                                          const std::function<double(std::uint32_t edge)>& cost) {
   return dijkstra(roadmap, start, goal, cost).path_to(goal);
 }
 
-PathTree path_tree(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges, std::uint32_t source,
-                   PathCriterion criterion) {
+PathTree path_tree(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                   std::uint32_t source, PathCriterion criterion) {
   check_nodes(roadmap, source, source);
   return dijkstra(roadmap, source, kNone, criterion_cost(roadmap, edges, criterion));
 }
 
-PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges, const PathTree& tree,
-                        std::uint32_t goal) {
+PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                        const PathTree& tree, std::uint32_t goal) {
   check_nodes(roadmap, tree.source, goal);
-  if (tree.cost.size() != roadmap.nodes().size()) throw InputError("static planner: the tree is for another roadmap");
+  if (tree.cost.size() != roadmap.nodes().size())
+    throw InputError("static planner: the tree is for another roadmap");
   return static_path(roadmap, edges, tree.path_to(goal));
 }
 
-PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges, std::uint32_t start,
-                        std::uint32_t goal, PathCriterion criterion) {
+PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+                        std::uint32_t start, std::uint32_t goal, PathCriterion criterion) {
   check_nodes(roadmap, start, goal);
-  return static_path(roadmap, edges, cheapest_path(roadmap, start, goal, criterion_cost(roadmap, edges, criterion)));
+  return static_path(
+      roadmap, edges,
+      cheapest_path(roadmap, start, goal, criterion_cost(roadmap, edges, criterion)));
 }
 
-PlannedPath shortest_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
-                          std::uint32_t start, std::uint32_t goal, const WeighOptions& options) {
+PlannedPath shortest_plan(const Roadmap& roadmap, const RobotModel& robot,
+                          const VisibilityTarget& target, std::uint32_t start, std::uint32_t goal,
+                          const WeighOptions& options) {
   check_nodes(roadmap, start, goal);
-  const auto nodes =
-      cheapest_path(roadmap, start, goal, [&](std::uint32_t e) { return roadmap.edges()[e].joint_length; });
+  const auto nodes = cheapest_path(
+      roadmap, start, goal, [&](std::uint32_t e) { return roadmap.edges()[e].joint_length; });
   std::vector<std::uint32_t> on_path;
-  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) on_path.push_back(edge_between(roadmap, nodes[i], nodes[i + 1]));
+  for (std::size_t i = 0; i + 1 < nodes.size(); ++i)
+    on_path.push_back(edge_between(roadmap, nodes[i], nodes[i + 1]));
   std::map<std::uint32_t, MotionVisibility> evaluated;
   auto found = weigh_edges(roadmap, robot, target, options, on_path);
-  for (std::size_t i = 0; i < on_path.size(); ++i) evaluated.emplace(on_path[i], std::move(found[i]));
+  for (std::size_t i = 0; i < on_path.size(); ++i)
+    evaluated.emplace(on_path[i], std::move(found[i]));
   PlannedPath path;
   path.nodes = nodes;
   if (path.nodes.empty()) return path;
   path.status = PlanStatus::success;
   path.evaluated_edges = on_path.size();
-  summarise(path, roadmap, [&](std::uint32_t e) -> const MotionVisibility& { return evaluated.at(e); });
+  summarise(path, roadmap,
+            [&](std::uint32_t e) -> const MotionVisibility& { return evaluated.at(e); });
   return path;
 }
 
-PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
-                         std::uint32_t start, std::uint32_t goal, const DynamicOptions& options) {
+PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot,
+                         const VisibilityTarget& target, std::uint32_t start, std::uint32_t goal,
+                         const DynamicOptions& options) {
   check_nodes(roadmap, start, goal);
   const auto begin = std::chrono::steady_clock::now();
   std::map<std::uint32_t, MotionVisibility> cache;  // visibility of the edges evaluated so far
@@ -237,8 +257,10 @@ PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const 
       throw_if_cancelled(options.cancelled);
       const auto& edge = roadmap.edges()[e];
       const auto& qa = roadmap.nodes()[edge.a].q;
-      it = cache.emplace(e, evaluate_motion(robot, target, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
-                                            options.motion))
+      it = cache
+               .emplace(e, evaluate_motion(robot, target, qa,
+                                           robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
+                                           options.motion))
                .first;
     }
     return it->second;
@@ -252,14 +274,16 @@ PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const 
     ++iteration;
     PlannedPath candidate;
     candidate.nodes = cheapest_path(roadmap, start, goal, [&](std::uint32_t e) {
-      return disabled.count(e) ? std::numeric_limits<double>::infinity() : roadmap.edges()[e].joint_length;
+      return disabled.count(e) ? std::numeric_limits<double>::infinity()
+                               : roadmap.edges()[e].joint_length;
     });
     if (candidate.nodes.empty()) {
       outcome = have_best ? PlanStatus::no_candidates : PlanStatus::no_path;
       break;
     }
     summarise(candidate, roadmap, motion_of);
-    if (!have_best || candidate.psi < best.psi || (candidate.psi == best.psi && candidate.weight < best.weight)) {
+    if (!have_best || candidate.psi < best.psi ||
+        (candidate.psi == best.psi && candidate.weight < best.weight)) {
       best = candidate;
       have_best = true;
     }
@@ -286,7 +310,8 @@ PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const 
       }
     }
     if (!rejected) disabled.insert(worst);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     if (elapsed > options.time_budget_s) break;
   }
   best.status = have_best ? outcome : PlanStatus::no_path;

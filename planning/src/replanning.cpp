@@ -18,12 +18,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 // Runs body(i) for i in [0, n) on `threads` threads (0: all cores), polling `cancelled` per i.
 template <typename Body>
 void parallel(std::size_t n, std::size_t threads, const CancelHook& cancelled, const Body& body) {
-  tbb::task_arena arena(threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(threads));
+  tbb::task_arena arena(threads == 0 ? tbb::this_task_arena::max_concurrency()
+                                     : static_cast<int>(threads));
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 8), [&](const auto& range) {
       for (std::size_t i = range.begin(); i != range.end(); ++i) {
@@ -34,15 +37,17 @@ void parallel(std::size_t n, std::size_t threads, const CancelHook& cancelled, c
   });
 }
 
-std::map<std::string, const geometry::Occluder*> by_id(const std::vector<geometry::Occluder>& occluders) {
+std::map<std::string, const geometry::Occluder*> by_id(
+    const std::vector<geometry::Occluder>& occluders) {
   std::map<std::string, const geometry::Occluder*> out;
   for (const auto& o : occluders) out[o.id] = &o;
   return out;
 }
 
 // Whether the sensor's motion qa -> qb can enter or touch a shadow of `changed`.
-bool reaches(const RobotModel& robot, const geometry::OcclusionBoundary& changed, const Eigen::VectorXd& qa,
-             const Eigen::VectorXd& qb, const MotionVisibilityOptions& options) {
+bool reaches(const RobotModel& robot, const geometry::OcclusionBoundary& changed,
+             const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
+             const MotionVisibilityOptions& options) {
   struct Sample {
     double tau, distance;
   };
@@ -54,7 +59,8 @@ bool reaches(const RobotModel& robot, const geometry::OcclusionBoundary& changed
   };
   auto bound = [&](double t1, double t2) {
     const auto b = robot.segment_bounds((1.0 - t1) * qa + t1 * qb, (1.0 - t2) * qa + t2 * qb);
-    return options.bound == MotionVisibilityOptions::Bound::worst_case ? b.worst_case : b.pose_aware;
+    return options.bound == MotionVisibilityOptions::Bound::worst_case ? b.worst_case
+                                                                       : b.pose_aware;
   };
   struct Interval {
     Sample a, b;
@@ -65,7 +71,8 @@ bool reaches(const RobotModel& robot, const geometry::OcclusionBoundary& changed
     const Interval iv = stack.back();
     stack.pop_back();
     const double delta = bound(iv.a.tau, iv.b.tau);
-    if (iv.a.distance + iv.b.distance > delta) continue;  // the arc keeps clear of the changed boundary
+    if (iv.a.distance + iv.b.distance > delta)
+      continue;  // the arc keeps clear of the changed boundary
     if (delta <= options.epsilon || iv.depth >= options.max_depth) return true;
     const Sample m = sample(0.5 * (iv.a.tau + iv.b.tau));
     stack.push_back({m, iv.b, iv.depth + 1});
@@ -84,7 +91,8 @@ OccluderChanges compare_occluders(const std::vector<geometry::Occluder>& before,
     const auto it = old_ids.find(id);
     if (it == old_ids.end()) {
       c.added.push_back(id);
-    } else if (it->second->mesh.vertices == o->mesh.vertices && it->second->mesh.triangles == o->mesh.triangles) {
+    } else if (it->second->mesh.vertices == o->mesh.vertices &&
+               it->second->mesh.triangles == o->mesh.triangles) {
       c.unchanged.push_back(id);
     } else {
       c.moved.push_back(id);
@@ -122,19 +130,22 @@ std::vector<geometry::Occluder> changed_occluders(const std::vector<geometry::Oc
 }
 
 std::vector<bool> edges_reaching(const Roadmap& roadmap, const RobotModel& robot,
-                                 const geometry::OcclusionBoundary& changed, const MotionVisibilityOptions& options,
-                                 std::size_t threads, const CancelHook& cancelled) {
+                                 const geometry::OcclusionBoundary& changed,
+                                 const MotionVisibilityOptions& options, std::size_t threads,
+                                 const CancelHook& cancelled) {
   const auto& edges = roadmap.edges();
   std::vector<char> flags(edges.size(), 0);  // not vector<bool>: written concurrently
   parallel(edges.size(), threads, cancelled, [&](std::size_t e) {
     const auto& qa = roadmap.nodes()[edges[e].a].q;
-    flags[e] = reaches(robot, changed, qa, robot.nearest_equivalent(qa, roadmap.nodes()[edges[e].b].q), options);
+    flags[e] = reaches(robot, changed, qa,
+                       robot.nearest_equivalent(qa, roadmap.nodes()[edges[e].b].q), options);
   });
   return {flags.begin(), flags.end()};
 }
 
-std::vector<bool> colliding_edges(const Roadmap& roadmap, const RobotModel& robot, const CollisionChecker& checker,
-                                  std::size_t threads, const CancelHook& cancelled) {
+std::vector<bool> colliding_edges(const Roadmap& roadmap, const RobotModel& robot,
+                                  const CollisionChecker& checker, std::size_t threads,
+                                  const CancelHook& cancelled) {
   const auto& nodes = roadmap.nodes();
   const auto& edges = roadmap.edges();
   std::vector<char> node_collides(nodes.size(), 0), edge_collides(edges.size(), 0);
@@ -142,21 +153,27 @@ std::vector<bool> colliding_edges(const Roadmap& roadmap, const RobotModel& robo
            [&](std::size_t n) { node_collides[n] = checker.check(nodes[n].q).collision; });
   parallel(edges.size(), threads, cancelled, [&](std::size_t e) {
     const auto& [a, b, length] = edges[e];
-    edge_collides[e] = node_collides[a] || node_collides[b] ||
-                       checker.check_motion(nodes[a].q, robot.nearest_equivalent(nodes[a].q, nodes[b].q)).collision;
+    edge_collides[e] =
+        node_collides[a] || node_collides[b] ||
+        checker.check_motion(nodes[a].q, robot.nearest_equivalent(nodes[a].q, nodes[b].q))
+            .collision;
   });
   return {edge_collides.begin(), edge_collides.end()};
 }
 
-SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& weights, const RobotModel& robot,
+SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& weights,
+                                    const RobotModel& robot,
                                     const std::vector<geometry::Occluder>& after,
-                                    const geometry::OcclusionBoundary& boundary, const CollisionChecker* obstacles,
+                                    const geometry::OcclusionBoundary& boundary,
+                                    const CollisionChecker* obstacles,
                                     const WeighOptions& options) {
-  if (weights.roadmap_digest != roadmap_digest(roadmap) || weights.edges.size() != roadmap.edges().size()) {
+  if (weights.roadmap_digest != roadmap_digest(roadmap) ||
+      weights.edges.size() != roadmap.edges().size()) {
     throw InputError("scene update: the edge weights belong to another roadmap");
   }
   if (!same_results(weights.options, options.motion)) {
-    throw InputError("scene update: the edge weights were computed with other visibility options; weigh again");
+    throw InputError(
+        "scene update: the edge weights were computed with other visibility options; weigh again");
   }
   if (boundary.targets().size() != 1 || boundary.targets()[0] != weights.target_W) {
     throw InputError("scene update: the boundary is not for the edge weights' target");
@@ -166,11 +183,13 @@ SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& w
 
   auto start = Clock::now();
   std::vector<bool> remove(roadmap.edges().size(), false);
-  if (obstacles) remove = colliding_edges(roadmap, robot, *obstacles, options.threads, options.cancelled);
+  if (obstacles)
+    remove = colliding_edges(roadmap, robot, *obstacles, options.threads, options.cancelled);
   update.roadmap = without_edges(roadmap, remove, &update.kept);
   update.stats.edges_invalidated = roadmap.edges().size() - update.roadmap.edges().size();
   for (std::size_t n = 0; n < roadmap.nodes().size(); ++n) {
-    if (!roadmap.adjacency()[n].empty() && update.roadmap.adjacency()[n].empty()) ++update.stats.nodes_isolated;
+    if (!roadmap.adjacency()[n].empty() && update.roadmap.adjacency()[n].empty())
+      ++update.stats.nodes_isolated;
   }
   update.stats.collision_s = seconds_since(start);
 
@@ -180,8 +199,8 @@ SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& w
   if (!changes.empty()) {
     const geometry::OcclusionBoundary changed(changed_occluders(weights.occluders, after, changes),
                                               {weights.target_W}, boundary.options());
-    const auto reach =
-        edges_reaching(update.roadmap, robot, changed, options.motion, options.threads, options.cancelled);
+    const auto reach = edges_reaching(update.roadmap, robot, changed, options.motion,
+                                      options.threads, options.cancelled);
     for (std::uint32_t e = 0; e < reach.size(); ++e) {
       if (reach[e]) redo.push_back(e);
     }

@@ -40,7 +40,8 @@ double seconds_since(Clock::time_point start) {
 // The k-nearest-neighbour structure over node indices under the roadmap metric.
 class NodeIndex {
  public:
-  NodeIndex(const RobotModel& robot, const RoadmapParameters& p, const std::vector<RoadmapNode>& nodes)
+  NodeIndex(const RobotModel& robot, const RoadmapParameters& p,
+            const std::vector<RoadmapNode>& nodes)
       : nodes_(nodes) {
     index_.setDistanceFunction([&robot, p, this](const std::uint32_t& a, const std::uint32_t& b) {
       return node_distance(robot, p.metric, p.orientation_weight, node(a), node(b));
@@ -133,9 +134,12 @@ NeighbourMetric parse_neighbour_metric(std::string_view text) {
 
 std::string_view to_string(NeighbourMetric metric) {
   switch (metric) {
-    case NeighbourMetric::task_space: return "task";
-    case NeighbourMetric::sensor_pose: return "pose";
-    case NeighbourMetric::joint_space: return "joint";
+    case NeighbourMetric::task_space:
+      return "task";
+    case NeighbourMetric::sensor_pose:
+      return "pose";
+    case NeighbourMetric::joint_space:
+      return "joint";
   }
   return "?";
 }
@@ -147,10 +151,11 @@ NodeScreen target_in_view(const RobotModel& robot, const Eigen::Vector3d& target
   };
 }
 
-NodeScreen target_seen(const RobotModel& robot, const geometry::OcclusionBoundary& boundary, std::size_t target) {
+NodeScreen target_seen(const RobotModel& robot, const geometry::OcclusionBoundary& boundary,
+                       std::size_t target) {
   const Eigen::Vector3d target_W = boundary.targets().at(target);
-  return [in_view = target_in_view(robot, target_W), &boundary, target](const Eigen::VectorXd& q,
-                                                                        const Eigen::Isometry3d& X_WS) {
+  return [in_view = target_in_view(robot, target_W), &boundary, target](
+             const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WS) {
     return in_view(q, X_WS) && boundary.visible(X_WS.translation(), target);
   };
 }
@@ -162,7 +167,8 @@ double node_distance(const RobotModel& robot, NeighbourMetric metric, double ori
       return (a.X_WS.translation() - b.X_WS.translation()).norm();
     case NeighbourMetric::sensor_pose: {
       const double angle = Eigen::AngleAxisd(a.X_WS.linear().transpose() * b.X_WS.linear()).angle();
-      return (a.X_WS.translation() - b.X_WS.translation()).norm() + orientation_weight * std::abs(angle);
+      return (a.X_WS.translation() - b.X_WS.translation()).norm() +
+             orientation_weight * std::abs(angle);
     }
     case NeighbourMetric::joint_space:
       return robot.joint_distance(a.q, b.q);
@@ -244,7 +250,8 @@ bool operator==(const Roadmap& a, const Roadmap& b) {
     return false;
   }
   for (std::size_t i = 0; i < a.nodes_.size(); ++i) {
-    if (a.nodes_[i].q != b.nodes_[i].q || !(a.nodes_[i].X_WS.matrix() == b.nodes_[i].X_WS.matrix())) return false;
+    if (a.nodes_[i].q != b.nodes_[i].q || !(a.nodes_[i].X_WS.matrix() == b.nodes_[i].X_WS.matrix()))
+      return false;
   }
   for (std::size_t e = 0; e < a.edges_.size(); ++e) {
     if (a.edges_[e].a != b.edges_[e].a || a.edges_[e].b != b.edges_[e].b ||
@@ -280,7 +287,8 @@ std::uint64_t robot_fingerprint(const RobotModel& robot) {
       h.bytes(c.mesh_scale.data(), sizeof(double) * 3);
       if (c.kind == CollisionShape::Kind::mesh) {
         std::ifstream in(c.mesh_file, std::ios::binary);
-        const std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string content((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
         h.text(content);
       }
     }
@@ -428,7 +436,8 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
     const std::string what = "roadmap: required node " + std::to_string(i);
     robot.check_configuration(q, what);
     const auto contact = checker.check(q);
-    if (contact.collision) throw InputError(what + " is in collision: " + contact.first + " touches " + contact.second);
+    if (contact.collision)
+      throw InputError(what + " is in collision: " + contact.first + " touches " + contact.second);
     nodes.push_back({q, robot.sensor_pose(q)});
   }
 
@@ -444,8 +453,9 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
     ++stats.samples;
     throw_if_cancelled(options.cancelled);
     if (++attempts > options.max_attempts_per_node) {
-      throw InputError("roadmap: no valid node found in " + std::to_string(options.max_attempts_per_node) +
-                       " samples after " + std::to_string(nodes.size()) + " nodes (" +
+      throw InputError("roadmap: no valid node found in " +
+                       std::to_string(options.max_attempts_per_node) + " samples after " +
+                       std::to_string(nodes.size()) + " nodes (" +
                        std::to_string(stats.rejected_collision) + " in collision, " +
                        std::to_string(stats.rejected_screen) + " screened out)");
     }
@@ -484,7 +494,8 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
 
   // Collision checks of the candidates in parallel, each into its own slot.
   const auto collision_start = Clock::now();
-  const std::vector<std::pair<std::uint32_t, std::uint32_t>> list(candidates.begin(), candidates.end());
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>> list(candidates.begin(),
+                                                                  candidates.end());
   std::vector<char> valid(list.size(), 0);
   std::atomic<std::size_t> done{0};
   auto check_range = [&](const tbb::blocked_range<std::size_t>& range) {
@@ -497,9 +508,11 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
     const std::size_t now = done += range.size();
     report("edges", now, list.size());
   };
-  const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(options.threads);
+  const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency()
+                                           : static_cast<int>(options.threads);
   tbb::task_arena arena(threads);
-  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 16), check_range); });
+  arena.execute(
+      [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 16), check_range); });
   stats.collision_s = seconds_since(collision_start);
 
   std::vector<RoadmapEdge> edges;
@@ -528,8 +541,8 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
 }
 
 std::vector<Connection> connect_configuration(const Roadmap& roadmap, const RobotModel& robot,
-                                              const CollisionChecker& checker, const Eigen::VectorXd& q,
-                                              std::size_t k) {
+                                              const CollisionChecker& checker,
+                                              const Eigen::VectorXd& q, std::size_t k) {
   const RoadmapParameters& p = roadmap.parameters();
   const RoadmapNode query{q, robot.sensor_pose(q)};
   NodeIndex index(robot, p, roadmap.nodes());
@@ -538,9 +551,11 @@ std::vector<Connection> connect_configuration(const Roadmap& roadmap, const Robo
     return node_distance(robot, p.metric, p.orientation_weight, query, roadmap.nodes()[j]);
   };
   std::vector<Connection> out;
-  for (std::uint32_t j : index.nearest(query, std::numeric_limits<std::uint32_t>::max() - 1, k, distance)) {
+  for (std::uint32_t j :
+       index.nearest(query, std::numeric_limits<std::uint32_t>::max() - 1, k, distance)) {
     const auto target = robot.nearest_equivalent(q, roadmap.nodes()[j].q);
-    if (!checker.check_motion(q, target).collision) out.push_back({j, robot.joint_distance(q, roadmap.nodes()[j].q)});
+    if (!checker.check_motion(q, target).collision)
+      out.push_back({j, robot.joint_distance(q, roadmap.nodes()[j].q)});
   }
   return out;
 }
@@ -575,7 +590,8 @@ Writer serialise(const Roadmap& roadmap) {
   w.pod(p.orientation_weight);
   w.pod(p.seed);
   w.text(p.screen);
-  const std::uint32_t dof = roadmap.nodes().empty() ? 0 : static_cast<std::uint32_t>(roadmap.nodes()[0].q.size());
+  const std::uint32_t dof =
+      roadmap.nodes().empty() ? 0 : static_cast<std::uint32_t>(roadmap.nodes()[0].q.size());
   w.pod(dof);
   w.pod(static_cast<std::uint64_t>(roadmap.nodes().size()));
   for (const auto& n : roadmap.nodes()) {
@@ -600,8 +616,10 @@ std::uint64_t roadmap_digest(const Roadmap& roadmap) {
   return h.value();
 }
 
-Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove, std::vector<std::uint32_t>* kept) {
-  if (remove.size() != roadmap.edges().size()) throw std::invalid_argument("without_edges: one flag per edge");
+Roadmap without_edges(const Roadmap& roadmap, const std::vector<bool>& remove,
+                      std::vector<std::uint32_t>* kept) {
+  if (remove.size() != roadmap.edges().size())
+    throw std::invalid_argument("without_edges: one flag per edge");
   std::vector<RoadmapEdge> edges;
   if (kept) kept->clear();
   for (std::size_t e = 0; e < remove.size(); ++e) {
@@ -654,7 +672,8 @@ Roadmap load_roadmap(const std::filesystem::path& path) {
   const auto dof = r.pod<std::uint32_t>();
   const auto node_count = r.pod<std::uint64_t>();
   if (dof == 0 || dof > kMaxDof) throw corrupted(std::to_string(dof) + " joints");
-  if (node_count > r.remaining() / (sizeof(double) * (std::size_t{dof} + 16))) throw InputError(source + ": truncated roadmap file");
+  if (node_count > r.remaining() / (sizeof(double) * (std::size_t{dof} + 16)))
+    throw InputError(source + ": truncated roadmap file");
   if (node_count > std::numeric_limits<std::uint32_t>::max()) throw corrupted("node count");
   std::vector<RoadmapNode> nodes(node_count);
   for (std::size_t k = 0; k < nodes.size(); ++k) {

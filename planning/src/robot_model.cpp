@@ -73,7 +73,8 @@ BadCharacter bad_character(std::string_view text) {
       code = (code << 6) | (byte(i + k) & 0x3fu);
     }
     constexpr char32_t kSmallest[] = {0, 0, 0x80, 0x800, 0x10000};
-    if (!valid || code < kSmallest[length] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) {
+    if (!valid || code < kSmallest[length] || code > 0x10ffff ||
+        (code >= 0xd800 && code <= 0xdfff)) {
       return {"bytes that are not UTF-8 text", i};
     }
     i += length;
@@ -179,8 +180,8 @@ void check_numbers(const tinyxml2::XMLElement& element, const std::string& where
     if (!text) continue;
     // Lengths and positions (not masses, efforts or gains) are held to the workspace bound.
     const std::string_view name = a.element;
-    const bool workspace = name == "origin" || name == "box" || name == "sphere" || name == "cylinder" ||
-                           name == "mesh" || name == "mimic" ||
+    const bool workspace = name == "origin" || name == "box" || name == "sphere" ||
+                           name == "cylinder" || name == "mesh" || name == "mimic" ||
                            (name == "limit" && (a.attribute[0] == 'l' || a.attribute[0] == 'u'));
     if (const std::string problem = number_problem(text, a.count, workspace); !problem.empty()) {
       throw InputError(prefix + "line " + std::to_string(element.GetLineNum()) + ": " + where +
@@ -213,7 +214,8 @@ void check_numbers(const tinyxml2::XMLDocument& doc, const std::string& prefix) 
 std::string canonical_xml(const std::string& xml, const std::string& src) {
   const std::string prefix = src + ": not a valid URDF: ";
   if (const auto bad = bad_character(xml); !bad.what.empty()) {
-    const auto line = std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(bad.offset), '\n') + 1;
+    const auto line =
+        std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(bad.offset), '\n') + 1;
     throw InputError(prefix + "line " + std::to_string(line) + ": " + bad.what);
   }
   tinyxml2::XMLDocument doc;
@@ -252,9 +254,10 @@ std::string canonical_xml(const std::string& xml, const std::string& src) {
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
+  X.linear() =
+      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .normalized()
+          .toRotationMatrix();
   return X;
 }
 
@@ -293,7 +296,8 @@ std::filesystem::path resolve_mesh(const std::string& uri, const std::filesystem
 RobotModel RobotModel::from_urdf_file(const std::filesystem::path& urdf, const SensorMount& mount,
                                       const PackageMap& packages) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(urdf, ec)) throw FileError(urdf.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(urdf, ec))
+    throw FileError(urdf.string() + ": no such file");
   geometry::check_file_size(urdf, geometry::kMaxTextFileBytes, "URDF file");
   std::ifstream in(urdf, std::ios::binary);
   if (!in) throw FileError(urdf.string() + ": cannot open for reading");
@@ -303,8 +307,8 @@ RobotModel RobotModel::from_urdf_file(const std::filesystem::path& urdf, const S
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view source,
-                                        const std::filesystem::path& base_dir, const SensorMount& mount,
-                                        const PackageMap& packages) {
+                                        const std::filesystem::path& base_dir,
+                                        const SensorMount& mount, const PackageMap& packages) {
   const std::string src(source);
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(src + ": empty URDF");
   urdf::ModelInterfaceSharedPtr model;
@@ -334,7 +338,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
   robot.mount_ = mount;
   if (robot.mount_.base_link.empty()) robot.mount_.base_link = model->getRoot()->name;
   const urdf::LinkConstSharedPtr base = model->getLink(robot.mount_.base_link);
-  if (!base) throw InputError(src + ": base link '" + robot.mount_.base_link + "' is not in the URDF");
+  if (!base)
+    throw InputError(src + ": base link '" + robot.mount_.base_link + "' is not in the URDF");
   urdf::LinkConstSharedPtr sensor = model->getLink(mount.sensor_link);
   if (mount.sensor_link.empty() || !sensor) {
     throw InputError(src + ": sensor link '" + mount.sensor_link + "' is not in the URDF");
@@ -367,7 +372,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
       j.lower = -std::numbers::pi;
       j.upper = std::numbers::pi;
     } else {
-      j.type = joint->type == urdf::Joint::PRISMATIC ? Joint::Type::prismatic : Joint::Type::revolute;
+      j.type =
+          joint->type == urdf::Joint::PRISMATIC ? Joint::Type::prismatic : Joint::Type::revolute;
       if (!joint->limits) throw InputError(where + ": has no <limit>");
       j.lower = joint->limits->lower;
       j.upper = joint->limits->upper;
@@ -386,8 +392,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
                      mount.sensor_link + "' has no movable joint");
   }
   if (robot.joints_.size() > kMaxDof) {
-    throw InputError(src + ": " + std::to_string(robot.joints_.size()) + " degrees of freedom; at most " +
-                     std::to_string(kMaxDof) + " are supported");
+    throw InputError(src + ": " + std::to_string(robot.joints_.size()) +
+                     " degrees of freedom; at most " + std::to_string(kMaxDof) + " are supported");
   }
 
   // Every link below the base, parents first.
@@ -407,7 +413,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
       out.joint_name = joint->name;
       out.X_PJ = to_isometry(joint->parent_to_joint_origin_transform);
       if (joint->type != urdf::Joint::FIXED) {
-        out.motion = joint->type == urdf::Joint::PRISMATIC ? Link::Motion::prismatic : Link::Motion::revolute;
+        out.motion = joint->type == urdf::Joint::PRISMATIC ? Link::Motion::prismatic
+                                                           : Link::Motion::revolute;
         const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
         if (!(axis.norm() > 1e-9)) throw InputError(where + ": zero axis");
         out.axis_J = axis.normalized();
@@ -423,31 +430,37 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
             Joint& followed = robot.joints_[static_cast<std::size_t>(out.dof)];
             const double a = (joint->limits->lower - out.offset) / out.multiplier;
             const double b = (joint->limits->upper - out.offset) / out.multiplier;
-            const double lower = std::max(followed.lower, std::min(a, b)), upper = std::min(followed.upper, std::max(a, b));
+            const double lower = std::max(followed.lower, std::min(a, b)),
+                         upper = std::min(followed.upper, std::max(a, b));
             if (!(lower <= upper)) {
-              throw InputError(where + ": mimics '" + followed.name + "', which no value within its limits keeps " +
+              throw InputError(where + ": mimics '" + followed.name +
+                               "', which no value within its limits keeps " +
                                "within this joint's limits");
             }
             if (lower > followed.lower || upper < followed.upper) {
               std::ostringstream msg;
-              msg << src << ": joint '" << followed.name << "' limited to [" << lower << ", " << upper << "] so that '"
-                  << joint->name << "', which mimics it, stays within its limits";
+              msg << src << ": joint '" << followed.name << "' limited to [" << lower << ", "
+                  << upper << "] so that '" << joint->name
+                  << "', which mimics it, stays within its limits";
               robot.diagnostics_.push_back(msg.str());
               followed.lower = lower;
               followed.upper = upper;
-              if (followed.type == Joint::Type::continuous) followed.type = Joint::Type::revolute;  // no longer wraps
+              if (followed.type == Joint::Type::continuous)
+                followed.type = Joint::Type::revolute;  // no longer wraps
             }
           }
         } else {
           // Not driven by the chain: held at zero (or its nearest limit).
           double value = 0.0;
           if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
-            value = std::clamp(0.0, joint->limits->lower, std::max(joint->limits->lower, joint->limits->upper));
+            value = std::clamp(0.0, joint->limits->lower,
+                               std::max(joint->limits->lower, joint->limits->upper));
           }
           out.offset = value;
-          robot.diagnostics_.push_back(where + " is off the sensor chain" +
-                                       (joint->mimic ? " and mimics '" + joint->mimic->joint_name + "', also off it" : "") +
-                                       "; held at " + std::to_string(value));
+          robot.diagnostics_.push_back(
+              where + " is off the sensor chain" +
+              (joint->mimic ? " and mimics '" + joint->mimic->joint_name + "', also off it" : "") +
+              "; held at " + std::to_string(value));
         }
       }
     }
@@ -455,8 +468,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
     for (const auto& visual : link->visual_array) {
       if (!visual || !visual->geometry || visual->geometry->type != urdf::Geometry::MESH) continue;
       try {
-        robot.files_.push_back(resolve_mesh(static_cast<const urdf::Mesh&>(*visual->geometry).filename, base_dir,
-                                            packages, src));
+        robot.files_.push_back(resolve_mesh(
+            static_cast<const urdf::Mesh&>(*visual->geometry).filename, base_dir, packages, src));
       } catch (const InputError&) {  // a package the map does not give: nothing there to protect
       }
     }
@@ -492,7 +505,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
           shape.mesh_scale = Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z);
           std::error_code ec;
           if (!std::filesystem::is_regular_file(shape.mesh_file, ec)) {
-            throw InputError(where + ": mesh '" + mesh.filename + "' not found at " + shape.mesh_file.string());
+            throw InputError(where + ": mesh '" + mesh.filename + "' not found at " +
+                             shape.mesh_file.string());
           }
           break;
         }
@@ -535,7 +549,8 @@ void RobotModel::build_chain() {
   auto extension = [this](const Link& link) {
     if (link.motion != Link::Motion::prismatic || link.dof < 0) return 0.0;
     const Joint& j = joints_[static_cast<std::size_t>(link.dof)];
-    return std::abs(link.multiplier) * std::max(std::abs(j.lower), std::abs(j.upper)) + std::abs(link.offset);
+    return std::abs(link.multiplier) * std::max(std::abs(j.lower), std::abs(j.upper)) +
+           std::abs(link.offset);
   };
 
   Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
@@ -584,7 +599,8 @@ double RobotModel::joint_value(int dof, double multiplier, double offset,
   return dof < 0 ? offset : multiplier * q[dof] + offset;
 }
 
-void RobotModel::check_configuration(const Eigen::Ref<const Eigen::VectorXd>& q, std::string_view what) const {
+void RobotModel::check_configuration(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                     std::string_view what) const {
   if (static_cast<std::size_t>(q.size()) != dof()) {
     throw InputError(std::string(what) + ": " + std::to_string(q.size()) + " values for " +
                      std::to_string(dof()) + " joints");
@@ -592,17 +608,19 @@ void RobotModel::check_configuration(const Eigen::Ref<const Eigen::VectorXd>& q,
   for (std::size_t i = 0; i < dof(); ++i) {
     const Joint& j = joints_[i];
     const double v = q[static_cast<Eigen::Index>(i)];
-    if (!std::isfinite(v)) throw InputError(std::string(what) + ": joint '" + j.name + "' is not finite");
+    if (!std::isfinite(v))
+      throw InputError(std::string(what) + ": joint '" + j.name + "' is not finite");
     if (j.type != Joint::Type::continuous && (v < j.lower - 1e-12 || v > j.upper + 1e-12)) {
       std::ostringstream msg;
-      msg << what << ": joint '" << j.name << "' = " << v << " is outside [" << j.lower << ", " << j.upper << "]";
+      msg << what << ": joint '" << j.name << "' = " << v << " is outside [" << j.lower << ", "
+          << j.upper << "]";
       throw InputError(msg.str());
     }
   }
 }
 
 Eigen::VectorXd RobotModel::nearest_equivalent(const Eigen::Ref<const Eigen::VectorXd>& qa,
-                                              const Eigen::Ref<const Eigen::VectorXd>& qb) const {
+                                               const Eigen::Ref<const Eigen::VectorXd>& qb) const {
   Eigen::VectorXd out = qb;
   for (std::size_t i = 0; i < dof(); ++i) {
     if (joints_[i].type != Joint::Type::continuous) continue;
@@ -630,17 +648,20 @@ Eigen::Isometry3d RobotModel::sensor_pose(const Eigen::Ref<const Eigen::VectorXd
   for (const ChainJoint& c : chain_) {
     const double value = joint_value(c.dof, c.multiplier, c.offset, q);
     X = X * c.X_prev_J *
-        joint_motion(c.prismatic ? Link::Motion::prismatic : Link::Motion::revolute, c.axis_J, value);
+        joint_motion(c.prismatic ? Link::Motion::prismatic : Link::Motion::revolute, c.axis_J,
+                     value);
   }
   return X * X_last_C_;
 }
 
-void RobotModel::link_poses(const Eigen::Ref<const Eigen::VectorXd>& q, std::vector<Eigen::Isometry3d>& X_WL) const {
+void RobotModel::link_poses(const Eigen::Ref<const Eigen::VectorXd>& q,
+                            std::vector<Eigen::Isometry3d>& X_WL) const {
   X_WL[0] = Eigen::Isometry3d::Identity();
   for (std::size_t k = 1; k < links_.size(); ++k) {
     const Link& link = links_[k];
     X_WL[k] = X_WL[static_cast<std::size_t>(link.parent)] * link.X_PJ *
-              joint_motion(link.motion, link.axis_J, joint_value(link.dof, link.multiplier, link.offset, q));
+              joint_motion(link.motion, link.axis_J,
+                           joint_value(link.dof, link.multiplier, link.offset, q));
   }
 }
 
@@ -655,7 +676,8 @@ SegmentBounds RobotModel::segment_bounds(const Eigen::Ref<const Eigen::VectorXd>
     origin[i] = X.translation();
     axis[i] = X.linear() * c.axis_J;
     const double value = joint_value(c.dof, c.multiplier, c.offset, qa);
-    X = X * joint_motion(c.prismatic ? Link::Motion::prismatic : Link::Motion::revolute, c.axis_J, value);
+    X = X * joint_motion(c.prismatic ? Link::Motion::prismatic : Link::Motion::revolute, c.axis_J,
+                         value);
   }
   const Eigen::Vector3d p_S = (X * X_last_C_).translation();
 
@@ -710,8 +732,9 @@ double RobotModel::link_displacement_bound(std::size_t link, double link_radius,
   return path_bound(link, 0, link_radius, qa, qb);
 }
 
-double RobotModel::relative_displacement_bound(std::size_t link_a, double radius_a, std::size_t link_b,
-                                               double radius_b, const Eigen::Ref<const Eigen::VectorXd>& qa,
+double RobotModel::relative_displacement_bound(std::size_t link_a, double radius_a,
+                                               std::size_t link_b, double radius_b,
+                                               const Eigen::Ref<const Eigen::VectorXd>& qa,
                                                const Eigen::Ref<const Eigen::VectorXd>& qb) const {
   // Paths from the base share a prefix (the joints above the links' common ancestor); those
   // joints move both links rigidly together.
@@ -719,7 +742,8 @@ double RobotModel::relative_displacement_bound(std::size_t link_a, double radius
   const auto& pb = link_path_reach_[link_b];
   std::size_t shared = 0;
   while (shared < pa.size() && shared < pb.size() && pa[shared].first == pb[shared].first) ++shared;
-  return path_bound(link_a, shared, radius_a, qa, qb) + path_bound(link_b, shared, radius_b, qa, qb);
+  return path_bound(link_a, shared, radius_a, qa, qb) +
+         path_bound(link_b, shared, radius_b, qa, qb);
 }
 
 }  // namespace sightline::planning

@@ -35,7 +35,7 @@ class Cli : public ::testing::Test {
                                 (dir_.path() / ".stderr").string() + "'";
     const int status = std::system(command.c_str());
     RunResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_.path() / ".stdout"),
-          slurp(dir_.path() / ".stderr")};
+                slurp(dir_.path() / ".stderr")};
     std::filesystem::remove(dir_.path() / ".stdout");
     std::filesystem::remove(dir_.path() / ".stderr");
     return r;
@@ -62,12 +62,14 @@ class Cli : public ::testing::Test {
   TempDir inputs_;  // inputs a test writes
 };
 
-inline const std::filesystem::path kCrs = std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "robots" / "crs_a465";
+inline const std::filesystem::path kCrs =
+    std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "robots" / "crs_a465";
 
 class RobotCli : public Cli {
  protected:
   std::string robot() const {
-    return "--robot '" + (kCrs / "crs_a465.urdf").string() + "' --mount '" + (kCrs / "mount.yaml").string() + "' ";
+    return "--robot '" + (kCrs / "crs_a465.urdf").string() + "' --mount '" +
+           (kCrs / "mount.yaml").string() + "' ";
   }
 };
 

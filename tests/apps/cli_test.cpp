@@ -1,13 +1,13 @@
 // End-to-end tests of the sightline executable: what a user sees, including bad input.
 
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <octomap/OcTree.h>
 #include <sstream>
 
 #include "cli_support.hpp"
@@ -21,14 +21,15 @@ namespace sightline {
 namespace {
 
 using test::Cli;
-using test::RobotCli;
-using test::kExample;
 using test::kCrs;
-using test::slurp;
+using test::kExample;
+using test::RobotCli;
 using test::RunResult;
+using test::slurp;
 
 TEST_F(Cli, BoundaryWritesAColouredMeshAndJsonCounts) {
-  const RunResult r = run("boundary --mesh " + panel() + " --target 0.02,0.01,1.8 --out " + out("b.ply") + " --json");
+  const RunResult r = run("boundary --mesh " + panel() + " --target 0.02,0.01,1.8 --out " +
+                          out("b.ply") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["components"], 1);
@@ -41,7 +42,8 @@ TEST_F(Cli, BoundaryWritesAColouredMeshAndJsonCounts) {
 }
 
 TEST_F(Cli, BoundaryPrintsReadableCountsAndWritesOtherFormats) {
-  const RunResult r = run("boundary --mesh " + panel() + " --target 0.02,0.01,1.8 --caps --out " + out("b.off"));
+  const RunResult r =
+      run("boundary --mesh " + panel() + " --target 0.02,0.01,1.8 --caps --out " + out("b.off"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("32 front faces"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("build time"), std::string::npos);
@@ -50,8 +52,8 @@ TEST_F(Cli, BoundaryPrintsReadableCountsAndWritesOtherFormats) {
 }
 
 TEST_F(Cli, ClassifyWritesOneRowPerPointMatchingTheLibrary) {
-  const RunResult r = run("classify --mesh " + panel() + " --target 0.02,0.01,1.8 --points " + points() +
-                    " --out " + out("c.csv"));
+  const RunResult r = run("classify --mesh " + panel() + " --target 0.02,0.01,1.8 --points " +
+                          points() + " --out " + out("c.csv"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream in(dir_.file("c.csv"));
   std::string header;
@@ -92,7 +94,8 @@ TEST_F(Cli, MeshDiagnosticsAreWarnings) {
   auto box = geometry::make_box({0, 0, 0}, {0.2, 0.2, 0.2});
   box.triangles.pop_back();  // open
   geometry::write_mesh(inputs_.file("open.stl"), box);
-  const RunResult r = run("boundary --mesh '" + inputs_.file("open.stl").string() + "' --target 1,1,1");
+  const RunResult r =
+      run("boundary --mesh '" + inputs_.file("open.stl").string() + "' --target 1,1,1");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: "), std::string::npos);
   EXPECT_NE(r.err.find("open mesh"), std::string::npos);
@@ -104,8 +107,8 @@ TEST_F(Cli, RefusesBadInputWithAClearMessageAndNoOutputFile) {
   expect_refused("boundary --mesh " + out("none.ply") + target + "--out " + out("b.ply"),
                  "none.ply: no such file");
   inputs_.write("empty.off", "");
-  expect_refused("boundary --mesh '" + inputs_.file("empty.off").string() + "'" + target + "--out " +
-                     out("b.ply"),
+  expect_refused("boundary --mesh '" + inputs_.file("empty.off").string() + "'" + target +
+                     "--out " + out("b.ply"),
                  "empty.off");
   expect_refused("classify --mesh " + panel() + target + "--points " + out("none.csv") + " --out " +
                      out("c.csv"),
@@ -127,17 +130,18 @@ TEST_F(Cli, RefusesBadInputWithAClearMessageAndNoOutputFile) {
   // Non-numeric or malformed targets, a target inside an occluder.
   expect_refused("boundary --mesh " + panel() + " --target 0.02,one,1.8 --out " + out("b.ply"),
                  "--target '0.02,one,1.8': 'one' is not a number");
-  expect_refused("boundary --mesh " + panel() + " --target 1,2 --out " + out("b.ply"), "--target '1,2'");
+  expect_refused("boundary --mesh " + panel() + " --target 1,2 --out " + out("b.ply"),
+                 "--target '1,2'");
   expect_refused("boundary --mesh " + panel() + " --target 0.3,0.3,1.205 --out " + out("b.ply"),
                  "lies inside occluder 'panel'");
   // Usage errors: unknown option, missing required option, bad number.
   expect_refused("boundary --mesh " + panel() + target + "--bogus", "--bogus");
   expect_refused("boundary" + target, "--mesh");
   expect_refused("boundary --mesh " + panel() + target + "--radius -1", "--radius");
-  expect_refused("boundary --mesh " + panel() + target + "--out " + out("b.xyz"), "unknown mesh format");
+  expect_refused("boundary --mesh " + panel() + target + "--out " + out("b.xyz"),
+                 "unknown mesh format");
   expect_refused("", "subcommand");
 }
-
 
 TEST_F(RobotCli, FkPrintsTheSensorPoseOfTheLibrary) {
   const RunResult r = run("fk " + robot() + "--q 0.1,0.2,0.3,0.4,0.5,0.6 --json");
@@ -157,7 +161,8 @@ TEST_F(RobotCli, FkPrintsTheSensorPoseOfTheLibrary) {
 
 TEST_F(RobotCli, CheckReportsTheCollidingPair) {
   // The arm bent over so the wrist reaches into a crate 45 cm in front of it.
-  geometry::write_mesh(inputs_.file("crate.stl"), geometry::make_box({0.3, -0.2, 0.0}, {0.7, 0.2, 0.5}));
+  geometry::write_mesh(inputs_.file("crate.stl"),
+                       geometry::make_box({0.3, -0.2, 0.0}, {0.7, 0.2, 0.5}));
   const std::string env = "--env '" + inputs_.file("crate.stl").string() + "' ";
   RunResult r = run("check " + robot() + env + "--q 0,1.2,0.6,0,0,0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -175,7 +180,8 @@ TEST_F(RobotCli, CheckReportsTheCollidingPair) {
     }
   }
   ASSERT_TRUE(tree.writeBinary(inputs_.file("crate.bt").string()));
-  r = run("check " + robot() + "--env '" + inputs_.file("crate.bt").string() + "' --q 0,1.2,0.6,0,0,0 --json");
+  r = run("check " + robot() + "--env '" + inputs_.file("crate.bt").string() +
+          "' --q 0,1.2,0.6,0,0,0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["collision"].get<bool>());
@@ -183,9 +189,11 @@ TEST_F(RobotCli, CheckReportsTheCollidingPair) {
 }
 
 TEST_F(RobotCli, RoadmapBuildAndInfo) {
-  geometry::write_mesh(inputs_.file("crate.stl"), geometry::make_box({0.3, -0.2, 0.0}, {0.7, 0.2, 0.5}));
-  const std::string args = "roadmap build " + robot() + "--env '" + inputs_.file("crate.stl").string() +
-                           "' --nodes 40 --k 5 --neighbours task --screen fov --target 0.02,0.01,1.8 --seed 3 ";
+  geometry::write_mesh(inputs_.file("crate.stl"),
+                       geometry::make_box({0.3, -0.2, 0.0}, {0.7, 0.2, 0.5}));
+  const std::string args =
+      "roadmap build " + robot() + "--env '" + inputs_.file("crate.stl").string() +
+      "' --nodes 40 --k 5 --neighbours task --screen fov --target 0.02,0.01,1.8 --seed 3 ";
   RunResult r = run(args + "--threads 1 -o " + out("a.slr") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
@@ -212,11 +220,15 @@ TEST_F(RobotCli, RoadmapRefusesBadInput) {
   expect_refused(base + "--screen fov -o " + out("r.slr"), "--screen fov needs --target");
   expect_refused(base + "--screen fov --target 1,2 -o " + out("r.slr"), "--target '1,2'");
   expect_refused(base + "--neighbours cosine -o " + out("r.slr"), "--neighbours");
-  expect_refused(base + "--require 0,0,0 -o " + out("r.slr"), "--require '0,0,0': 3 values for 6 joints");
-  expect_refused("roadmap build " + robot() + "--nodes 0 -o " + out("r.slr"), "--nodes must be at least 1");
-  expect_refused(base + "-o '" + (dir_.path() / "missing" / "r.slr").string() + "'", "cannot open for writing");
+  expect_refused(base + "--require 0,0,0 -o " + out("r.slr"),
+                 "--require '0,0,0': 3 values for 6 joints");
+  expect_refused("roadmap build " + robot() + "--nodes 0 -o " + out("r.slr"),
+                 "--nodes must be at least 1");
+  expect_refused(base + "-o '" + (dir_.path() / "missing" / "r.slr").string() + "'",
+                 "cannot open for writing");
   expect_refused("roadmap info " + out("none.slr"), "none.slr: no such file");
-  expect_refused("roadmap info '" + inputs_.write("junk.slr", "junk").string() + "'", "not a sightline roadmap file");
+  expect_refused("roadmap info '" + inputs_.write("junk.slr", "junk").string() + "'",
+                 "not a sightline roadmap file");
   expect_refused("roadmap", "subcommand");
 }
 
@@ -228,7 +240,8 @@ TEST_F(RobotCli, MotionPrintsCrossingsSegmentsAndPenaltiesOfTheLibrary) {
   const auto j = nlohmann::json::parse(r.out);
   const auto mount = apps::read_mount_file(kCrs / "mount.yaml");
   const auto model = planning::RobotModel::from_urdf_file(kCrs / "crs_a465.urdf", mount.mount);
-  const std::vector<geometry::Occluder> occluders{{"panel", geometry::read_mesh(kExample / "panel.ply").mesh}};
+  const std::vector<geometry::Occluder> occluders{
+      {"panel", geometry::read_mesh(kExample / "panel.ply").mesh}};
   const Eigen::Vector3d target(0.02, 0.01, 1.8);
   const geometry::OcclusionBoundary boundary(occluders, {target}, {});
   Eigen::VectorXd qa = Eigen::VectorXd::Zero(6), qb(6);
@@ -244,18 +257,21 @@ TEST_F(RobotCli, MotionPrintsCrossingsSegmentsAndPenaltiesOfTheLibrary) {
   EXPECT_NE(r.out.find("w_occ"), std::string::npos);
   EXPECT_NE(r.out.find(" 0 distance"), std::string::npos) << r.out;  // dense asks no distances
   expect_refused(args + "--lambda 1", "--lambda");
-  expect_refused("motion " + robot() + "--mesh " + panel() + " --target 0.02,0.01,1.8 --from 0,0 --to 0,0,0,0,0,0",
+  expect_refused("motion " + robot() + "--mesh " + panel() +
+                     " --target 0.02,0.01,1.8 --from 0,0 --to 0,0,0,0,0,0",
                  "--from '0,0': 2 values for 6 joints");
-  expect_refused("motion " + robot() + "--mesh " + out("none.ply") + " --target 0,0,2 --from 0,0,0,0,0,0 --to 0,0,0,0,0,0",
+  expect_refused("motion " + robot() + "--mesh " + out("none.ply") +
+                     " --target 0,0,2 --from 0,0,0,0,0,0 --to 0,0,0,0,0,0",
                  "none.ply: no such file");
 }
 
 TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   const std::string env = "--env " + panel() + " ";
-  RunResult r = run("roadmap build " + robot() + env + "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " +
-                    out("cell.slr"));
+  RunResult r = run("roadmap build " + robot() + env +
+                    "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " + out("cell.slr"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env +
+  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " +
+                           panel() + " " + env +
                            "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 ";
   std::map<std::string, nlohmann::json> paths;
   for (const char* planner : {"static", "shortest", "dynamic"}) {
@@ -271,10 +287,12 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   }
   EXPECT_EQ(paths["static"]["status"], "success");
   // The visibility-aware path is never worse on the mixed weight than the shortest one.
-  EXPECT_LE(paths["static"]["weight"].get<double>(), paths["shortest"]["weight"].get<double>() + 1e-9);
+  EXPECT_LE(paths["static"]["weight"].get<double>(),
+            paths["shortest"]["weight"].get<double>() + 1e-9);
   // From an arbitrary configuration, connected into the roadmap.
   r = run("plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env +
-          "--target 0.02,0.01,1.8 --start 0,0,0,0,0,0 --goal-node 40 --planner dynamic -o " + out("q.json"));
+          "--target 0.02,0.01,1.8 --start 0,0,0,0,0,0 --goal-node 40 --planner dynamic -o " +
+          out("q.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_.file("q.json")))["nodes"].front(), 60);
   // Bad queries leave no file.
@@ -284,25 +302,30 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   std::filesystem::remove(dir_.file("q.json"));
   std::filesystem::rename(dir_.file("cell.slr"), inputs_.file("cell.slr"));
   std::filesystem::rename(dir_.file("cell.slr.weights"), inputs_.file("cell.slr.weights"));
-  const std::string moved = " --roadmap '" + inputs_.file("cell.slr").string() + "' --mesh " + panel() + " --target 0.02,0.01,1.8 ";
+  const std::string moved = " --roadmap '" + inputs_.file("cell.slr").string() + "' --mesh " +
+                            panel() + " --target 0.02,0.01,1.8 ";
   expect_refused("plan " + robot() + moved + "--start-node 0 --goal-node 40 -o " + out("p.json"),
                  "built for another robot, mount or scene");
-  expect_refused("plan " + robot() + moved + env + "--start-node 0 --goal-node 999 -o " + out("p.json"),
-                 "--goal-node 999: the roadmap has 60 nodes");
-  expect_refused("plan " + robot() + moved + env + "--start-node 0 -o " + out("p.json"), "give --goal-node I or --goal Q");
-  expect_refused("plan " + robot() + moved + env + "--start 0,0,9,0,0,0 --goal-node 1 -o " + out("p.json"),
-                 "--start '0,0,9,0,0,0': joint 'joint_3' = 9 is outside");
+  expect_refused(
+      "plan " + robot() + moved + env + "--start-node 0 --goal-node 999 -o " + out("p.json"),
+      "--goal-node 999: the roadmap has 60 nodes");
+  expect_refused("plan " + robot() + moved + env + "--start-node 0 -o " + out("p.json"),
+                 "give --goal-node I or --goal Q");
+  expect_refused(
+      "plan " + robot() + moved + env + "--start 0,0,9,0,0,0 --goal-node 1 -o " + out("p.json"),
+      "--start '0,0,9,0,0,0': joint 'joint_3' = 9 is outside");
 }
 
 // Weights are cached beside the roadmap and reused; after the panel moves, replan re-weighs
 // only what the move can reach and answers as planning from scratch would.
 TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
   const std::string env = "--env " + panel() + " ";
-  RunResult r = run("roadmap build " + robot() + env + "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " +
-                    out("cell.slr"));
+  RunResult r = run("roadmap build " + robot() + env +
+                    "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " + out("cell.slr"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string query = "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 --json ";
-  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env + query;
+  const std::string base =
+      "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env + query;
   r = run(base + "-o " + out("first.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto first = nlohmann::json::parse(r.out);
@@ -326,8 +349,9 @@ TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
   geometry::write_mesh(inputs_.file("moved/panel.ply"), moved);
   const std::string after = "--mesh '" + inputs_.file("moved/panel.ply").string() + "' --env '" +
                             inputs_.file("moved/panel.ply").string() + "' ";
-  r = run("replan " + robot() + "--roadmap " + out("cell.slr") + " " + after + query + "-o " + out("replan.json") +
-          " --save-roadmap " + out("moved.slr") + " --save-weights " + out("moved.slr.weights"));
+  r = run("replan " + robot() + "--roadmap " + out("cell.slr") + " " + after + query + "-o " +
+          out("replan.json") + " --save-roadmap " + out("moved.slr") + " --save-weights " +
+          out("moved.slr.weights"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto replanned = nlohmann::json::parse(r.out);
   const auto& report = replanned["replan"];
@@ -337,21 +361,22 @@ TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
   EXPECT_GT(reweighed, 0);
   EXPECT_EQ(reweighed + reused + report["roadmap"]["edges_invalidated"].get<int>(),
             report["roadmap"]["edges_before"].get<int>());
-  r = run("plan " + robot() + "--roadmap " + out("moved.slr") + " " + after + query + "--no-cache -o " +
-          out("scratch.json"));
+  r = run("plan " + robot() + "--roadmap " + out("moved.slr") + " " + after + query +
+          "--no-cache -o " + out("scratch.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto scratch = nlohmann::json::parse(r.out);
   EXPECT_EQ(replanned["nodes"], scratch["nodes"]);
   EXPECT_EQ(replanned["w_occ"], scratch["w_occ"]);
   EXPECT_EQ(replanned["psi"], scratch["psi"]);
   // The saved weights are reused by a plan in the moved scene.
-  r = run("plan " + robot() + "--roadmap " + out("moved.slr") + " " + after + query + "-o " + out("again.json"));
+  r = run("plan " + robot() + "--roadmap " + out("moved.slr") + " " + after + query + "-o " +
+          out("again.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(nlohmann::json::parse(r.out)["weights"]["reused"].get<bool>());
 
   // Replan needs the weights of the scene before, for the same target.
-  for (const char* f : {"first.json", "second.json", "shortest.json", "replan.json", "scratch.json", "again.json",
-                        "moved.slr", "moved.slr.weights"}) {
+  for (const char* f : {"first.json", "second.json", "shortest.json", "replan.json", "scratch.json",
+                        "again.json", "moved.slr", "moved.slr.weights"}) {
     std::filesystem::remove(dir_.file(f));
   }
   std::filesystem::rename(dir_.file("cell.slr"), inputs_.file("cell.slr"));
@@ -359,7 +384,8 @@ TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
   const std::string roadmap = "--roadmap '" + inputs_.file("cell.slr").string() + "' ";
   expect_refused("replan " + robot() + roadmap + after + query + "-o " + out("p.json"),
                  "replan needs the edge weights of the scene before the change");
-  expect_refused("replan " + robot() + roadmap + after + "--weights '" + inputs_.file("cell.weights").string() +
+  expect_refused("replan " + robot() + roadmap + after + "--weights '" +
+                     inputs_.file("cell.weights").string() +
                      "' --target 0,0,1.8 --start-node 0 --goal-node 40 -o " + out("p.json"),
                  "--target differs from the target of");
 }
@@ -367,13 +393,14 @@ TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
 // SIGINT stops a long run cleanly: exit code 130, a message, and no output file.
 TEST_F(RobotCli, InterruptedRoadmapBuildLeavesNoFile) {
   const auto err = inputs_.file("interrupt.err");
-  const std::string command = "'" + std::string(SIGHTLINE_CLI) + "' roadmap build " + robot() + "--env " + panel() +
-                              " --nodes 20000 --k 30 -o " + out("big.slr") + " 2> '" + err.string() +
-                              "' & pid=$!; "
-                              // A background job starts with SIGINT ignored: wait until the handler is in
-                              // (SigCgt has bit 1), however slow the start (ASan on a busy machine).
-                              "until grep -qi '^SigCgt:.*[2367abef]$' /proc/$pid/status 2>/dev/null; do sleep 0.1; done; "
-                              "sleep 1; kill -INT $pid; wait $pid";
+  const std::string command =
+      "'" + std::string(SIGHTLINE_CLI) + "' roadmap build " + robot() + "--env " + panel() +
+      " --nodes 20000 --k 30 -o " + out("big.slr") + " 2> '" + err.string() +
+      "' & pid=$!; "
+      // A background job starts with SIGINT ignored: wait until the handler is in
+      // (SigCgt has bit 1), however slow the start (ASan on a busy machine).
+      "until grep -qi '^SigCgt:.*[2367abef]$' /proc/$pid/status 2>/dev/null; do sleep 0.1; done; "
+      "sleep 1; kill -INT $pid; wait $pid";
   const int status = std::system(command.c_str());  // sh -c: $pid is the shell's
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(err);
@@ -390,43 +417,60 @@ TEST_F(RobotCli, RefusesBadRobotInput) {
   };
   expect_refused("fk --robot " + out("none.urdf") + " " + mount + q, "none.urdf: no such file");
   expect_refused("fk --robot " + input("empty.urdf", "") + mount + q, "empty.urdf: empty URDF");
-  expect_refused("fk --robot " + input("bad.urdf", "<robot name='x'><link") + mount + q, "bad.urdf: not a valid URDF");
+  expect_refused("fk --robot " + input("bad.urdf", "<robot name='x'><link") + mount + q,
+                 "bad.urdf: not a valid URDF");
   expect_refused("fk " + urdf + "--mount " + out("none.yaml") + " " + q, "none.yaml: no such file");
-  expect_refused("fk " + urdf + "--mount " + input("empty.yaml", "") + q, "empty.yaml: empty mount file");
-  expect_refused("fk " + urdf + "--mount " + input("broken.yaml", "sensor_link: [tool0\n") + q, "broken.yaml:");
+  expect_refused("fk " + urdf + "--mount " + input("empty.yaml", "") + q,
+                 "empty.yaml: empty mount file");
+  expect_refused("fk " + urdf + "--mount " + input("broken.yaml", "sensor_link: [tool0\n") + q,
+                 "broken.yaml:");
   const std::string base = "sensor_link: tool0\ncamera_origin: {xyz: [0, 0, 0], rpy: [0, 0, 0]}\n";
-  expect_refused("fk " + urdf + "--mount " + input("nofov.yaml", base) + q, "field 'field_of_view': missing");
+  expect_refused("fk " + urdf + "--mount " + input("nofov.yaml", base) + q,
+                 "field 'field_of_view': missing");
+  expect_refused(
+      "fk " + urdf + "--mount " +
+          input("badfov.yaml", base + "field_of_view: {horizontal: wide, vertical: 0.7}\n") + q,
+      "badfov.yaml:3: field 'field_of_view.horizontal': 'wide' is not a finite number");
+  expect_refused(
+      "fk " + urdf + "--mount " +
+          input("bigfov.yaml", base + "field_of_view: {horizontal: 4, vertical: 0.7}\n") + q,
+      "bigfov.yaml: camera frustum: horizontal_fov");
   expect_refused("fk " + urdf + "--mount " +
-                     input("badfov.yaml", base + "field_of_view: {horizontal: wide, vertical: 0.7}\n") + q,
-                 "badfov.yaml:3: field 'field_of_view.horizontal': 'wide' is not a finite number");
-  expect_refused("fk " + urdf + "--mount " +
-                     input("bigfov.yaml", base + "field_of_view: {horizontal: 4, vertical: 0.7}\n") + q,
-                 "bigfov.yaml: camera frustum: horizontal_fov");
-  expect_refused("fk " + urdf + "--mount " +
-                     input("xyz.yaml", "sensor_link: tool0\ncamera_origin: {xyz: [0, 0], rpy: [0, 0, 0]}\n"
-                                       "field_of_view: {horizontal: 1, vertical: 0.7}\n") + q,
+                     input("xyz.yaml",
+                           "sensor_link: tool0\ncamera_origin: {xyz: [0, 0], rpy: [0, 0, 0]}\n"
+                           "field_of_view: {horizontal: 1, vertical: 0.7}\n") +
+                     q,
                  "field 'camera_origin.xyz': expected a list of three numbers");
   expect_refused("fk " + urdf + "--mount " +
-                     input("camera.yaml", "sensor_link: camera\ncamera_origin: {xyz: [0, 0, 0], rpy: [0, 0, 0]}\n"
-                                          "field_of_view: {horizontal: 1, vertical: 0.7}\n") + q,
+                     input("camera.yaml",
+                           "sensor_link: camera\ncamera_origin: {xyz: [0, 0, 0], rpy: [0, 0, 0]}\n"
+                           "field_of_view: {horizontal: 1, vertical: 0.7}\n") +
+                     q,
                  "sensor link 'camera' is not in the URDF");
   expect_refused("fk " + urdf + mount + "--q 0,0,0", "--q '0,0,0': 3 values for 6 joints");
   expect_refused("fk " + urdf + mount + "--q 0,0,nan,0,0,0", "'nan' is not finite");
   expect_refused("fk " + urdf + mount + "--q 0,0,9,0,0,0", "joint 'joint_3' = 9 is outside");
-  expect_refused("fk " + urdf + mount + q + "--package nodir", "--package 'nodir': expected NAME=DIR");
-  expect_refused("check " + urdf + mount + q + "--env " + input("tree.bt", "not an octree"), "tree.bt: not a readable OctoMap");
-  expect_refused("check " + urdf + mount + q + "--unknown occupied", "--unknown occupied needs an octree");
+  expect_refused("fk " + urdf + mount + q + "--package nodir",
+                 "--package 'nodir': expected NAME=DIR");
+  expect_refused("check " + urdf + mount + q + "--env " + input("tree.bt", "not an octree"),
+                 "tree.bt: not a readable OctoMap");
+  expect_refused("check " + urdf + mount + q + "--unknown occupied",
+                 "--unknown occupied needs an octree");
   expect_refused("check " + urdf + mount + q + "--unknown maybe", "--unknown");
 }
 
 // The quick evaluation of every dataset, end to end: each report and results file parses and
 // holds the thesis's tables.
 TEST_F(Cli, EvalQuickRunsEveryDatasetAndItsReportParses) {
-  const std::string datasets = "'" + (std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets").string() + "'";
-  const RunResult r = run("eval --all --quick --queries 2 --datasets " + datasets + " -o " + out("eval"));
+  const std::string datasets =
+      "'" + (std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets").string() + "'";
+  const RunResult r =
+      run("eval --all --quick --queries 2 --datasets " + datasets + " -o " + out("eval"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::map<std::string, std::string> tables{{"exp1_car_body", "8.071"}, {"exp2_wall_gap", "8.071"},
-                                                  {"exp3_s_channel", "14.27"}, {"exp4_moving_panels", "4.891"}};
+  const std::map<std::string, std::string> tables{{"exp1_car_body", "8.071"},
+                                                  {"exp2_wall_gap", "8.071"},
+                                                  {"exp3_s_channel", "14.27"},
+                                                  {"exp4_moving_panels", "4.891"}};
   for (const auto& [name, thesis_t] : tables) {
     SCOPED_TRACE(name);
     const auto folder = dir_.file("eval") / name;
@@ -441,9 +485,12 @@ TEST_F(Cli, EvalQuickRunsEveryDatasetAndItsReportParses) {
         // The visibility-aware path never loses more sight than the shortest one by more than
         // the mixing allows (static) or is the best seen, starting from the shortest (dynamic).
         if (q["aware"]["status"] == "success" && name != "exp4_moving_panels") {
-          EXPECT_LE(q["aware"]["w_occ"].get<double>(),
-                    q["shortest"]["w_occ"].get<double>() +
-                        0.01 / 0.99 * (q["shortest"]["w_dist"].get<double>() - q["aware"]["w_dist"].get<double>()) + 1e-9);
+          EXPECT_LE(
+              q["aware"]["w_occ"].get<double>(),
+              q["shortest"]["w_occ"].get<double>() +
+                  0.01 / 0.99 *
+                      (q["shortest"]["w_dist"].get<double>() - q["aware"]["w_dist"].get<double>()) +
+                  1e-9);
         }
       }
     }
@@ -454,10 +501,13 @@ TEST_F(Cli, EvalQuickRunsEveryDatasetAndItsReportParses) {
     EXPECT_NE(r.out.find(name), std::string::npos);
   }
   // A second run reuses the cached roadmaps.
-  const RunResult again = run("eval " + datasets.substr(0, datasets.size() - 1) + "/exp3_s_channel' --quick --queries 2 -o " +
-                              out("eval/exp3_s_channel") + " --json");
+  const RunResult again =
+      run("eval " + datasets.substr(0, datasets.size() - 1) +
+          "/exp3_s_channel' --quick --queries 2 -o " + out("eval/exp3_s_channel") + " --json");
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_TRUE(nlohmann::json::parse(slurp(dir_.file("eval/exp3_s_channel/results.json")))["roadmap"]["reused"].get<bool>());
+  EXPECT_TRUE(nlohmann::json::parse(
+                  slurp(dir_.file("eval/exp3_s_channel/results.json")))["roadmap"]["reused"]
+                  .get<bool>());
 }
 
 TEST_F(Cli, EvalRefusesBadDatasets) {

@@ -17,13 +17,14 @@ using test::RobotCli;
 using test::RunResult;
 using test::slurp;
 
-// Timings are the only thing allowed to differ: JSON members named "seconds", "*_seconds" or "*_s", and
-// durations printed as "<number> µs|ms|s|h" in the report.
+// Timings are the only thing allowed to differ: JSON members named "seconds", "*_seconds" or "*_s",
+// and durations printed as "<number> µs|ms|s|h" in the report.
 nlohmann::json without_timings(nlohmann::json j) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end();) {
       const std::string& key = it.key();
-      if (key == "seconds" || key.ends_with("_seconds") || (key.size() > 2 && key.ends_with("_s"))) {
+      if (key == "seconds" || key.ends_with("_seconds") ||
+          (key.size() > 2 && key.ends_with("_s"))) {
         it = j.erase(it);
       } else {
         it.value() = without_timings(it.value());
@@ -43,10 +44,13 @@ std::string without_timings(const std::string& text) {
   for (std::size_t i = 0; i < text.size();) {
     if (std::isdigit(static_cast<unsigned char>(text[i])) && (i == 0 || !is_word(text[i - 1]))) {
       std::size_t end = i;
-      while (end < text.size() && std::string_view("0123456789.e+-").find(text[end]) != std::string_view::npos) ++end;
+      while (end < text.size() &&
+             std::string_view("0123456789.e+-").find(text[end]) != std::string_view::npos)
+        ++end;
       for (const std::string unit : {" µs", " ms", " s", " h"}) {
         const std::size_t after = end + unit.size();
-        if (text.compare(end, unit.size(), unit) == 0 && (after == text.size() || !is_word(text[after]))) {
+        if (text.compare(end, unit.size(), unit) == 0 &&
+            (after == text.size() || !is_word(text[after]))) {
           out += "<time>";
           i = after;
           break;
@@ -97,24 +101,29 @@ TEST_F(RobotCli, RoadmapWeightsPathsAndReplansAreTheSameOnOneOrSeveralThreads) {
   // Each run writes the same names (the path files name the roadmap), then its outputs move to
   // a folder of their own.
   const std::string roadmap = out("r.slr");
-  const std::string query = robot() + "--roadmap " + roadmap + " " + env + "--target 0.02,0.01,1.8 --start-node 0 --goal-node 50 ";
-  const std::vector<std::string> outputs{"r.slr", "r.slr.weights", "plan.json", "dynamic.json", "replan.json",
-                                         "replan.weights"};
+  const std::string query = robot() + "--roadmap " + roadmap + " " + env +
+                            "--target 0.02,0.01,1.8 --start-node 0 --goal-node 50 ";
+  const std::vector<std::string> outputs{"r.slr",        "r.slr.weights", "plan.json",
+                                         "dynamic.json", "replan.json",   "replan.weights"};
   for (const std::string threads : {"1", "2", "3"}) {
     SCOPED_TRACE("threads " + threads);
     const std::string t = "--threads " + threads + " ";
-    RunResult r = run("roadmap build " + robot() + env + "--nodes 80 --k 6 --screen fov --target 0.02,0.01,1.8 " + t +
-                      "-o " + roadmap);
+    RunResult r =
+        run("roadmap build " + robot() + env +
+            "--nodes 80 --k 6 --screen fov --target 0.02,0.01,1.8 " + t + "-o " + roadmap);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = run("plan " + query + t + "--mesh " + panel() + " -o " + out("plan.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = run("plan " + query + t + "--mesh " + panel() + " --planner dynamic --no-cache -o " + out("dynamic.json"));
+    r = run("plan " + query + t + "--mesh " + panel() + " --planner dynamic --no-cache -o " +
+            out("dynamic.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = run("replan " + query + t + "--mesh '" + moved_panel.string() + "' --env '" + moved_panel.string() + "' -o " +
-            out("replan.json") + " --save-weights " + out("replan.weights"));
+    r = run("replan " + query + t + "--mesh '" + moved_panel.string() + "' --env '" +
+            moved_panel.string() + "' -o " + out("replan.json") + " --save-weights " +
+            out("replan.weights"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::filesystem::create_directory(dir_.file(threads));
-    for (const auto& name : outputs) std::filesystem::rename(dir_.file(name), dir_.file(threads) / name);
+    for (const auto& name : outputs)
+      std::filesystem::rename(dir_.file(name), dir_.file(threads) / name);
   }
   for (const auto& name : outputs) {
     expect_same_contents(dir_.file("1") / name, dir_.file("2") / name);
@@ -125,9 +134,12 @@ TEST_F(RobotCli, RoadmapWeightsPathsAndReplansAreTheSameOnOneOrSeveralThreads) {
 // The whole output folder of a quick evaluation (report, results, pictures, cached roadmap and
 // weights) is the same on one thread and on two, timings aside.
 TEST_F(RobotCli, EvaluationOutputIsTheSameOnOneOrTwoThreads) {
-  const std::string dataset = "'" + (std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "exp3_s_channel").string() + "'";
+  const std::string dataset =
+      "'" + (std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "exp3_s_channel").string() +
+      "'";
   for (const std::string threads : {"1", "2"}) {
-    const RunResult r = run("eval " + dataset + " --quick --queries 3 --threads " + threads + " -o " + out("eval" + threads));
+    const RunResult r = run("eval " + dataset + " --quick --queries 3 --threads " + threads +
+                            " -o " + out("eval" + threads));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   const auto one = dir_.file("eval1"), two = dir_.file("eval2");

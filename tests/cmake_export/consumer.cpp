@@ -17,6 +17,7 @@ int main() {
       "<joint name='j' type='revolute'><parent link='base'/><child link='arm'/><axis xyz='0 0 1'/>"
       "<origin xyz='1 0 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>",
       "inline", ".", mount);
-  const bool moved = robot.dof() == 1 && robot.sensor_pose(Eigen::VectorXd::Zero(1)).translation().x() == 1.0;
+  const bool moved =
+      robot.dof() == 1 && robot.sensor_pose(Eigen::VectorXd::Zero(1)).translation().x() == 1.0;
   return hidden && seen && moved && boundary.stats().components == 1 ? 0 : 1;
 }

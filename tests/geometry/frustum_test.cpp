@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -17,8 +16,10 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // 90 degree fields of view: the walls are the planes x = +-z and y = +-z.
-CameraFrustum square_frustum(double near = 0.0, double far = std::numeric_limits<double>::infinity()) {
-  return CameraFrustum({.horizontal_fov = kPi / 2, .vertical_fov = kPi / 2, .near = near, .far = far});
+CameraFrustum square_frustum(double near = 0.0,
+                             double far = std::numeric_limits<double>::infinity()) {
+  return CameraFrustum(
+      {.horizontal_fov = kPi / 2, .vertical_fov = kPi / 2, .near = near, .far = far});
 }
 
 TEST(CameraFrustum, InsideDistanceIsNearestWall) {
@@ -49,17 +50,18 @@ TEST(CameraFrustum, OutsideDistanceToAnEdgeAndTheApex) {
 
 TEST(CameraFrustum, NearAndFarPlanes) {
   const auto f = square_frustum(0.5, 3.0);
-  EXPECT_NEAR(f.signed_distance({0, 0, 0.6}), 0.1, 1e-12);       // near plane is nearest
-  EXPECT_NEAR(f.signed_distance({0, 0, 2.9}), 0.1, 1e-12);       // far plane
-  EXPECT_NEAR(f.signed_distance({0, 0, 0.2}), -0.3, 1e-12);      // in front of the near face
-  EXPECT_NEAR(f.signed_distance({0, 0, 4.0}), -1.0, 1e-12);      // beyond the far face
+  EXPECT_NEAR(f.signed_distance({0, 0, 0.6}), 0.1, 1e-12);   // near plane is nearest
+  EXPECT_NEAR(f.signed_distance({0, 0, 2.9}), 0.1, 1e-12);   // far plane
+  EXPECT_NEAR(f.signed_distance({0, 0, 0.2}), -0.3, 1e-12);  // in front of the near face
+  EXPECT_NEAR(f.signed_distance({0, 0, 4.0}), -1.0, 1e-12);  // beyond the far face
   // Beyond the far face's corner (3, 3, 3): distance to that vertex.
   EXPECT_NEAR(f.signed_distance({4, 4, 4}), -std::sqrt(3.0), 1e-12);
 }
 
 TEST(CameraFrustum, ExactDistanceMatchesDenseSampling) {
   // Oracle: the minimum distance to a dense sampling of the frustum's surface (near/far box).
-  const auto f = CameraFrustum({.horizontal_fov = 1.0, .vertical_fov = 0.7, .near = 0.2, .far = 2.0});
+  const auto f =
+      CameraFrustum({.horizontal_fov = 1.0, .vertical_fov = 0.7, .near = 0.2, .far = 2.0});
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-2.5, 2.5);
   for (int i = 0; i < 200; ++i) {
@@ -77,8 +79,9 @@ TEST(CameraFrustum, ExactDistanceMatchesDenseSampling) {
       const double hx = z * std::tan(0.5), hy = z * std::tan(0.35);
       for (int j = 0; j <= n; ++j) {
         const double s = -1.0 + 2.0 * j / n;
-        for (const Eigen::Vector3d& q : {Eigen::Vector3d(hx, s * hy, z), Eigen::Vector3d(-hx, s * hy, z),
-                                        Eigen::Vector3d(s * hx, hy, z), Eigen::Vector3d(s * hx, -hy, z)}) {
+        for (const Eigen::Vector3d& q :
+             {Eigen::Vector3d(hx, s * hy, z), Eigen::Vector3d(-hx, s * hy, z),
+              Eigen::Vector3d(s * hx, hy, z), Eigen::Vector3d(s * hx, -hy, z)}) {
           best = std::min(best, (q - p).norm());
         }
         if (iz == 0 || iz == n) {

@@ -247,7 +247,8 @@ TEST(OcclusionBoundary, RefusesBadTargetsAndOptions) {
                         "target 0 (0.5, 0.5, 0.5) lies inside occluder 'cube'");
   EXPECT_THROWS_MESSAGE(OcclusionBoundary(cube, {Vector3d(0.5, 0.5, 1.0)}, {}), InputError,
                         "lies on occluder 'cube'");
-  EXPECT_THROWS_MESSAGE(OcclusionBoundary(cube, {Vector3d(NAN, 0, 0)}, {}), InputError, "not finite");
+  EXPECT_THROWS_MESSAGE(OcclusionBoundary(cube, {Vector3d(NAN, 0, 0)}, {}), InputError,
+                        "not finite");
   EXPECT_THROWS_MESSAGE(OcclusionBoundary(cube, {Vector3d(3, 3, 3)}, {.radius = 0.0}), InputError,
                         "radius");
   EXPECT_THROWS_MESSAGE(OcclusionBoundary({cube[0], cube[0]}, {Vector3d(3, 3, 3)}, {}), InputError,

@@ -131,7 +131,8 @@ TEST(LoadPcd, BadInputNamesTheFileAndTheProblem) {
 
 TEST(SavePcd, UnwritablePathIsAFileError) {
   const TempDir dir;
-  // A missing folder is refused before PCL is asked to write (PCL throws for some formats and returns -1 for others).
+  // A missing folder is refused before PCL is asked to write (PCL throws for some formats and
+  // returns -1 for others).
   for (const auto format : {PcdFormat::ascii, PcdFormat::binary, PcdFormat::binary_compressed}) {
     EXPECT_THROWS_MESSAGE(save_pcd(dir.file("no/such/dir/s.pcd"), small_scan(), format), FileError,
                           "s.pcd: cannot open for writing (no folder");

@@ -98,7 +98,8 @@ std::shared_ptr<octomap::OcTree> voxelize(const Eigen::AlignedBox3d& box, double
   auto tree = std::make_shared<octomap::OcTree>(res);
   for (double x = box.min().x() + res / 2; x < box.max().x(); x += res) {
     for (double y = box.min().y() + res / 2; y < box.max().y(); y += res) {
-      for (double z = box.min().z() + res / 2; z < box.max().z(); z += res) tree->updateNode(x, y, z, true);
+      for (double z = box.min().z() + res / 2; z < box.max().z(); z += res)
+        tree->updateNode(x, y, z, true);
     }
   }
   tree->updateInnerOccupancy();
@@ -112,10 +113,11 @@ TEST(CollisionChecker, OctreeAgreesWithTheMeshAwayFromTheSurface) {
   Environment mesh_env, octree_env, shrunk_env;
   mesh_env.meshes.push_back({"crate", geometry::make_box(crate.min(), crate.max())});
   const Vector3d margin = Vector3d::Constant(res);
-  shrunk_env.meshes.push_back({"crate", geometry::make_box(crate.min() + margin, crate.max() - margin)});
+  shrunk_env.meshes.push_back(
+      {"crate", geometry::make_box(crate.min() + margin, crate.max() - margin)});
   octree_env.octree = voxelize(crate, res);
-  const CollisionChecker mesh(sweep_robot(), mesh_env, options), octree(sweep_robot(), octree_env, options),
-      shrunk(sweep_robot(), shrunk_env, options);
+  const CollisionChecker mesh(sweep_robot(), mesh_env, options),
+      octree(sweep_robot(), octree_env, options), shrunk(sweep_robot(), shrunk_env, options);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
   int free = 0, hit = 0;
@@ -173,7 +175,8 @@ TEST(CollisionChecker, BundledRobotsAreFreeAtHomeAndFoldWithoutSelfCollision) {
   for (const char* name : {"crs_a465/crs_a465.urdf", "abb_irb6600/irb6600.urdf"}) {
     SCOPED_TRACE(name);
     const auto urdf = std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "robots" / name;
-    const CollisionChecker checker(RobotModel::from_urdf_file(urdf, test::mount_on("tool0")), {}, {});
+    const CollisionChecker checker(RobotModel::from_urdf_file(urdf, test::mount_on("tool0")), {},
+                                   {});
     EXPECT_GT(checker.self_collision_pairs().size(), 10u);
     EXPECT_FALSE(checker.check(VectorXd::Zero(6)).collision);
     VectorXd folded = VectorXd::Zero(6);
@@ -188,7 +191,8 @@ TEST(CollisionChecker, SharedRobotsLoadAndCheck) {
   if (robots.empty()) GTEST_SKIP() << "../shared/data is absent";
   for (const auto& r : robots) {
     SCOPED_TRACE(r.name);
-    const auto robot = RobotModel::from_urdf_file(r.urdf, test::mount_on(r.sensor_link), r.packages);
+    const auto robot =
+        RobotModel::from_urdf_file(r.urdf, test::mount_on(r.sensor_link), r.packages);
     CollisionChecker::Options options;
     // The IRB 6600's balancer: the piston is pinned to link_1 and slides in the cylinder.
     if (r.name == "irb6600") {
@@ -200,7 +204,8 @@ TEST(CollisionChecker, SharedRobotsLoadAndCheck) {
     const Vector3d tool = robot.sensor_pose(q_reach).translation();
     Environment env;
     env.meshes.push_back({"floor", geometry::make_box({-4, -4, -1.5}, {4, 4, -1.2})});
-    env.meshes.push_back({"crate", geometry::make_box(tool - Vector3d::Constant(0.1), tool + Vector3d::Constant(0.1))});
+    env.meshes.push_back({"crate", geometry::make_box(tool - Vector3d::Constant(0.1),
+                                                      tool + Vector3d::Constant(0.1))});
     const CollisionChecker checker(robot, env, options);
     const VectorXd home = VectorXd::Zero(6);
     const auto contact = checker.check(home);

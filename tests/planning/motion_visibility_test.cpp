@@ -89,7 +89,8 @@ TEST_F(GantryTest, LossesSpanningTwoEdgesJoinIntoOneRun) {
 TEST_F(GantryTest, AdaptiveNeedsFewEvaluationsFarFromTheBoundary) {
   // 2 m well outside the shadow: the ends' clearances settle it without bisection.
   const auto adaptive = evaluate_motion(robot_, target(), at(1.0, -1.0), at(1.0, 1.0), {});
-  const auto dense = evaluate_motion(robot_, target(), at(1.0, -1.0), at(1.0, 1.0), {.evaluator = Options::Evaluator::dense});
+  const auto dense = evaluate_motion(robot_, target(), at(1.0, -1.0), at(1.0, 1.0),
+                                     {.evaluator = Options::Evaluator::dense});
   EXPECT_TRUE(adaptive.crossings.empty());
   EXPECT_LE(adaptive.distance_evaluations, 8u);
   EXPECT_GE(dense.visibility_evaluations, 400u);
@@ -206,7 +207,8 @@ void compare_evaluators(const Workcell& cell, int motions, unsigned seed) {
       const double tau = static_cast<double>(i) / fine;
       bool near_crossing = false;
       for (const auto* mv : {&adaptive, &dense}) {
-        for (const auto& c : mv->crossings) near_crossing |= std::abs(arc_at(c.tau) - arc[i]) < 2 * kEpsilon;
+        for (const auto& c : mv->crossings)
+          near_crossing |= std::abs(arc_at(c.tau) - arc[i]) < 2 * kEpsilon;
       }
       if (near_crossing) continue;
       const bool occluded = oracle.occluded(X[i].translation(), cell.target);
@@ -221,19 +223,26 @@ void compare_evaluators(const Workcell& cell, int motions, unsigned seed) {
     // Every change dense sampling sees is found by the adaptive segmentation.
     for (const auto& c : dense.crossings) {
       bool found = false;
-      for (const auto& a : adaptive.crossings) found |= a.kind == c.kind && std::abs(arc_at(a.tau) - arc_at(c.tau)) < 2 * kEpsilon;
-      ASSERT_TRUE(found) << cell.name << " motion " << n << ": dense crossing at tau " << c.tau << " not found";
+      for (const auto& a : adaptive.crossings)
+        found |= a.kind == c.kind && std::abs(arc_at(a.tau) - arc_at(c.tau)) < 2 * kEpsilon;
+      ASSERT_TRUE(found) << cell.name << " motion " << n << ": dense crossing at tau " << c.tau
+                         << " not found";
     }
-    const double tolerance = kEpsilon * static_cast<double>(std::max(adaptive.crossings.size(), dense.crossings.size())) + 1e-3;
+    const double tolerance = kEpsilon * static_cast<double>(std::max(adaptive.crossings.size(),
+                                                                     dense.crossings.size())) +
+                             1e-3;
     ASSERT_NEAR(adaptive.w_occ, dense.w_occ, tolerance) << cell.name << " motion " << n;
     ASSERT_NEAR(adaptive.sensor_arc, dense.sensor_arc, 1e-3);
   }
-  EXPECT_GT(changes, static_cast<std::size_t>(motions) / 20) << "the motions should see visibility change";
+  EXPECT_GT(changes, static_cast<std::size_t>(motions) / 20)
+      << "the motions should see visibility change";
   EXPECT_GT(checked, static_cast<std::size_t>(motions) * 200);
-  EXPECT_LT(3 * adaptive_evaluations, dense_evaluations) << "adaptive " << adaptive_evaluations << " vs dense "
-                                                         << dense_evaluations;
-  ::testing::Test::RecordProperty(cell.name + "_adaptive_evaluations", static_cast<int>(adaptive_evaluations));
-  ::testing::Test::RecordProperty(cell.name + "_dense_evaluations", static_cast<int>(dense_evaluations));
+  EXPECT_LT(3 * adaptive_evaluations, dense_evaluations)
+      << "adaptive " << adaptive_evaluations << " vs dense " << dense_evaluations;
+  ::testing::Test::RecordProperty(cell.name + "_adaptive_evaluations",
+                                  static_cast<int>(adaptive_evaluations));
+  ::testing::Test::RecordProperty(cell.name + "_dense_evaluations",
+                                  static_cast<int>(dense_evaluations));
 }
 
 std::filesystem::path bundled(const char* name) {
@@ -244,8 +253,8 @@ TEST(MotionVisibility, AdaptiveAgreesWithDenseInTheExperiment3Workcell) {
   SensorMount mount = test::mount_on("tool0");
   mount.field_of_view = {.horizontal_fov = 1.081, .vertical_fov = 0.846, .near = 0.05, .far = 4.0};
   const auto scene = test::s_panel_scene();
-  compare_evaluators({"exp3", RobotModel::from_urdf_file(bundled("crs_a465/crs_a465.urdf"), mount), scene.occluders,
-                      scene.targets[0], true},
+  compare_evaluators({"exp3", RobotModel::from_urdf_file(bundled("crs_a465/crs_a465.urdf"), mount),
+                      scene.occluders, scene.targets[0], true},
                      1000, 11);
 }
 
@@ -255,9 +264,11 @@ TEST(MotionVisibility, AdaptiveAgreesWithDenseInTheExperiment1Workcell) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = Vector3d(0.0, 2.2, 0.0);
   for (auto& o : scene.occluders) o.mesh = geometry::transformed(o.mesh, X);
-  compare_evaluators({"exp1", RobotModel::from_urdf_file(bundled("abb_irb6600/irb6600.urdf"), test::mount_on("tool0")),
-                      scene.occluders, X * scene.targets[0], false},
-                     1000, 12);
+  compare_evaluators(
+      {"exp1",
+       RobotModel::from_urdf_file(bundled("abb_irb6600/irb6600.urdf"), test::mount_on("tool0")),
+       scene.occluders, X * scene.targets[0], false},
+      1000, 12);
 }
 
 TEST(MotionVisibility, AdaptiveAgreesWithDenseOnASharedRobot) {
@@ -266,8 +277,8 @@ TEST(MotionVisibility, AdaptiveAgreesWithDenseOnASharedRobot) {
   SensorMount mount = test::mount_on("tool0");
   mount.field_of_view = {.horizontal_fov = 1.2, .vertical_fov = 0.9};
   const auto scene = test::s_panel_scene();
-  compare_evaluators({"ur5", RobotModel::from_urdf_file(robots[0].urdf, mount, robots[0].packages), scene.occluders,
-                      scene.targets[0], true},
+  compare_evaluators({"ur5", RobotModel::from_urdf_file(robots[0].urdf, mount, robots[0].packages),
+                      scene.occluders, scene.targets[0], true},
                      1000, 13);
 }
 
@@ -275,13 +286,16 @@ TEST(MotionVisibility, RefusesMissingStructuresAndBadOptions) {
   const auto robot = test::gantry_robot();
   const VisibilityTarget none{nullptr, nullptr, 0, Vector3d::Zero()};
   const VectorXd q = Vector3d::Zero();
-  EXPECT_THROWS_MESSAGE((void)evaluate_motion(robot, none, q, q, {}), InputError, "needs an occlusion boundary");
-  EXPECT_THROWS_MESSAGE((void)evaluate_motion(robot, none, q, q, {.evaluator = Options::Evaluator::dense}), InputError,
-                        "needs a line-of-sight oracle");
+  EXPECT_THROWS_MESSAGE((void)evaluate_motion(robot, none, q, q, {}), InputError,
+                        "needs an occlusion boundary");
+  EXPECT_THROWS_MESSAGE(
+      (void)evaluate_motion(robot, none, q, q, {.evaluator = Options::Evaluator::dense}),
+      InputError, "needs a line-of-sight oracle");
   const std::vector<geometry::Occluder> empty;
   const geometry::OcclusionBoundary b(empty, {Vector3d(0, 0, 1)}, {});
   const VisibilityTarget t{&b, nullptr, 0, Vector3d(0, 0, 1)};
-  EXPECT_THROWS_MESSAGE((void)evaluate_motion(robot, t, q, q, {.lambda = 1.0}), InputError, "lambda");
+  EXPECT_THROWS_MESSAGE((void)evaluate_motion(robot, t, q, q, {.lambda = 1.0}), InputError,
+                        "lambda");
 }
 
 }  // namespace

@@ -15,7 +15,6 @@ namespace {
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 
-
 // A 4 x 4 grid of camera positions at z = 0.2 under a slab whose shadow there covers
 // |x|, |y| < 0.4 (target at (0, 0, 2)); each node joined to its 4 nearest.
 //
@@ -52,8 +51,9 @@ class PlannerTest : public ::testing::Test {
 };
 
 // Every simple path from start to goal, by depth-first search.
-void all_paths(const Roadmap& r, std::uint32_t u, std::uint32_t goal, std::vector<std::uint32_t>& edges,
-               std::vector<bool>& seen, const std::function<void(const std::vector<std::uint32_t>&)>& visit) {
+void all_paths(const Roadmap& r, std::uint32_t u, std::uint32_t goal,
+               std::vector<std::uint32_t>& edges, std::vector<bool>& seen,
+               const std::function<void(const std::vector<std::uint32_t>&)>& visit) {
   if (u == goal) {
     visit(edges);
     return;
@@ -71,8 +71,9 @@ void all_paths(const Roadmap& r, std::uint32_t u, std::uint32_t goal, std::vecto
 
 TEST_F(PlannerTest, StaticPathHasTheMinimumWeightOfAllPaths) {
   const auto weights = weigh_edges(roadmap_, robot_, target(), {});
-  for (const auto& [start, goal] : {std::pair{node(0, 0), node(3, 3)}, std::pair{node(0, 1), node(3, 2)},
-                                   std::pair{node(1, 0), node(2, 3)}}) {
+  for (const auto& [start, goal] :
+       {std::pair{node(0, 0), node(3, 3)}, std::pair{node(0, 1), node(3, 2)},
+        std::pair{node(1, 0), node(2, 3)}}) {
     double brute = std::numeric_limits<double>::infinity();
     double brute_length = std::numeric_limits<double>::infinity();
     std::vector<std::uint32_t> edges;
@@ -95,7 +96,8 @@ TEST_F(PlannerTest, StaticPathHasTheMinimumWeightOfAllPaths) {
     EXPECT_EQ(aware.nodes.back(), goal);
     // The occluded length is never worse than the shortest path's by more than lambda allows.
     const double lambda = 0.99;
-    EXPECT_LE(aware.w_occ - shortest.w_occ, (1 - lambda) / lambda * (shortest.w_dist - aware.w_dist) + 1e-9);
+    EXPECT_LE(aware.w_occ - shortest.w_occ,
+              (1 - lambda) / lambda * (shortest.w_dist - aware.w_dist) + 1e-9);
   }
   // Around the shadow, not through it.
   const auto around = static_plan(roadmap_, weights, node(0, 1), node(3, 2), PathCriterion::weight);
@@ -143,7 +145,8 @@ TEST_F(PlannerTest, DynamicPlannerOutcomes) {
   EXPECT_LE(ok.psi, options.psi_max);
   std::vector<MotionVisibility> dense;
   for (std::size_t i = 0; i + 1 < ok.nodes.size(); ++i) {
-    dense.push_back(evaluate_motion(robot_, target(), roadmap_.nodes()[ok.nodes[i]].q, roadmap_.nodes()[ok.nodes[i + 1]].q,
+    dense.push_back(evaluate_motion(robot_, target(), roadmap_.nodes()[ok.nodes[i]].q,
+                                    roadmap_.nodes()[ok.nodes[i + 1]].q,
                                     {.evaluator = MotionVisibilityOptions::Evaluator::dense}));
   }
   EXPECT_LE(longest_loss(dense), options.psi_max + 0.01);
@@ -167,14 +170,16 @@ TEST_F(PlannerTest, DynamicPlannerOutcomes) {
 TEST_F(PlannerTest, DisconnectedAndInvalidQueries) {
   // Two nodes far apart with k = 1 neighbours each: two components.
   RoadmapBuildOptions options;
-  options.required = {Vector3d(-2, 0, 0.2), Vector3d(-1.9, 0, 0.2), Vector3d(2, 0, 0.2), Vector3d(1.9, 0, 0.2)};
+  options.required = {Vector3d(-2, 0, 0.2), Vector3d(-1.9, 0, 0.2), Vector3d(2, 0, 0.2),
+                      Vector3d(1.9, 0, 0.2)};
   options.parameters.nodes = 4;
   options.parameters.k = 1;
   const auto split = build_roadmap(robot_, checker_, {}, {}, options).roadmap;
   const auto weights = weigh_edges(split, robot_, target(), {});
   EXPECT_EQ(static_plan(split, weights, 0, 2, PathCriterion::weight).status, PlanStatus::no_path);
   EXPECT_EQ(dynamic_plan(split, robot_, target(), 0, 2, {}).status, PlanStatus::no_path);
-  EXPECT_THROWS_MESSAGE((void)static_plan(split, weights, 0, 9, PathCriterion::weight), InputError, "goal node 9");
+  EXPECT_THROWS_MESSAGE((void)static_plan(split, weights, 0, 9, PathCriterion::weight), InputError,
+                        "goal node 9");
 }
 
 }  // namespace

@@ -59,15 +59,18 @@ void expect_same(const MotionVisibility& a, const MotionVisibility& b, std::size
 }
 
 bool same_result(const MotionVisibility& a, const MotionVisibility& b) {
-  return a.w_occ == b.w_occ && a.crossings.size() == b.crossings.size() && a.segments.size() == b.segments.size();
+  return a.w_occ == b.w_occ && a.crossings.size() == b.crossings.size() &&
+         a.segments.size() == b.segments.size();
 }
 
 class ReplanningTest : public ::testing::Test {
  protected:
   ReplanningTest()
       // A 5 cm ball around the camera, so obstacles can block it.
-      : robot_(test::gantry_robot({.xy_range = 2.0, .z_lower = -0.5, .z_upper = 0.8, .camera_ball = 0.05})),
-        occluders_{box("a", {-0.8, 0.0, 1.2}, {0.2, 0.2, 0.05}), box("b", {0.8, 0.5, 1.2}, {0.2, 0.2, 0.05}),
+      : robot_(test::gantry_robot(
+            {.xy_range = 2.0, .z_lower = -0.5, .z_upper = 0.8, .camera_ball = 0.05})),
+        occluders_{box("a", {-0.8, 0.0, 1.2}, {0.2, 0.2, 0.05}),
+                   box("b", {0.8, 0.5, 1.2}, {0.2, 0.2, 0.05}),
                    box("c", {0.0, -0.9, 1.3}, {0.3, 0.1, 0.05})} {
     const CollisionChecker free(robot_, {}, {});
     RoadmapBuildOptions options;
@@ -77,7 +80,10 @@ class ReplanningTest : public ::testing::Test {
     options.parameters.seed = 7;
     roadmap_ = build_roadmap(robot_, free, {}, {}, options).roadmap;
     const geometry::OcclusionBoundary boundary(occluders_, {target_}, {});
-    weights_ = {roadmap_digest(roadmap_), target_, {}, occluders_,
+    weights_ = {roadmap_digest(roadmap_),
+                target_,
+                {},
+                occluders_,
                 weigh_edges(roadmap_, robot_, {&boundary, nullptr, 0, target_}, {})};
   }
 
@@ -134,7 +140,8 @@ TEST_F(ReplanningTest, IncrementalUpdateEqualsFullRecomputation) {
       {"remove b", without(occluders_, "b"), {}},
       {"add d", with(occluders_, box("d", {0.3, 0.3, 1.5}, {0.15, 0.15, 0.05})), {}},
       {"move a and c, add an obstacle",
-       with(with(occluders_, box("a", {-0.8, 0.3, 1.2}, {0.2, 0.2, 0.05})), box("c", {0.2, -0.9, 1.3}, {0.3, 0.1, 0.05})),
+       with(with(occluders_, box("a", {-0.8, 0.3, 1.2}, {0.2, 0.2, 0.05})),
+            box("c", {0.2, -0.9, 1.3}, {0.3, 0.1, 0.05})),
        {post}},
   };
   for (const auto& change : changes) {
@@ -149,7 +156,8 @@ TEST_F(ReplanningTest, IncrementalUpdateEqualsFullRecomputation) {
       options.self_collision = false;
       obstacles = std::make_unique<CollisionChecker>(robot_, environment, options);
     }
-    const auto update = update_for_scene_change(roadmap_, weights_, robot_, change.after, boundary, obstacles.get(), {});
+    const auto update = update_for_scene_change(roadmap_, weights_, robot_, change.after, boundary,
+                                                obstacles.get(), {});
     const auto& s = update.stats;
     EXPECT_GT(s.edges_reused, 0u);
     EXPECT_GT(s.edges_reweighed, 0u);
@@ -186,12 +194,14 @@ TEST_F(ReplanningTest, RefusesWeightsOfAnotherRoadmapOrOptions) {
   remove[0] = true;
   shrunk = without_edges(roadmap_, remove);
   EXPECT_EQ(roadmap_digest(other), roadmap_digest(roadmap_));
-  EXPECT_THROWS_MESSAGE((void)update_for_scene_change(shrunk, weights_, robot_, occluders_, boundary, nullptr, {}),
-                        InputError, "another roadmap");
+  EXPECT_THROWS_MESSAGE(
+      (void)update_for_scene_change(shrunk, weights_, robot_, occluders_, boundary, nullptr, {}),
+      InputError, "another roadmap");
   WeighOptions eps;
   eps.motion.epsilon = 0.02;
-  EXPECT_THROWS_MESSAGE((void)update_for_scene_change(roadmap_, weights_, robot_, occluders_, boundary, nullptr, eps),
-                        InputError, "other visibility options");
+  EXPECT_THROWS_MESSAGE(
+      (void)update_for_scene_change(roadmap_, weights_, robot_, occluders_, boundary, nullptr, eps),
+      InputError, "other visibility options");
 }
 
 TEST_F(ReplanningTest, WeightsFileRoundTripAndCorruption) {
@@ -224,8 +234,10 @@ TEST_F(ReplanningTest, WeightsFileRoundTripAndCorruption) {
   write(bytes.substr(0, bytes.size() / 3));
   EXPECT_THROWS_MESSAGE((void)load_edge_weights(path), InputError, "r.weights");
   write("SLROADMP");
-  EXPECT_THROWS_MESSAGE((void)load_edge_weights(path), InputError, "not a sightline edge weights file");
-  EXPECT_THROWS_MESSAGE((void)load_edge_weights(dir.path() / "none.weights"), FileError, "no such file");
+  EXPECT_THROWS_MESSAGE((void)load_edge_weights(path), InputError,
+                        "not a sightline edge weights file");
+  EXPECT_THROWS_MESSAGE((void)load_edge_weights(dir.path() / "none.weights"), FileError,
+                        "no such file");
 }
 
 }  // namespace

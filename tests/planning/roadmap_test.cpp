@@ -30,7 +30,8 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 class RoadmapTest : public ::testing::Test {
  protected:
   RoadmapTest()
-      : robot_(RobotModel::from_urdf_string(test::kInlineUrdf, "inline.urdf", ".", test::mount_on("tool0"))),
+      : robot_(RobotModel::from_urdf_string(test::kInlineUrdf, "inline.urdf", ".",
+                                            test::mount_on("tool0"))),
         environment_(make_environment()),
         checker_(robot_, environment_, {}) {}
 
@@ -40,8 +41,9 @@ class RoadmapTest : public ::testing::Test {
     return env;
   }
 
-  RoadmapBuildResult build(std::size_t nodes, std::size_t k, NeighbourMetric metric, std::size_t threads = 1,
-                           std::uint64_t seed = 7, const NodeScreen& screen = {}) {
+  RoadmapBuildResult build(std::size_t nodes, std::size_t k, NeighbourMetric metric,
+                           std::size_t threads = 1, std::uint64_t seed = 7,
+                           const NodeScreen& screen = {}) {
     RoadmapBuildOptions options;
     options.parameters.nodes = nodes;
     options.parameters.k = k;
@@ -77,14 +79,16 @@ TEST_F(RoadmapTest, NodesAreValidAndScreenedAndEdgesFreeUnderADenseCheck) {
     const VectorXd qb = robot_.nearest_equivalent(qa, roadmap.nodes()[e.b].q);
     for (int i = 0; i <= 200; ++i) {
       const double tau = i / 200.0;
-      ASSERT_FALSE(checker_.check((1 - tau) * qa + tau * qb).collision) << "edge " << e.a << "-" << e.b;
+      ASSERT_FALSE(checker_.check((1 - tau) * qa + tau * qb).collision)
+          << "edge " << e.a << "-" << e.b;
     }
     EXPECT_NEAR(e.joint_length, robot_.joint_distance(qa, qb), 1e-12);
   }
 }
 
 TEST_F(RoadmapTest, NeighboursMatchBruteForceUnderEveryMetric) {
-  for (const auto metric : {NeighbourMetric::task_space, NeighbourMetric::sensor_pose, NeighbourMetric::joint_space}) {
+  for (const auto metric :
+       {NeighbourMetric::task_space, NeighbourMetric::sensor_pose, NeighbourMetric::joint_space}) {
     SCOPED_TRACE(std::string(to_string(metric)));
     const auto result = build(80, 5, metric);
     const auto& nodes = result.roadmap.nodes();
@@ -95,18 +99,22 @@ TEST_F(RoadmapTest, NeighboursMatchBruteForceUnderEveryMetric) {
         if (j != i) all.emplace_back(node_distance(robot_, metric, 0.1, nodes[i], nodes[j]), j);
       }
       std::sort(all.begin(), all.end());
-      for (std::size_t n = 0; n < 5; ++n) brute.emplace(std::min(i, all[n].second), std::max(i, all[n].second));
+      for (std::size_t n = 0; n < 5; ++n)
+        brute.emplace(std::min(i, all[n].second), std::max(i, all[n].second));
     }
     EXPECT_EQ(result.stats.candidate_edges, brute.size());
     EXPECT_GT(result.stats.rejected_edges, 0u) << "the crate should block some candidate edges";
     std::set<std::pair<std::uint32_t, std::uint32_t>> kept;
     for (const auto& e : result.roadmap.edges()) {
-      EXPECT_TRUE(brute.count({e.a, e.b})) << e.a << "-" << e.b << " is not a brute-force neighbour pair";
+      EXPECT_TRUE(brute.count({e.a, e.b}))
+          << e.a << "-" << e.b << " is not a brute-force neighbour pair";
       kept.emplace(e.a, e.b);
     }
     for (const auto& [a, b] : brute) {
       if (!kept.count({a, b})) {
-        EXPECT_TRUE(checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q)).collision);
+        EXPECT_TRUE(
+            checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q))
+                .collision);
       }
     }
   }
@@ -122,7 +130,8 @@ TEST_F(RoadmapTest, SameSeedSameRoadmapWhateverTheThreadCount) {
   save_roadmap(dir.file("one.slr"), one.roadmap);
   save_roadmap(dir.file("two.slr"), two.roadmap);
   std::ifstream a(dir.file("one.slr"), std::ios::binary), b(dir.file("two.slr"), std::ios::binary);
-  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}),
+            std::string(std::istreambuf_iterator<char>(b), {}));
 }
 
 TEST_F(RoadmapTest, SaveLoadRoundTripIsIdentical) {
@@ -143,14 +152,16 @@ TEST_F(RoadmapTest, CorruptTruncatedMismatchedAndNewerFilesAreRefused) {
   save_roadmap(dir.file("r.slr"), result.roadmap);
   std::ifstream in(dir.file("r.slr"), std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.file("none.slr")), FileError, "none.slr: no such file");
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.file("none.slr")), FileError,
+                        "none.slr: no such file");
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("text.slr", "hello, roadmap")), InputError,
                         "text.slr: not a sightline roadmap file");
-  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("cut.slr", bytes.substr(0, bytes.size() / 2))), InputError,
-                        "cut.slr: truncated or corrupted");
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("cut.slr", bytes.substr(0, bytes.size() / 2))),
+                        InputError, "cut.slr: truncated or corrupted");
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x10;
-  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("flip.slr", flipped)), InputError, "checksum mismatch");
+  EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("flip.slr", flipped)), InputError,
+                        "checksum mismatch");
   std::string newer = bytes;
   newer[8] = 9;  // the version field follows the 8-byte magic
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("new.slr", newer)), InputError,
@@ -372,15 +383,20 @@ TEST_F(RoadmapTest, CraftedWeightsAreRefusedAfterReading) {
       InputError, "far.weights: corrupted edge weights file (target not finite or beyond 1e6 m)");
   // Occluders the boundary is rebuilt from (replan): each needs triangles and an id of its own.
   const geometry::Occluder box{"box", geometry::make_box({0, 0, 0}, {1, 1, 1})};
-  EXPECT_THROWS_MESSAGE((void)load_edge_weights(crafted("flat.weights",
-                                                        [&](auto& w) {
-                                                          w.occluders = {box};
-                                                          w.occluders[0].mesh.triangles.clear();
-                                                        })),
-                        InputError, "flat.weights: corrupted edge weights file (an occluder without triangles: 'box')");
   EXPECT_THROWS_MESSAGE(
-      (void)load_edge_weights(crafted("twice.weights", [&](auto& w) { w.occluders = {box, box}; })), InputError,
-      "twice.weights: corrupted edge weights file (occluder id 'box' twice)");
+      (void)load_edge_weights(crafted("flat.weights",
+                                      [&](auto& w) {
+                                        w.occluders = {box};
+                                        w.occluders[0].mesh.triangles.clear();
+                                      })),
+      InputError,
+      "flat.weights: corrupted edge weights file (an occluder without triangles: 'box')");
+  EXPECT_THROWS_MESSAGE((void)load_edge_weights(crafted("twice.weights",
+                                                        [&](auto& w) {
+                                                          w.occluders = {box, box};
+                                                        })),
+                        InputError,
+                        "twice.weights: corrupted edge weights file (occluder id 'box' twice)");
 }
 
 TEST_F(RoadmapTest, RequiredNodesComeFirstAndArbitraryConfigurationsConnect) {
@@ -405,8 +421,8 @@ TEST_F(RoadmapTest, RequiredNodesComeFirstAndArbitraryConfigurationsConnect) {
   into_crate << 0.0, 0.3, 0.0;
   ASSERT_TRUE(checker_.check(into_crate).collision);
   options.required = {into_crate};
-  EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, {}, options), InputError,
-                        "required node 0 is in collision");
+  EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, {}, options),
+                        InputError, "required node 0 is in collision");
 }
 
 TEST_F(RoadmapTest, ImpossibleScreenGivesUpWithAMessage) {
@@ -414,14 +430,15 @@ TEST_F(RoadmapTest, ImpossibleScreenGivesUpWithAMessage) {
   options.parameters.nodes = 10;
   options.max_attempts_per_node = 200;
   const NodeScreen never = [](const VectorXd&, const Eigen::Isometry3d&) { return false; };
-  EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, never, options), InputError,
-                        "no valid node found in 200 samples");
+  EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, never, options),
+                        InputError, "no valid node found in 200 samples");
 }
 
 TEST(RobotModelWrap, ContinuousJointsTakeTheShortWayRound) {
   const auto robot = RobotModel::from_urdf_string(
       "<robot name='r'><link name='base'/><link name='arm'/>"
-      "<joint name='j' type='continuous'><parent link='base'/><child link='arm'/><axis xyz='0 0 1'/></joint></robot>",
+      "<joint name='j' type='continuous'><parent link='base'/><child link='arm'/><axis xyz='0 0 "
+      "1'/></joint></robot>",
       "wrap.urdf", ".", test::mount_on("arm"));
   ASSERT_EQ(robot.joints()[0].type, Joint::Type::continuous);
   VectorXd a(1), b(1);

@@ -21,13 +21,15 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 
 RobotModel inline_robot() {
-  return RobotModel::from_urdf_string(test::kInlineUrdf, "inline.urdf", ".", test::mount_on("tool0"));
+  return RobotModel::from_urdf_string(test::kInlineUrdf, "inline.urdf", ".",
+                                      test::mount_on("tool0"));
 }
 
 Isometry3d origin(const Vector3d& xyz, const Vector3d& rpy) {
   Isometry3d X = Isometry3d::Identity();
   X.translation() = xyz;
-  X.linear() = (Eigen::AngleAxisd(rpy.z(), Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vector3d::UnitY()) *
+  X.linear() = (Eigen::AngleAxisd(rpy.z(), Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy.y(), Vector3d::UnitY()) *
                 Eigen::AngleAxisd(rpy.x(), Vector3d::UnitX()))
                    .toRotationMatrix();
   return X;
@@ -65,9 +67,12 @@ TEST(RobotModel, ForwardKinematicsEqualsTransformsComposedByHand) {
     VectorXd q(3);
     q << 3 * u(rng), 2 * u(rng), 0.1 + 0.1 * u(rng);
     const Isometry3d X_W2 = origin({0, 0, 0.3}, {0, 0, 0}) * rotation(Vector3d::UnitZ(), q[0]) *
-                            origin({0, 0.02, 0.2}, {0.1, 0.2, 0.3}) * rotation(Vector3d::UnitY(), q[1]);
-    const Isometry3d X_W3 = X_W2 * origin({0.4, 0, 0}, {0, 0, 0.5}) * translation(q[2] * Vector3d::UnitX());
-    const Isometry3d X_WC = X_W3 * origin({0.05, 0, 0}, {0, std::numbers::pi / 2, 0}) * translation({0, 0, 0.05});
+                            origin({0, 0.02, 0.2}, {0.1, 0.2, 0.3}) *
+                            rotation(Vector3d::UnitY(), q[1]);
+    const Isometry3d X_W3 =
+        X_W2 * origin({0.4, 0, 0}, {0, 0, 0.5}) * translation(q[2] * Vector3d::UnitX());
+    const Isometry3d X_WC =
+        X_W3 * origin({0.05, 0, 0}, {0, std::numbers::pi / 2, 0}) * translation({0, 0, 0.05});
     const Isometry3d X_WS = robot.sensor_pose(q);
     EXPECT_TRUE(X_WS.isApprox(X_WC, 1e-12)) << X_WS.matrix() << "\n" << X_WC.matrix();
     robot.link_poses(q, X_WL);
@@ -80,12 +85,15 @@ TEST(RobotModel, ForwardKinematicsEqualsTransformsComposedByHand) {
 Vector3d ur5_dh_flange(const VectorXd& q) {
   const double d[6] = {0.089159, 0, 0, 0.10915, 0.09465, 0.0823};
   const double a[6] = {0, -0.425, -0.39225, 0, 0, 0};
-  const double alpha[6] = {std::numbers::pi / 2, 0, 0, std::numbers::pi / 2, -std::numbers::pi / 2, 0};
+  const double alpha[6] = {std::numbers::pi / 2,  0, 0, std::numbers::pi / 2,
+                           -std::numbers::pi / 2, 0};
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   for (int i = 0; i < 6; ++i) {
-    const double ct = std::cos(q[i]), st = std::sin(q[i]), ca = std::cos(alpha[i]), sa = std::sin(alpha[i]);
+    const double ct = std::cos(q[i]), st = std::sin(q[i]), ca = std::cos(alpha[i]),
+                 sa = std::sin(alpha[i]);
     Eigen::Matrix4d A;
-    A << ct, -st * ca, st * sa, a[i] * ct, st, ct * ca, -ct * sa, a[i] * st, 0, sa, ca, d[i], 0, 0, 0, 1;
+    A << ct, -st * ca, st * sa, a[i] * ct, st, ct * ca, -ct * sa, a[i] * st, 0, sa, ca, d[i], 0, 0,
+        0, 1;
     T = T * A;
   }
   return Eigen::AngleAxisd(std::numbers::pi, Vector3d::UnitZ()) * Vector3d(T.block<3, 1>(0, 3));
@@ -139,7 +147,8 @@ TEST(RobotModel, SharedRobotsMatchTheManifestOracle) {
 TEST(RobotModel, MimicLinksFollowTheirMaster) {
   const auto robots = test::shared_robots();
   if (robots.empty()) GTEST_SKIP() << "../shared/data is absent";
-  const auto irb = RobotModel::from_urdf_file(robots[1].urdf, test::mount_on("tool0"), robots[1].packages);
+  const auto irb =
+      RobotModel::from_urdf_file(robots[1].urdf, test::mount_on("tool0"), robots[1].packages);
   const int piston = irb.link_index("link_piston");
   ASSERT_GE(piston, 0);
   EXPECT_EQ(irb.links()[piston].dof, 1);  // joint_2
@@ -201,7 +210,8 @@ TEST(RobotModel, DisplacementBoundsHoldOnSharedRobots) {
   if (robots.empty()) GTEST_SKIP() << "../shared/data is absent";
   for (const auto& r : robots) {
     SCOPED_TRACE(r.name);
-    check_bounds(RobotModel::from_urdf_file(r.urdf, test::mount_on(r.sensor_link), r.packages), 4, 2000);
+    check_bounds(RobotModel::from_urdf_file(r.urdf, test::mount_on(r.sensor_link), r.packages), 4,
+                 2000);
   }
 }
 
@@ -218,7 +228,8 @@ TEST(RobotModel, DisplacementBoundsHoldOnBundledRobots) {
 
 TEST(RobotModel, RefusesALoopOfLinks) {
   // Found by tests/fuzz/fuzz_urdf: this input made the chain walk allocate without end.
-  const auto file = std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_urdf/regression-loop.urdf";
+  const auto file = std::filesystem::path(SIGHTLINE_SOURCE_DIR) /
+                    "tests/fuzz/corpus/fuzz_urdf/regression-loop.urdf";
   std::ifstream in(file);
   const std::string xml((std::istreambuf_iterator<char>(in)), {});
   ASSERT_FALSE(xml.empty());
@@ -234,27 +245,37 @@ TEST(RobotModel, RefusesBadUrdfsAndMounts) {
   };
   const auto mount = test::mount_on("tool0");
   EXPECT_THROWS_MESSAGE(load("", mount), InputError, "arm.urdf: empty URDF");
-  EXPECT_THROWS_MESSAGE(load("<robot name='x'><link name='a'>", mount), InputError, "arm.urdf: not a valid URDF");
-  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("camera")), InputError, "sensor link 'camera' is not in the URDF");
-  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("tool0", "nowhere")), InputError, "base link 'nowhere'");
-  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("link_1", "link_2")), InputError, "no kinematic path");
-  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("tool0", "link_3")), InputError, "has no movable joint");
+  EXPECT_THROWS_MESSAGE(load("<robot name='x'><link name='a'>", mount), InputError,
+                        "arm.urdf: not a valid URDF");
+  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("camera")), InputError,
+                        "sensor link 'camera' is not in the URDF");
+  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("tool0", "nowhere")), InputError,
+                        "base link 'nowhere'");
+  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("link_1", "link_2")), InputError,
+                        "no kinematic path");
+  EXPECT_THROWS_MESSAGE(load(good, test::mount_on("tool0", "link_3")), InputError,
+                        "has no movable joint");
   std::string inverted = good;
   inverted.replace(inverted.find("lower=\"-2\" upper=\"2\""), 20, "lower=\"2\" upper=\"-2\"");
-  EXPECT_THROWS_MESSAGE(load(inverted, mount), InputError, "joint 'j2': lower limit 2 > upper limit -2");
+  EXPECT_THROWS_MESSAGE(load(inverted, mount), InputError,
+                        "joint 'j2': lower limit 2 > upper limit -2");
   std::string floating = good;
   floating.replace(floating.find("type=\"prismatic\""), 16, "type=\"floating\"");
-  EXPECT_THROWS_MESSAGE(load(floating, mount), InputError, "floating and planar joints are not supported");
+  EXPECT_THROWS_MESSAGE(load(floating, mount), InputError,
+                        "floating and planar joints are not supported");
   std::string mesh = good;
-  mesh.replace(mesh.find("<sphere radius=\"0.04\"/>"), 23, "<mesh filename=\"package://nope/m.stl\"/>");
+  mesh.replace(mesh.find("<sphere radius=\"0.04\"/>"), 23,
+               "<mesh filename=\"package://nope/m.stl\"/>");
   EXPECT_THROWS_MESSAGE(load(mesh, mount), InputError, "package 'nope'");
   std::string missing = good;
-  missing.replace(missing.find("<sphere radius=\"0.04\"/>"), 23, "<mesh filename=\"missing.stl\"/>");
+  missing.replace(missing.find("<sphere radius=\"0.04\"/>"), 23,
+                  "<mesh filename=\"missing.stl\"/>");
   EXPECT_THROWS_MESSAGE(load(missing, mount), InputError, "mesh 'missing.stl' not found");
   EXPECT_THROWS_MESSAGE(RobotModel::from_urdf_file("/nonexistent/arm.urdf", mount), FileError,
                         "/nonexistent/arm.urdf: no such file");
   const auto robot = inline_robot();
-  EXPECT_THROWS_MESSAGE(robot.check_configuration(VectorXd::Zero(2), "--q"), InputError, "--q: 2 values for 3 joints");
+  EXPECT_THROWS_MESSAGE(robot.check_configuration(VectorXd::Zero(2), "--q"), InputError,
+                        "--q: 2 values for 3 joints");
   EXPECT_THROWS_MESSAGE(robot.check_configuration(Eigen::Vector3d(0, 0, 1), "--q"), InputError,
                         "joint 'j3' = 1 is outside [0, 0.2]");
 }
@@ -328,7 +349,8 @@ TEST(RobotModel, RefusesEveryMalformedNumberAndNeverDropsCollisionGeometry) {
       // Finite but beyond the workspace bound: lengths and positions only (an effort may be large).
       {with(R"(<sphere radius="0.04"/>)", R"(<sphere radius="1e308"/>)"),
        "<sphere> attribute radius=\"1e308\": '1e308' is beyond the workspace bound"},
-      {with(R"(<origin xyz="0.2 0 0"/>)", R"(<origin xyz="0.2 -2e6 0"/>)"), "'-2e6' is beyond the workspace bound"},
+      {with(R"(<origin xyz="0.2 0 0"/>)", R"(<origin xyz="0.2 -2e6 0"/>)"),
+       "'-2e6' is beyond the workspace bound"},
       // What the number check cannot see urdfdom reports, and any report refuses the file.
       {with(cylinder, R"(<capsule radius="0.05" length="0.2"/>)"), "arm.urdf: not a valid URDF: "},
       {with(cylinder, R"(<capsule radius="0.05" length="0.2"/>)"),
@@ -365,11 +387,14 @@ namespace {
 // A joint off the chain that mimics one on it (a gripper finger): its own limits narrow the joint
 // it follows, so nothing sightline samples or plans drives it past them.
 TEST(RobotModel, AMimicJointsLimitsNarrowTheJointItFollows) {
-  const auto with_finger = [](const std::string& mimic, const std::string& limits = R"(lower="-1" upper="1")") {
+  const auto with_finger = [](const std::string& mimic,
+                              const std::string& limits = R"(lower="-1" upper="1")") {
     std::string xml = test::kInlineUrdf;
-    xml.insert(xml.find("</robot>"),
-               R"(<joint name="finger" type="revolute"><parent link="link_2"/><child link="finger_link"/>
-  <axis xyz="0 0 1"/><limit )" + limits + R"( velocity="1" effort="1"/>)" + mimic + R"(</joint>
+    xml.insert(
+        xml.find("</robot>"),
+        R"(<joint name="finger" type="revolute"><parent link="link_2"/><child link="finger_link"/>
+  <axis xyz="0 0 1"/><limit )" +
+            limits + R"( velocity="1" effort="1"/>)" + mimic + R"(</joint>
   <link name="finger_link"/>
 )");
     return RobotModel::from_urdf_string(xml, "arm.urdf", ".", test::mount_on("tool0"));
@@ -379,14 +404,18 @@ TEST(RobotModel, AMimicJointsLimitsNarrowTheJointItFollows) {
   EXPECT_DOUBLE_EQ(robot.joints()[1].upper, 0.4);
   std::string said;
   for (const auto& d : robot.diagnostics()) said += d + "\n";
-  EXPECT_NE(said.find("joint 'j2' limited to [-0.6, 0.4] so that 'finger'"), std::string::npos) << said;
+  EXPECT_NE(said.find("joint 'j2' limited to [-0.6, 0.4] so that 'finger'"), std::string::npos)
+      << said;
   VectorXd q(3);
   q << 0.0, 0.5, 0.1;  // within j2's own limits, the finger at 1.2
-  EXPECT_THROWS_MESSAGE(robot.check_configuration(q, "--q"), InputError, "joint 'j2' = 0.5 is outside [-0.6, 0.4]");
+  EXPECT_THROWS_MESSAGE(robot.check_configuration(q, "--q"), InputError,
+                        "joint 'j2' = 0.5 is outside [-0.6, 0.4]");
   EXPECT_THROWS_MESSAGE((void)with_finger(R"(<mimic joint="j2" multiplier="1e300"/>)"), InputError,
                         "'1e300' is beyond the workspace bound");
-  EXPECT_THROWS_MESSAGE((void)with_finger(R"(<mimic joint="j2"/>)", R"(lower="5" upper="6")"), InputError,
-                        "joint 'finger': mimics 'j2', which no value within its limits keeps within this joint's limits");
+  EXPECT_THROWS_MESSAGE((void)with_finger(R"(<mimic joint="j2"/>)", R"(lower="5" upper="6")"),
+                        InputError,
+                        "joint 'finger': mimics 'j2', which no value within its limits keeps "
+                        "within this joint's limits");
 }
 
 }  // namespace

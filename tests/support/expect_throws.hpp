@@ -6,13 +6,13 @@
 
 #include <string>
 
-#define EXPECT_THROWS_MESSAGE(statement, exception, substring)                          \
-  do {                                                                                   \
-    try {                                                                                \
-      static_cast<void>(statement);                                                                      \
-      ADD_FAILURE() << "expected " #exception " from: " #statement;                      \
-    } catch (const exception& e) {                                                       \
-      EXPECT_NE(std::string(e.what()).find(substring), std::string::npos)                \
-          << "message '" << e.what() << "' lacks '" << (substring) << "'";               \
-    }                                                                                    \
+#define EXPECT_THROWS_MESSAGE(statement, exception, substring)             \
+  do {                                                                     \
+    try {                                                                  \
+      static_cast<void>(statement);                                        \
+      ADD_FAILURE() << "expected " #exception " from: " #statement;        \
+    } catch (const exception& e) {                                         \
+      EXPECT_NE(std::string(e.what()).find(substring), std::string::npos)  \
+          << "message '" << e.what() << "' lacks '" << (substring) << "'"; \
+    }                                                                      \
   } while (false)

@@ -52,10 +52,11 @@ inline const char* kInlineUrdf = R"(<?xml version="1.0"?>
 /// A gantry: three prismatic joints move the camera (looking up, +z) in x, y and z; with a
 /// wide field of view so that only occlusion matters.
 struct GantrySpec {
-  double xy_range = 3.0;                     ///< x and y joints in [-xy_range, xy_range] [m]
-  double z_lower = -3.0, z_upper = 3.0;      ///< [m]
-  double camera_ball = 0.0;                  ///< radius of a collision sphere at the camera [m]; 0: none
-  std::string camera_collision = {};         ///< the camera's <collision> element's content, as given (over camera_ball)
+  double xy_range = 3.0;                 ///< x and y joints in [-xy_range, xy_range] [m]
+  double z_lower = -3.0, z_upper = 3.0;  ///< [m]
+  double camera_ball = 0.0;  ///< radius of a collision sphere at the camera [m]; 0: none
+  std::string camera_collision =
+      {};  ///< the camera's <collision> element's content, as given (over camera_ball)
 };
 
 inline std::string gantry_urdf(const GantrySpec& spec = {}) {
@@ -64,15 +65,17 @@ inline std::string gantry_urdf(const GantrySpec& spec = {}) {
            "\" velocity=\"0.5\" effort=\"1\"/>";
   };
   const std::string collision =
-      !spec.camera_collision.empty()
-          ? spec.camera_collision
-          : spec.camera_ball > 0.0 ? "<geometry><sphere radius=\"" + std::to_string(spec.camera_ball) + "\"/></geometry>"
-                                   : "";
-  const std::string camera = collision.empty() ? "<link name=\"camera\"/>"
-                                               : "<link name=\"camera\"><collision>" + collision + "</collision></link>";
+      !spec.camera_collision.empty() ? spec.camera_collision
+      : spec.camera_ball > 0.0
+          ? "<geometry><sphere radius=\"" + std::to_string(spec.camera_ball) + "\"/></geometry>"
+          : "";
+  const std::string camera =
+      collision.empty() ? "<link name=\"camera\"/>"
+                        : "<link name=\"camera\"><collision>" + collision + "</collision></link>";
   return R"(<?xml version="1.0"?>
 <robot name="gantry">
-  <link name="base"/><link name="x"/><link name="y"/>)" + camera + R"(
+  <link name="base"/><link name="x"/><link name="y"/>)" +
+         camera + R"(
   <joint name="jx" type="prismatic"><parent link="base"/><child link="x"/><axis xyz="1 0 0"/>)" +
          limit(-spec.xy_range, spec.xy_range) + R"(</joint>
   <joint name="jy" type="prismatic"><parent link="x"/><child link="y"/><axis xyz="0 1 0"/>)" +
@@ -90,7 +93,8 @@ inline planning::RobotModel gantry_robot(const GantrySpec& spec = {}) {
   return planning::RobotModel::from_urdf_string(gantry_urdf(spec), "gantry.urdf", ".", m);
 }
 
-inline planning::SensorMount mount_on(const std::string& sensor_link, const std::string& base_link = "") {
+inline planning::SensorMount mount_on(const std::string& sensor_link,
+                                      const std::string& base_link = "") {
   planning::SensorMount m;
   m.base_link = base_link;
   m.sensor_link = sensor_link;
@@ -113,9 +117,14 @@ struct SharedRobot {
 inline std::vector<SharedRobot> shared_robots() {
   const auto robots = shared_data() / "robots";
   if (!std::filesystem::exists(robots)) return {};
-  return {{"ur5", robots / "ur_ur5" / "ur5_robot.urdf", {{"ur_description", robots / "ur_ur5"}}, "tool0"},
-          {"irb6600", robots / "abb_irb6600_225_255" / "irb6600_225_255.urdf",
-           {{"abb_irb6600_support", robots / "abb_irb6600_225_255"}}, "tool0"}};
+  return {{"ur5",
+           robots / "ur_ur5" / "ur5_robot.urdf",
+           {{"ur_description", robots / "ur_ur5"}},
+           "tool0"},
+          {"irb6600",
+           robots / "abb_irb6600_225_255" / "irb6600_225_255.urdf",
+           {{"abb_irb6600_support", robots / "abb_irb6600_225_255"}},
+           "tool0"}};
 }
 
 }  // namespace sightline::test

@@ -8,9 +8,9 @@
 namespace sightline::test {
 namespace {
 
+using Eigen::Vector3d;
 using geometry::Polygon2;
 using geometry::TriangleMesh;
-using Eigen::Vector3d;
 
 Polygon2 rect(double x0, double y0, double x1, double y1) {
   return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
@@ -18,8 +18,9 @@ Polygon2 rect(double x0, double y0, double x1, double y1) {
 
 // The squared-off S of experiment 3, as one simple polygon (the cut-out).
 Polygon2 s_cutout() {
-  return {{-0.25, 0.25}, {0.25, 0.25},  {0.25, 0.10},   {-0.15, 0.10}, {-0.15, 0.05},  {0.25, 0.05},
-          {0.25, -0.25}, {-0.25, -0.25}, {-0.25, -0.10}, {0.15, -0.10}, {0.15, -0.05}, {-0.25, -0.05}};
+  return {{-0.25, 0.25},  {0.25, 0.25},  {0.25, 0.10},  {-0.15, 0.10},
+          {-0.15, 0.05},  {0.25, 0.05},  {0.25, -0.25}, {-0.25, -0.25},
+          {-0.25, -0.10}, {0.15, -0.10}, {0.15, -0.05}, {-0.25, -0.05}};
 }
 
 TriangleMesh s_panel_mesh(double z) {
@@ -70,7 +71,8 @@ TestScene car_body_scene() {
   s.occluders.push_back({"left", wall(side_outline, side_openings, -y1, -y1 + w, side)});
   s.occluders.push_back({"right", wall(side_outline, side_openings, -(y0 + w), -y0, side)});
   const Polygon2 end_outline = rect(y0, z0 + w, y1, z1 - w);
-  s.occluders.push_back({"front", wall(end_outline, {rect(-0.7, 1.0, 0.7, 1.55)}, x1 - w, x1, end)});
+  s.occluders.push_back(
+      {"front", wall(end_outline, {rect(-0.7, 1.0, 0.7, 1.55)}, x1 - w, x1, end)});
   s.occluders.push_back({"back", wall(end_outline, {rect(-0.6, 1.1, 0.6, 1.5)}, x0, x0 + w, end)});
   s.targets.push_back({0.3, 0.1, 0.8});
   s.sample_box = Eigen::AlignedBox3d(Vector3d(-3.5, -3.0, 0.0), Vector3d(3.5, 3.0, 3.0));
@@ -79,7 +81,7 @@ TestScene car_body_scene() {
 
 TestScene u_shape_scene() {
   TestScene s{"u_shape", {}, {}, {}};
-  const Polygon2 u{{-0.3, -0.3}, {0.3, -0.3}, {0.3, 0.3},   {0.2, 0.3},
+  const Polygon2 u{{-0.3, -0.3}, {0.3, -0.3},  {0.3, 0.3},  {0.2, 0.3},
                    {0.2, -0.1},  {-0.2, -0.1}, {-0.2, 0.3}, {-0.3, 0.3}};
   s.occluders.push_back({"u", geometry::extrude_polygon(u, {}, 0.0, 0.2)});
   s.targets.push_back({1.0, 0.1, 0.3});
@@ -108,8 +110,8 @@ TestScene two_targets_scene() {
 }
 
 std::vector<TestScene> all_scenes() {
-  return {box_scene(),        s_panel_scene(),      car_body_scene(),
-          u_shape_scene(),    three_panels_scene(), two_targets_scene()};
+  return {box_scene(),     s_panel_scene(),      car_body_scene(),
+          u_shape_scene(), three_panels_scene(), two_targets_scene()};
 }
 
 }  // namespace sightline::test

@@ -41,12 +41,14 @@ std::vector<TestScene> all_scenes();
 /// region a boundary of that radius describes).
 class PointSampler {
  public:
-  PointSampler(const TestScene& scene, double radius, unsigned seed) : scene_(scene), radius_(radius), rng_(seed) {}
+  PointSampler(const TestScene& scene, double radius, unsigned seed)
+      : scene_(scene), radius_(radius), rng_(seed) {}
   Eigen::Vector3d next() {
     for (;;) {
       Eigen::Vector3d p;
       for (int k = 0; k < 3; ++k) {
-        p[k] = std::uniform_real_distribution<double>(scene_.sample_box.min()[k], scene_.sample_box.max()[k])(rng_);
+        p[k] = std::uniform_real_distribution<double>(scene_.sample_box.min()[k],
+                                                      scene_.sample_box.max()[k])(rng_);
       }
       bool inside = true;
       for (const auto& t : scene_.targets) inside = inside && (p - t).norm() < 0.9 * radius_;

@@ -31,7 +31,8 @@ class TempDir {
   /// Regular files in the folder (to check that no partial output was left behind).
   [[nodiscard]] std::size_t file_count() const {
     std::size_t n = 0;
-    for (const auto& e : std::filesystem::directory_iterator(path_)) n += e.is_regular_file() ? 1 : 0;
+    for (const auto& e : std::filesystem::directory_iterator(path_))
+      n += e.is_regular_file() ? 1 : 0;
     return n;
   }
 

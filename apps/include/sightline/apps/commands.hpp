@@ -32,7 +32,8 @@ struct LoadedOccluder {
 };
 
 /// Reads and validates every mesh; ids are the file stems (made unique with "#2", "#3", ...).
-[[nodiscard]] std::vector<LoadedOccluder> load_occluders(const std::vector<std::filesystem::path>& meshes);
+[[nodiscard]] std::vector<LoadedOccluder> load_occluders(
+    const std::vector<std::filesystem::path>& meshes);
 
 struct BoundaryArguments {
   SceneArguments scene;
@@ -75,10 +76,10 @@ struct RoadmapBuildArguments {
   bool unknown_occupied = false;
   std::size_t nodes = 1000;
   std::size_t k = 20;
-  std::string neighbours = "task";  ///< task, pose or joint
-  double orientation_weight = 0.1;  ///< [m/rad] for pose
-  std::string screen = "none";      ///< fov, visible or none
-  std::string target;               ///< "X,Y,Z", needed by fov and visible
+  std::string neighbours = "task";    ///< task, pose or joint
+  double orientation_weight = 0.1;    ///< [m/rad] for pose
+  std::string screen = "none";        ///< fov, visible or none
+  std::string target;                 ///< "X,Y,Z", needed by fov and visible
   std::vector<std::string> required;  ///< "Q1,Q2,..." nodes added first
   std::uint64_t seed = 1;
   std::size_t threads = 0;
@@ -93,7 +94,8 @@ struct RoadmapInfoArguments {
 };
 
 /// `sightline roadmap build`: samples, connects and saves a roadmap.
-int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out, std::ostream& diagnostics);
+int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
+                      std::ostream& diagnostics);
 /// `sightline roadmap info`: what a roadmap file holds.
 int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out);
 
@@ -103,8 +105,8 @@ struct MotionArguments {
   std::string target;                         ///< "X,Y,Z"
   std::string from, to;                       ///< "Q1,Q2,..."
   bool field_of_view = true;
-  std::string evaluator = "adaptive";  ///< adaptive or dense
-  std::string bound = "pose";          ///< pose or worst
+  std::string evaluator = "adaptive";                            ///< adaptive or dense
+  std::string bound = "pose";                                    ///< pose or worst
   double epsilon = planning::MotionVisibilityOptions{}.epsilon;  ///< [m]
   double lambda = 0.99;
   bool json = false;
@@ -123,7 +125,7 @@ struct PlanArguments {
   std::filesystem::path scene;
   std::string target;
   std::optional<std::uint32_t> start_node, goal_node;
-  std::string start, goal;  ///< configurations, when no node is given
+  std::string start, goal;         ///< configurations, when no node is given
   std::string planner = "static";  ///< static, dynamic or shortest
   double psi_max = 0.05;
   std::size_t iterations = 25;
@@ -137,7 +139,7 @@ struct PlanArguments {
   std::filesystem::path weights;
   bool no_cache = false;  ///< neither read nor write the weights file
   std::filesystem::path out;
-  bool json = false;      ///< print a JSON summary instead of text
+  bool json = false;  ///< print a JSON summary instead of text
   bool progress = false;
 };
 
@@ -152,7 +154,8 @@ struct ReplanArguments {
   /// Obstacles that are new or moved (the changed occluders count as well): roadmap nodes and
   /// edges that collide with them are removed.
   std::vector<std::filesystem::path> changed_obstacles;
-  std::optional<std::filesystem::path> save_roadmap, save_weights;  ///< the updated roadmap and weights
+  std::optional<std::filesystem::path> save_roadmap,
+      save_weights;  ///< the updated roadmap and weights
 };
 
 /// `sightline replan`: the same query after a scene change, re-using what the change did not
@@ -163,8 +166,8 @@ struct EvalArguments {
   std::vector<std::filesystem::path> datasets;  ///< dataset folders (or experiment.yaml files)
   bool all = false;                             ///< every exp* folder under datasets_root
   std::filesystem::path datasets_root = "datasets";
-  std::filesystem::path out;                    ///< one dataset: its report folder; several: their parent
-  std::filesystem::path cache;                  ///< empty: OUT/cache
+  std::filesystem::path out;    ///< one dataset: its report folder; several: their parent
+  std::filesystem::path cache;  ///< empty: OUT/cache
   std::optional<std::size_t> queries;
   bool quick = false;
   bool ground_truth = false;

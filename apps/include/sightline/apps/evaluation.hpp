@@ -30,11 +30,11 @@
 namespace sightline::apps {
 
 struct EvaluationOptions {
-  std::filesystem::path out_dir;    ///< report.md, results.json, pictures/
-  std::filesystem::path cache_dir;  ///< roadmaps and weights; empty: out_dir / "cache"
-  bool quick = false;               ///< the experiment's small `quick` parameters
+  std::filesystem::path out_dir;       ///< report.md, results.json, pictures/
+  std::filesystem::path cache_dir;     ///< roadmaps and weights; empty: out_dir / "cache"
+  bool quick = false;                  ///< the experiment's small `quick` parameters
   std::optional<std::size_t> queries;  ///< overrides every trial's query count
-  bool ground_truth = false;        ///< occluders from the meshes, not from the scans
+  bool ground_truth = false;           ///< occluders from the meshes, not from the scans
   bool pictures = true;
   std::size_t picture_queries = 3;  ///< queries drawn per trial
   std::size_t threads = 0;          ///< 0: all cores
@@ -60,20 +60,21 @@ struct QueryRecord {
 
 struct TrialResult {
   std::string name;
-  std::string scene_source;            ///< "scans (N files)" or "ground truth"
+  std::string scene_source;  ///< "scans (N files)" or "ground truth"
   std::size_t occluders = 0, occluder_triangles = 0, boundary_polygons = 0;
-  double scene_s = 0.0;                ///< building the occluders from the scans
-  double boundary_s = 0.0;             ///< building (first trial) or updating the boundary
+  double scene_s = 0.0;     ///< building the occluders from the scans
+  double boundary_s = 0.0;  ///< building (first trial) or updating the boundary
   std::size_t components_rebuilt = 0, components_reused = 0;
   std::size_t endpoint_candidates = 0;
-  bool weights_reused = false;         ///< static: edge weights from the cache
-  double weights_s = 0.0;              ///< static: weighing every edge
+  bool weights_reused = false;  ///< static: edge weights from the cache
+  double weights_s = 0.0;       ///< static: weighing every edge
   std::vector<QueryRecord> queries;
   std::size_t success = 0, iteration_limit = 0, no_candidates = 0, no_path = 0;
   /// Over the queries the thesis tested: all (static), the successful ones (dynamic).
   std::size_t tested = 0;
-  Summary aware_penalty, shortest_penalty, aware_length, shortest_length, aware_iterations, aware_seconds;
-  PairedTTest test;                    ///< shortest penalty - aware penalty
+  Summary aware_penalty, shortest_penalty, aware_length, shortest_length, aware_iterations,
+      aware_seconds;
+  PairedTTest test;  ///< shortest penalty - aware penalty
   ThesisFigures thesis;
   std::vector<std::filesystem::path> pictures;  ///< relative to the output folder
 };

@@ -24,23 +24,24 @@ struct SceneMesh {
 /// The thesis's published figures for one table, each optional (the thesis does not give all).
 struct ThesisFigures {
   std::string table;
-  std::map<std::string, double> values;  ///< flattened: "n", "t", "aware.penalty_mean", "outcomes.success", ...
+  std::map<std::string, double>
+      values;  ///< flattened: "n", "t", "aware.penalty_mean", "outcomes.success", ...
   [[nodiscard]] std::optional<double> get(const std::string& key) const;
 };
 
 struct ExperimentTrial {
   std::string name;
-  std::vector<SceneMesh> occluders;           ///< ground truth
-  std::vector<std::filesystem::path> scans;   ///< recorded (simulated) scans of the same scene
+  std::vector<SceneMesh> occluders;          ///< ground truth
+  std::vector<std::filesystem::path> scans;  ///< recorded (simulated) scans of the same scene
   std::size_t queries = 100;
-  std::size_t iterations = 25;                ///< dynamic planner iteration limit
+  std::size_t iterations = 25;  ///< dynamic planner iteration limit
   std::uint64_t seed = 1;
   enum class Endpoints { any, visible } endpoints = Endpoints::any;
   ThesisFigures thesis;
 };
 
 struct Experiment {
-  std::filesystem::path file;   ///< the experiment.yaml read
+  std::filesystem::path file;  ///< the experiment.yaml read
   std::string name, title;
   std::filesystem::path urdf, mount;
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
@@ -65,10 +66,10 @@ struct Experiment {
 
   /// How the occluders are built from the scans (perception's SceneBuildOptions).
   struct Perception {
-    double voxel = 0.01;               ///< [m]
-    double cluster_tolerance = 0.03;   ///< [m]
+    double voxel = 0.01;              ///< [m]
+    double cluster_tolerance = 0.03;  ///< [m]
     std::size_t min_cluster_size = 30;
-    bool remove_planes = true;         ///< large support planes are obstacles, not occluders
+    bool remove_planes = true;           ///< large support planes are obstacles, not occluders
     bool split_planar_clusters = false;  ///< split connected walls (a car body) into planar parts
   } perception;
 

@@ -38,7 +38,8 @@ struct MountFile {
 
 /// Reads environment files: .bt is an OctoMap octree (at most one), anything else an obstacle
 /// mesh (OFF, PLY, OBJ, STL) with the file's stem as id.
-[[nodiscard]] planning::Environment read_environment(const std::vector<std::filesystem::path>& files);
+[[nodiscard]] planning::Environment read_environment(
+    const std::vector<std::filesystem::path>& files);
 
 /// Makes the octree's unknown space inside its bounds count as occupied. Throws InputError
 /// when the environment has no octree.

@@ -60,12 +60,12 @@ struct SceneFolder {
 void write_scene_folder(const std::filesystem::path& dir, const SceneFolder& scene,
                         const octomap::OcTree* octree = nullptr);
 /// The same, staged in `outputs` to be committed with the command's other outputs.
-void stage_scene_folder(OutputTransaction& outputs, const std::filesystem::path& dir, const SceneFolder& scene,
-                        const octomap::OcTree* octree = nullptr);
+void stage_scene_folder(OutputTransaction& outputs, const std::filesystem::path& dir,
+                        const SceneFolder& scene, const octomap::OcTree* octree = nullptr);
 /// Whether a path inside the scene folder `dir` (relative to it) is one that sightline wrote there:
 /// scene.yaml of sightline's format and what it lists (meshes/<id>.ply, octree.bt).
-[[nodiscard]] std::function<bool(const std::filesystem::path& relative, bool folder)> scene_folder_entries(
-    const std::filesystem::path& dir);
+[[nodiscard]] std::function<bool(const std::filesystem::path& relative, bool folder)>
+scene_folder_entries(const std::filesystem::path& dir);
 
 /// Reads an OctoMap binary octree (.bt) without OctoMap's console output. Throws FileError or
 /// InputError naming the file.

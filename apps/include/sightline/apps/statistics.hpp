@@ -19,19 +19,21 @@ struct Summary {
 /// Paired t-test of the differences first[i] - second[i], H1: their mean is positive (the
 /// thesis: the shortest path's penalty exceeds the visibility-aware path's).
 struct PairedTTest {
-  bool defined = false;       ///< n >= 2 and the differences are not all equal
+  bool defined = false;  ///< n >= 2 and the differences are not all equal
   std::size_t n = 0;
   Summary difference;
   double t = 0.0;
-  double df = 0.0;             ///< n - 1
+  double df = 0.0;                ///< n - 1
   double t_crit_one_sided = 0.0;  ///< the 0.95 quantile (the thesis's "Tcrit" for df = 99: 1.660)
   double t_crit_two_sided = 0.0;  ///< the 0.975 quantile (1.984 for df = 99)
   double p_one_sided = 0.0;       ///< P(T >= t)
   double p_two_sided = 0.0;       ///< P(|T| >= |t|)
-  double ci95 = 0.0;              ///< half-width of the two-sided 95% confidence interval of the mean difference
+  double ci95 =
+      0.0;  ///< half-width of the two-sided 95% confidence interval of the mean difference
 };
 
 /// Throws std::invalid_argument when the sizes differ.
-[[nodiscard]] PairedTTest paired_t_test(const std::vector<double>& first, const std::vector<double>& second);
+[[nodiscard]] PairedTTest paired_t_test(const std::vector<double>& first,
+                                        const std::vector<double>& second);
 
 }  // namespace sightline::apps

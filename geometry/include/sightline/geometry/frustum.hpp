@@ -12,9 +12,9 @@ namespace sightline::geometry {
 class CameraFrustum {
  public:
   struct Options {
-    double horizontal_fov = 1.0;   ///< full opening angle in x [rad], in (0, pi)
-    double vertical_fov = 0.75;    ///< full opening angle in y [rad], in (0, pi)
-    double near = 0.0;             ///< [m], 0 for none
+    double horizontal_fov = 1.0;  ///< full opening angle in x [rad], in (0, pi)
+    double vertical_fov = 0.75;   ///< full opening angle in y [rad], in (0, pi)
+    double near = 0.0;            ///< [m], 0 for none
     double far = std::numeric_limits<double>::infinity();  ///< [m], infinity for none
   };
 

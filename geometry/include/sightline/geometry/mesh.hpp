@@ -16,7 +16,7 @@ namespace sightline::geometry {
 /// An indexed triangle mesh. Faces are counter-clockwise seen from outside (normal
 /// (b - a) x (c - a) points outward) once validated by read_mesh() or validate_mesh().
 struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices;        ///< [m]
+  std::vector<Eigen::Vector3d> vertices;  ///< [m]
   std::vector<std::array<std::uint32_t, 3>> triangles;
 
   [[nodiscard]] bool empty() const { return triangles.empty(); }

@@ -21,7 +21,8 @@ using Polygon2 = std::vector<Eigen::Vector2d>;
 /// plane, extruded from z = z_min to z = z_max. The faces are a constrained Delaunay
 /// triangulation (CGAL) of the region, so no vertex is added. Throws InputError for fewer than
 /// three vertices, zero area or z_max <= z_min.
-[[nodiscard]] TriangleMesh extrude_polygon(const Polygon2& outer, const std::vector<Polygon2>& holes,
-                                           double z_min, double z_max);
+[[nodiscard]] TriangleMesh extrude_polygon(const Polygon2& outer,
+                                           const std::vector<Polygon2>& holes, double z_min,
+                                           double z_max);
 
 }  // namespace sightline::geometry

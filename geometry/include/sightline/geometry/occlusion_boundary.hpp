@@ -70,19 +70,21 @@ class OcclusionBoundary {
     std::size_t cap_faces = 0;         ///< triangles
     std::size_t triangles = 0;         ///< front + 2 * separating + cap
     /// Polygons as the thesis counts them: front triangles plus separating quads (plus caps).
-    [[nodiscard]] std::size_t polygons() const { return front_faces + separating_faces + cap_faces; }
+    [[nodiscard]] std::size_t polygons() const {
+      return front_faces + separating_faces + cap_faces;
+    }
   };
 
   struct Closest {
     Eigen::Vector3d point_W;
-    double distance = 0.0;       ///< [m]
-    std::size_t component = 0;   ///< index into components()
-    std::size_t triangle = 0;    ///< index into surface().mesh.triangles
+    double distance = 0.0;      ///< [m]
+    std::size_t component = 0;  ///< index into components()
+    std::size_t triangle = 0;   ///< index into surface().mesh.triangles
   };
 
   /// Where a segment crosses a boundary triangle.
   struct Crossing {
-    double s = 0.0;              ///< parameter along the segment, in [0, 1]
+    double s = 0.0;  ///< parameter along the segment, in [0, 1]
     Eigen::Vector3d point_W;
     std::size_t component = 0;
     FaceKind kind = FaceKind::front;
@@ -91,8 +93,8 @@ class OcclusionBoundary {
   /// The boundary as one triangle soup, for writing and pictures.
   struct Surface {
     TriangleMesh mesh;
-    std::vector<FaceKind> kinds;                 ///< per triangle
-    std::vector<std::uint32_t> components;       ///< per triangle
+    std::vector<FaceKind> kinds;            ///< per triangle
+    std::vector<std::uint32_t> components;  ///< per triangle
   };
 
   /// Builds the boundary of every target among the occluders. Occluder meshes must be

@@ -59,7 +59,7 @@ class CollisionChecker {
 
   struct MotionResult {
     bool collision = false;
-    double tau = 0.0;          ///< where along the segment the collision was found
+    double tau = 0.0;  ///< where along the segment the collision was found
     Contact contact;
     std::size_t states_checked = 0;
   };

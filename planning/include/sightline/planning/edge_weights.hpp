@@ -21,11 +21,11 @@
 namespace sightline::planning {
 
 struct EdgeWeights {
-  std::uint64_t roadmap_digest = 0;            ///< roadmap_digest() of their roadmap (roadmap.hpp)
+  std::uint64_t roadmap_digest = 0;  ///< roadmap_digest() of their roadmap (roadmap.hpp)
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
   MotionVisibilityOptions options;
-  std::vector<geometry::Occluder> occluders;   ///< the scene they were computed in
-  std::vector<MotionVisibility> edges;         ///< per roadmap edge, motion edge.a -> edge.b
+  std::vector<geometry::Occluder> occluders;  ///< the scene they were computed in
+  std::vector<MotionVisibility> edges;        ///< per roadmap edge, motion edge.a -> edge.b
 };
 
 /// Whether two option sets give the same edge visibility (every field that changes a result).
@@ -35,7 +35,8 @@ struct EdgeWeights {
 /// the obstacles it was checked against: RoadmapProvenance), scene (occluder ids and meshes),
 /// target and options.
 [[nodiscard]] bool weights_match(const EdgeWeights& weights, const Roadmap& roadmap,
-                                 const std::vector<geometry::Occluder>& occluders, const Eigen::Vector3d& target_W,
+                                 const std::vector<geometry::Occluder>& occluders,
+                                 const Eigen::Vector3d& target_W,
                                  const MotionVisibilityOptions& options);
 
 /// Writes weights atomically in sightline's versioned format.

@@ -53,9 +53,9 @@ struct MotionVisibilityOptions {
   double arc_accuracy = 1e-4;  ///< accuracy of each arc length [m] (adaptive chord refinement)
   double lambda = 0.99;        ///< w = (1 - lambda) w_dist + lambda w_occ, lambda in [0, 1)
   LengthMetric length = LengthMetric::joint_space;  ///< what w_dist measures
-  bool temporal = false;       ///< add the time out of sight (joint velocity limits) to w_occ
-  bool hard = false;           ///< any loss makes the weight prohibitive
-  double prohibitive = 1e9;    ///< the weight of a lossy edge in hard mode
+  bool temporal = false;     ///< add the time out of sight (joint velocity limits) to w_occ
+  bool hard = false;         ///< any loss makes the weight prohibitive
+  double prohibitive = 1e9;  ///< the weight of a lossy edge in hard mode
 };
 
 enum class SegmentLabel { visible, occluded, out_of_view, occluded_and_out_of_view };
@@ -77,14 +77,14 @@ struct LabelledSegment {
 struct MotionVisibility {
   std::vector<VisibilityCrossing> crossings;  ///< merged, sorted by tau
   std::vector<LabelledSegment> segments;      ///< cover [0, 1] in order
-  double w_occ = 0.0;         ///< sensor arc length out of sight [m] (+ temporal term if enabled)
-  double w_dist = 0.0;        ///< joint-space [rad] or task-space [m] length
-  double weight = 0.0;        ///< (1 - lambda) w_dist + lambda w_occ, or prohibitive
+  double w_occ = 0.0;   ///< sensor arc length out of sight [m] (+ temporal term if enabled)
+  double w_dist = 0.0;  ///< joint-space [rad] or task-space [m] length
+  double weight = 0.0;  ///< (1 - lambda) w_dist + lambda w_occ, or prohibitive
   double time_out_of_sight = 0.0;  ///< [s] under the joint velocity limits (0 if none given)
-  double longest_loss = 0.0;  ///< longest contiguous out-of-sight arc within the motion [m]
-  double sensor_arc = 0.0;    ///< the sensor's whole arc length [m]
-  std::size_t distance_evaluations = 0;   ///< boundary distance queries (adaptive)
-  std::size_t visibility_evaluations = 0; ///< exact visibility or oracle queries
+  double longest_loss = 0.0;       ///< longest contiguous out-of-sight arc within the motion [m]
+  double sensor_arc = 0.0;         ///< the sensor's whole arc length [m]
+  std::size_t distance_evaluations = 0;    ///< boundary distance queries (adaptive)
+  std::size_t visibility_evaluations = 0;  ///< exact visibility or oracle queries
   std::size_t frustum_evaluations = 0;
   std::size_t fk_evaluations = 0;
 };
@@ -92,7 +92,8 @@ struct MotionVisibility {
 /// Evaluates the motion qa -> qb (qb already the nearest equivalent of qa for continuous
 /// joints). Thread-safe on const inputs. Throws InputError when the evaluator's structure is
 /// missing from `target` or options are out of range.
-[[nodiscard]] MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget& target,
+[[nodiscard]] MotionVisibility evaluate_motion(const RobotModel& robot,
+                                               const VisibilityTarget& target,
                                                const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
                                                const MotionVisibilityOptions& options);
 

@@ -33,11 +33,15 @@ struct WeighOptions {
 
 /// The visibility of every roadmap edge, motion from edge.a to edge.b, in edge order; in
 /// parallel, the result independent of the thread count.
-[[nodiscard]] std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                                        const VisibilityTarget& target, const WeighOptions& options);
+[[nodiscard]] std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap,
+                                                        const RobotModel& robot,
+                                                        const VisibilityTarget& target,
+                                                        const WeighOptions& options);
 /// The visibility of the listed edges only, in the order listed.
-[[nodiscard]] std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                                        const VisibilityTarget& target, const WeighOptions& options,
+[[nodiscard]] std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap,
+                                                        const RobotModel& robot,
+                                                        const VisibilityTarget& target,
+                                                        const WeighOptions& options,
                                                         const std::vector<std::uint32_t>& which);
 
 enum class PlanStatus {
@@ -54,9 +58,9 @@ struct PlannedPath {
   std::vector<std::uint32_t> nodes;       ///< roadmap nodes from start to goal
   std::vector<MotionVisibility> motions;  ///< one per step, in the direction travelled
   double w_occ = 0.0, w_dist = 0.0, weight = 0.0;
-  double psi = 0.0;                       ///< longest contiguous loss along the path [m]
-  std::size_t iterations = 0;             ///< dynamic planner iterations
-  std::size_t evaluated_edges = 0;        ///< edges whose visibility was evaluated for this query
+  double psi = 0.0;                 ///< longest contiguous loss along the path [m]
+  std::size_t iterations = 0;       ///< dynamic planner iterations
+  std::size_t evaluated_edges = 0;  ///< edges whose visibility was evaluated for this query
 };
 
 /// What the static planner minimises.
@@ -66,21 +70,24 @@ enum class PathCriterion {
 };
 
 /// Static planner: Dijkstra over precomputed edge visibility (weigh_edges).
-[[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
-                                      std::uint32_t start, std::uint32_t goal, PathCriterion criterion);
+[[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap,
+                                      const std::vector<MotionVisibility>& edges,
+                                      std::uint32_t start, std::uint32_t goal,
+                                      PathCriterion criterion);
 
 /// The shortest-path baseline without precomputed weights: the path of least joint-space
 /// length, its visibility evaluated on its own edges only (in parallel).
-[[nodiscard]] PlannedPath shortest_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
-                                        std::uint32_t start, std::uint32_t goal, const WeighOptions& options);
+[[nodiscard]] PlannedPath shortest_plan(const Roadmap& roadmap, const RobotModel& robot,
+                                        const VisibilityTarget& target, std::uint32_t start,
+                                        std::uint32_t goal, const WeighOptions& options);
 
 /// A complete Dijkstra tree from one source: the cost and predecessor of every node, so every
 /// query from that source is answered by walking back from the goal (thesis 4.6: precomputed
 /// trees make static queries independent of the roadmap's size).
 struct PathTree {
   std::uint32_t source = 0;
-  std::vector<double> cost;              ///< infinite where unreachable
-  std::vector<std::uint32_t> previous;   ///< predecessor on the cheapest path; source: itself
+  std::vector<double> cost;             ///< infinite where unreachable
+  std::vector<std::uint32_t> previous;  ///< predecessor on the cheapest path; source: itself
   /// Nodes from the source to goal; empty when unreachable.
   [[nodiscard]] std::vector<std::uint32_t> path_to(std::uint32_t goal) const;
 };
@@ -90,7 +97,8 @@ struct PathTree {
                                  std::uint32_t source, PathCriterion criterion);
 
 /// A static query answered from a precomputed tree (the same path as static_plan).
-[[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap, const std::vector<MotionVisibility>& edges,
+[[nodiscard]] PlannedPath static_plan(const Roadmap& roadmap,
+                                      const std::vector<MotionVisibility>& edges,
                                       const PathTree& tree, std::uint32_t goal);
 
 struct DynamicOptions {
@@ -104,13 +112,15 @@ struct DynamicOptions {
 };
 
 /// Dynamic planner (Algorithm 7).
-[[nodiscard]] PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot, const VisibilityTarget& target,
-                                       std::uint32_t start, std::uint32_t goal, const DynamicOptions& options);
+[[nodiscard]] PlannedPath dynamic_plan(const Roadmap& roadmap, const RobotModel& robot,
+                                       const VisibilityTarget& target, std::uint32_t start,
+                                       std::uint32_t goal, const DynamicOptions& options);
 
 /// The node sequence of a minimum-cost path (Dijkstra; ties broken by node index), empty when
 /// goal is unreachable. `cost` gives each edge's cost (infinite: not usable). Throws InputError
 /// for a negative or NaN cost (as every planner here does for its edge costs).
-[[nodiscard]] std::vector<std::uint32_t> cheapest_path(const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal,
-                                                       const std::function<double(std::uint32_t edge)>& cost);
+[[nodiscard]] std::vector<std::uint32_t> cheapest_path(
+    const Roadmap& roadmap, std::uint32_t start, std::uint32_t goal,
+    const std::function<double(std::uint32_t edge)>& cost);
 
 }  // namespace sightline::planning

@@ -52,9 +52,9 @@ std::size_t apply_changes(geometry::OcclusionBoundary& boundary, const OccluderC
 
 /// The changed occluders, before (removed and moved) and after (added and moved), with ids
 /// made distinct ("before:ID", "after:ID"): the shadows an edge must keep clear of.
-[[nodiscard]] std::vector<geometry::Occluder> changed_occluders(const std::vector<geometry::Occluder>& before,
-                                                                const std::vector<geometry::Occluder>& after,
-                                                                const OccluderChanges& changes);
+[[nodiscard]] std::vector<geometry::Occluder> changed_occluders(
+    const std::vector<geometry::Occluder>& before, const std::vector<geometry::Occluder>& after,
+    const OccluderChanges& changes);
 
 /// Flags the edges whose sensor motion can enter or touch a shadow of `changed` (a boundary of
 /// changed_occluders() for the target), by the conservative bisection of the file comment
@@ -62,14 +62,16 @@ std::size_t apply_changes(geometry::OcclusionBoundary& boundary, const OccluderC
 /// when `cancelled` (polled per edge) returns true.
 [[nodiscard]] std::vector<bool> edges_reaching(const Roadmap& roadmap, const RobotModel& robot,
                                                const geometry::OcclusionBoundary& changed,
-                                               const MotionVisibilityOptions& options, std::size_t threads = 0,
+                                               const MotionVisibilityOptions& options,
+                                               std::size_t threads = 0,
                                                const CancelHook& cancelled = {});
 
 /// Flags the edges that collide (either node or the motion) under `checker`, e.g. one holding
 /// only the obstacles a change added or moved. In parallel; throws Cancelled when `cancelled`
 /// (polled per node and edge) returns true.
 [[nodiscard]] std::vector<bool> colliding_edges(const Roadmap& roadmap, const RobotModel& robot,
-                                                const CollisionChecker& checker, std::size_t threads = 0,
+                                                const CollisionChecker& checker,
+                                                std::size_t threads = 0,
                                                 const CancelHook& cancelled = {});
 
 struct SceneUpdateStats {
@@ -82,9 +84,9 @@ struct SceneUpdateStats {
 };
 
 struct SceneUpdate {
-  Roadmap roadmap;                     ///< without the colliding edges
-  EdgeWeights weights;                 ///< for the new roadmap and scene
-  std::vector<std::uint32_t> kept;     ///< old index of each remaining edge
+  Roadmap roadmap;                  ///< without the colliding edges
+  EdgeWeights weights;              ///< for the new roadmap and scene
+  std::vector<std::uint32_t> kept;  ///< old index of each remaining edge
   SceneUpdateStats stats;
 };
 
@@ -93,10 +95,9 @@ struct SceneUpdate {
 /// target (apply_changes), `obstacles` a checker of the new or moved obstacles (or null when
 /// no obstacle changed). The result equals weighing the new roadmap from scratch, evaluation
 /// counts aside.
-[[nodiscard]] SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& weights,
-                                                  const RobotModel& robot,
-                                                  const std::vector<geometry::Occluder>& after,
-                                                  const geometry::OcclusionBoundary& boundary,
-                                                  const CollisionChecker* obstacles, const WeighOptions& options);
+[[nodiscard]] SceneUpdate update_for_scene_change(
+    const Roadmap& roadmap, const EdgeWeights& weights, const RobotModel& robot,
+    const std::vector<geometry::Occluder>& after, const geometry::OcclusionBoundary& boundary,
+    const CollisionChecker* obstacles, const WeighOptions& options);
 
 }  // namespace sightline::planning

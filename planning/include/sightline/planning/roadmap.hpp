@@ -59,7 +59,7 @@ struct RoadmapParameters {
   NeighbourMetric metric = NeighbourMetric::task_space;
   double orientation_weight = 0.1;  ///< [m/rad], for NeighbourMetric::sensor_pose
   std::uint64_t seed = 1;
-  std::string screen = "none";      ///< a description of the node screen, for the record
+  std::string screen = "none";  ///< a description of the node screen, for the record
 };
 
 /// A predicate every sampled node must satisfy (required nodes are exempt). Thread-safe.
@@ -69,13 +69,14 @@ using NodeScreen = std::function<bool(const Eigen::VectorXd& q, const Eigen::Iso
 [[nodiscard]] NodeScreen target_in_view(const RobotModel& robot, const Eigen::Vector3d& target_W);
 /// The target in view and in line of sight (not occluded, by the boundary's exact test);
 /// the boundary must outlive the screen.
-[[nodiscard]] NodeScreen target_seen(const RobotModel& robot, const geometry::OcclusionBoundary& boundary,
+[[nodiscard]] NodeScreen target_seen(const RobotModel& robot,
+                                     const geometry::OcclusionBoundary& boundary,
                                      std::size_t target);
 
 struct RoadmapBuildOptions {
   RoadmapParameters parameters;
-  std::vector<Eigen::VectorXd> required;  ///< nodes added first (home, drop-off), in order
-  std::size_t threads = 0;                ///< for edge checks; 0: all cores
+  std::vector<Eigen::VectorXd> required;      ///< nodes added first (home, drop-off), in order
+  std::size_t threads = 0;                    ///< for edge checks; 0: all cores
   std::size_t max_attempts_per_node = 10000;  ///< samples drawn before giving up on a node
   /// Called now and then with a stage name and progress, from one thread at a time (any
   /// thread); may be empty. May throw to stop the build (the exception reaches the caller).
@@ -124,7 +125,9 @@ class Roadmap {
   [[nodiscard]] const std::vector<RoadmapNode>& nodes() const { return nodes_; }
   [[nodiscard]] const std::vector<RoadmapEdge>& edges() const { return edges_; }
   /// Edge indices at each node.
-  [[nodiscard]] const std::vector<std::vector<std::uint32_t>>& adjacency() const { return adjacency_; }
+  [[nodiscard]] const std::vector<std::vector<std::uint32_t>>& adjacency() const {
+    return adjacency_;
+  }
   /// Structural statistics (no timings).
   [[nodiscard]] RoadmapStats structure() const;
   /// The connected components: each one's nodes in increasing index order, the components in
@@ -143,8 +146,9 @@ class Roadmap {
 };
 
 /// The distance between two nodes under a metric.
-[[nodiscard]] double node_distance(const RobotModel& robot, NeighbourMetric metric, double orientation_weight,
-                                   const RoadmapNode& a, const RoadmapNode& b);
+[[nodiscard]] double node_distance(const RobotModel& robot, NeighbourMetric metric,
+                                   double orientation_weight, const RoadmapNode& a,
+                                   const RoadmapNode& b);
 
 /// A digest of the robot model (kinematics, limits, collision shapes and meshes) and the mount.
 [[nodiscard]] std::uint64_t robot_fingerprint(const RobotModel& robot);
@@ -155,7 +159,8 @@ class Roadmap {
 [[nodiscard]] RoadmapProvenance roadmap_provenance(const RobotModel& robot,
                                                    const Environment& environment);
 /// Roadmap::fingerprint() of a roadmap checked for this robot in this environment.
-[[nodiscard]] std::uint64_t roadmap_fingerprint(const RobotModel& robot, const Environment& environment);
+[[nodiscard]] std::uint64_t roadmap_fingerprint(const RobotModel& robot,
+                                                const Environment& environment);
 
 /// The obstacles of `environment` that the roadmap was not checked against (meshes, and the
 /// octree with its unknown-space setting): what a scene change must check its edges against.
@@ -193,8 +198,10 @@ struct RoadmapBuildResult {
 
 /// Builds a roadmap (see the file comment). Throws InputError for a required node that is
 /// invalid or in collision, k = 0, or when no valid node is found within the attempt limit.
-[[nodiscard]] RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker& checker,
-                                               const Environment& environment, const NodeScreen& screen,
+[[nodiscard]] RoadmapBuildResult build_roadmap(const RobotModel& robot,
+                                               const CollisionChecker& checker,
+                                               const Environment& environment,
+                                               const NodeScreen& screen,
                                                const RoadmapBuildOptions& options);
 
 /// A collision-free edge from an arbitrary configuration into a roadmap.
@@ -205,13 +212,16 @@ struct Connection {
 
 /// Connects q to its k nearest roadmap nodes (under the roadmap's metric) whose straight
 /// motion from q is collision-free; nearest first.
-[[nodiscard]] std::vector<Connection> connect_configuration(const Roadmap& roadmap, const RobotModel& robot,
+[[nodiscard]] std::vector<Connection> connect_configuration(const Roadmap& roadmap,
+                                                            const RobotModel& robot,
                                                             const CollisionChecker& checker,
-                                                            const Eigen::VectorXd& q, std::size_t k);
+                                                            const Eigen::VectorXd& q,
+                                                            std::size_t k);
 
 /// The roadmap with one more node (q) joined by the given connections (connect_configuration);
 /// the new node's index is the old node count.
-[[nodiscard]] Roadmap with_node(const Roadmap& roadmap, const RobotModel& robot, const Eigen::VectorXd& q,
+[[nodiscard]] Roadmap with_node(const Roadmap& roadmap, const RobotModel& robot,
+                                const Eigen::VectorXd& q,
                                 const std::vector<Connection>& connections);
 
 /// A digest of a roadmap's content (parameters, provenance, nodes, edges): what its file

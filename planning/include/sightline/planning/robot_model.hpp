@@ -41,7 +41,8 @@ struct CollisionShape {
   enum class Kind { box, cylinder, sphere, mesh };
   Kind kind = Kind::box;
   Eigen::Isometry3d X_LG = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: edge lengths; cylinder: (radius, length, 0); sphere: (radius, 0, 0)
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: edge lengths; cylinder: (radius,
+                                                   ///< length, 0); sphere: (radius, 0, 0)
   std::filesystem::path mesh_file;                 ///< mesh: resolved path
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();
 };
@@ -49,14 +50,15 @@ struct CollisionShape {
 /// A link of the whole tree (not only the chain), with how its pose is computed.
 struct Link {
   std::string name;
-  int parent = -1;                                        ///< index into links(); -1 for the base
-  Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity(); ///< parent frame -> joint frame at value 0
+  int parent = -1;  ///< index into links(); -1 for the base
+  Eigen::Isometry3d X_PJ =
+      Eigen::Isometry3d::Identity();  ///< parent frame -> joint frame at value 0
   enum class Motion { fixed, revolute, prismatic } motion = Motion::fixed;
-  Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();      ///< unit axis in the joint frame
-  int dof = -1;               ///< the joint value is multiplier * q[dof] + offset; -1: constant
+  Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();  ///< unit axis in the joint frame
+  int dof = -1;  ///< the joint value is multiplier * q[dof] + offset; -1: constant
   double multiplier = 1.0;
-  double offset = 0.0;        ///< also the constant value when dof < 0
-  std::string joint_name;     ///< the joint from the parent ("" for the base)
+  double offset = 0.0;     ///< also the constant value when dof < 0
+  std::string joint_name;  ///< the joint from the parent ("" for the base)
   std::vector<CollisionShape> collision;
 };
 
@@ -83,8 +85,8 @@ class RobotModel {
                                    const PackageMap& packages = {});
   /// Reads URDF text; `source` names it in messages, `base_dir` anchors relative mesh paths.
   static RobotModel from_urdf_string(const std::string& xml, std::string_view source,
-                                     const std::filesystem::path& base_dir, const SensorMount& mount,
-                                     const PackageMap& packages = {});
+                                     const std::filesystem::path& base_dir,
+                                     const SensorMount& mount, const PackageMap& packages = {});
 
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] std::size_t dof() const { return joints_.size(); }
@@ -106,8 +108,9 @@ class RobotModel {
 
   /// qb with every continuous joint moved by a multiple of 2 pi to lie within pi of qa, so
   /// that the linear interpolation qa -> result is the short way round.
-  [[nodiscard]] Eigen::VectorXd nearest_equivalent(const Eigen::Ref<const Eigen::VectorXd>& qa,
-                                                   const Eigen::Ref<const Eigen::VectorXd>& qb) const;
+  [[nodiscard]] Eigen::VectorXd nearest_equivalent(
+      const Eigen::Ref<const Eigen::VectorXd>& qa,
+      const Eigen::Ref<const Eigen::VectorXd>& qb) const;
   /// Joint-space distance |qb - qa| with continuous joints taken the short way round.
   [[nodiscard]] double joint_distance(const Eigen::Ref<const Eigen::VectorXd>& qa,
                                       const Eigen::Ref<const Eigen::VectorXd>& qb) const;
@@ -117,7 +120,8 @@ class RobotModel {
   /// X_WS: the camera frame in the base frame W.
   [[nodiscard]] Eigen::Isometry3d sensor_pose(const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// X_WL of every link, in links() order; `X_WL` must have links().size() entries.
-  void link_poses(const Eigen::Ref<const Eigen::VectorXd>& q, std::vector<Eigen::Isometry3d>& X_WL) const;
+  void link_poses(const Eigen::Ref<const Eigen::VectorXd>& q,
+                  std::vector<Eigen::Isometry3d>& X_WL) const;
 
   /// Bounds on the sensor's arc length along the segment qa -> qb.
   [[nodiscard]] SegmentBounds segment_bounds(const Eigen::Ref<const Eigen::VectorXd>& qa,
@@ -136,9 +140,10 @@ class RobotModel {
   /// Bound on how much the distance between two links can shrink along the segment: only the
   /// joints that are not shared by both links' paths from the base move them relative to each
   /// other, so the bound counts those alone (each with its link's reach and radius).
-  [[nodiscard]] double relative_displacement_bound(std::size_t link_a, double radius_a, std::size_t link_b,
-                                                   double radius_b, const Eigen::Ref<const Eigen::VectorXd>& qa,
-                                                   const Eigen::Ref<const Eigen::VectorXd>& qb) const;
+  [[nodiscard]] double relative_displacement_bound(
+      std::size_t link_a, double radius_a, std::size_t link_b, double radius_b,
+      const Eigen::Ref<const Eigen::VectorXd>& qa,
+      const Eigen::Ref<const Eigen::VectorXd>& qb) const;
 
   /// The largest number of degrees of freedom a model may have.
   static constexpr std::size_t kMaxDof = 16;
@@ -151,12 +156,13 @@ class RobotModel {
     bool prismatic = false;
     int dof = -1;
     double multiplier = 1.0, offset = 0.0;
-    double reach = 0.0;          ///< worst-case distance from this joint's origin to the sensor
+    double reach = 0.0;  ///< worst-case distance from this joint's origin to the sensor
   };
 
   RobotModel() = default;
   void build_chain();
-  double path_bound(std::size_t link, std::size_t skip, double link_radius, const Eigen::Ref<const Eigen::VectorXd>& qa,
+  double path_bound(std::size_t link, std::size_t skip, double link_radius,
+                    const Eigen::Ref<const Eigen::VectorXd>& qa,
                     const Eigen::Ref<const Eigen::VectorXd>& qb) const;
   double joint_value(int dof, double multiplier, double offset,
                      const Eigen::Ref<const Eigen::VectorXd>& q) const;
