@@ -28,13 +28,22 @@ target_link_libraries(make_examples PRIVATE sightline_test_scenes sightline::per
 sightline_configure_target(make_examples)
 
 find_package(nlohmann_json 3 REQUIRED)
-sightline_add_test_program(apps_tests apps/bad_input_test.cpp apps/cli_test.cpp apps/determinism_test.cpp
-  apps/evaluation_test.cpp apps/pictures_test.cpp
-  apps/hostile_outputs_test.cpp apps/hostile_values_test.cpp apps/interrupt_test.cpp apps/robot_safety_test.cpp)
-target_link_libraries(apps_tests PRIVATE sightline::eval nlohmann_json::nlohmann_json)
-target_compile_definitions(apps_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>"
+# The commands, run as functions and as the executable.
+sightline_add_test_program(cli_tests cli/bad_input_test.cpp cli/cli_test.cpp cli/determinism_test.cpp
+  cli/hostile_outputs_test.cpp cli/hostile_values_test.cpp cli/interrupt_test.cpp
+  cli/robot_safety_test.cpp cli/scene_command_test.cpp)
+target_link_libraries(cli_tests PRIVATE sightline_cli nlohmann_json::nlohmann_json yaml-cpp)
+target_include_directories(cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli/src)
+target_compile_definitions(cli_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>"
   SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(apps_tests sightline)
+add_dependencies(cli_tests sightline)
+
+sightline_add_test_program(eval_tests eval/evaluation_test.cpp)
+target_link_libraries(eval_tests PRIVATE sightline::eval)
+target_compile_definitions(eval_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+sightline_add_test_program(pictures_tests pictures/pictures_test.cpp)
+target_link_libraries(pictures_tests PRIVATE sightline::pictures)
 
 # The installed package works for a consumer project (after OMPL's test of the same kind).
 add_test(NAME cmake_export
@@ -60,12 +69,9 @@ find_package(octomap REQUIRED)
 find_package(yaml-cpp REQUIRED)
 sightline_add_test_program(perception_tests
   perception/pcd_io_test.cpp
-  perception/perception_cli_test.cpp
   perception/scene_build_test.cpp
   perception/scene_change_test.cpp
   perception/simulator_test.cpp
 )
-target_link_libraries(perception_tests PRIVATE sightline::eval sightline::perception CLI11::CLI11
-  nlohmann_json::nlohmann_json yaml-cpp)
-target_include_directories(perception_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/src ${PROJECT_SOURCE_DIR}/apps/include)
+target_link_libraries(perception_tests PRIVATE sightline::perception)
 target_compile_definitions(perception_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,7 +4,7 @@ set(SIGHTLINE_FUZZ_RUNS 3000 CACHE STRING "Inputs per fuzz target in the ctest s
 # The parsers under test live in our libraries, so those need libFuzzer's coverage
 # instrumentation too (-fsanitize=fuzzer only instruments the target's own file, and without
 # this the fuzzer is blind past the harness). Third-party libraries stay uninstrumented.
-foreach(library sightline_geometry sightline_planning sightline_perception sightline_eval)
+foreach(library sightline_geometry sightline_planning sightline_perception sightline_files sightline_pictures sightline_eval)
   target_compile_options(${library} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 # All fuzz targets, so CI can build them without the apps (cmake --build ... --target fuzz_targets).
@@ -28,10 +28,10 @@ function(sightline_add_fuzzer name)
 endfunction()
 
 sightline_add_fuzzer(fuzz_mesh sightline::geometry)
-sightline_add_fuzzer(fuzz_points_csv sightline::eval)
-sightline_add_fuzzer(fuzz_mount sightline::eval)
-sightline_add_fuzzer(fuzz_scene sightline::eval)
-sightline_add_fuzzer(fuzz_experiment sightline::eval)
+sightline_add_fuzzer(fuzz_points_csv sightline::files)
+sightline_add_fuzzer(fuzz_mount sightline::files)
+sightline_add_fuzzer(fuzz_scene sightline::files)
+sightline_add_fuzzer(fuzz_experiment sightline::files)
 # PCL 1.13 crashes, throws std::out_of_range / std::length_error, or allocates gigabytes on
 # malformed headers; pcd_io.cpp checks the whole header and the data size first (the crashes
 # are regression-* seeds).
@@ -42,5 +42,5 @@ sightline_add_fuzzer(fuzz_urdf sightline::planning)
 
 # Writes the generated seeds of corpus/ (see corpus/README.md); built on request only.
 add_executable(fuzz_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)
-target_link_libraries(fuzz_make_seeds PRIVATE sightline::eval)
+target_link_libraries(fuzz_make_seeds PRIVATE sightline::files)
 sightline_configure_target(fuzz_make_seeds)

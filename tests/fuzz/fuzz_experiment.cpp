@@ -1,6 +1,6 @@
 // libFuzzer target: experiment.yaml files (the loader only names the files they refer to).
 #include "fuzz_file_input.hpp"
-#include "sightline/apps/experiment.hpp"
+#include "sightline/files/experiment.hpp"
 #include "sightline/geometry/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 // libFuzzer target: sensor mount YAML files.
 #include "fuzz_file_input.hpp"
-#include "sightline/apps/robot_files.hpp"
+#include "sightline/files/robot_files.hpp"
 #include "sightline/geometry/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

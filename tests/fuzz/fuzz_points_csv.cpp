@@ -4,7 +4,7 @@
 #include <sstream>
 #include <string>
 
-#include "sightline/apps/text_input.hpp"
+#include "sightline/files/text_input.hpp"
 #include "sightline/geometry/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,7 +3,7 @@
 // meshes/floor.ply and meshes/panel.ply, an open one meshes/open.ply, and octree.bt (the loader
 // only checks that the octree exists).
 #include "fuzz_file_input.hpp"
-#include "sightline/apps/scene_folder.hpp"
+#include "sightline/files/scene_folder.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 #include "sightline/geometry/mesh_io.hpp"

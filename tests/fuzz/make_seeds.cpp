@@ -20,7 +20,7 @@
 #include <string>
 #include <utility>
 
-#include "sightline/apps/scene_folder.hpp"
+#include "sightline/files/scene_folder.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"

@@ -1,0 +1,79 @@
+// `sightline check`: whether a configuration collides, and with what.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "cli_options.hpp"
+#include "command_registry.hpp"
+#include "command_support.hpp"
+#include "option_checks.hpp"
+#include "progress.hpp"
+#include "sightline/cli/commands.hpp"
+#include "sightline/cli/interrupt.hpp"
+#include "sightline/files/robot_files.hpp"
+#include "sightline/files/text_input.hpp"
+#include "sightline/geometry/atomic_file.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/planners.hpp"
+#include "sightline/planning/roadmap.hpp"
+
+namespace sightline::apps {
+namespace {
+
+using internal::configuration;
+using internal::to_json;
+
+}  // namespace
+
+int run_check(const CheckArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  const auto robot = load_robot(args.robot, diagnostics);
+  const Eigen::VectorXd q = configuration(robot.model, args.q);
+  planning::Environment env = read_environment(args.environment);
+  if (args.unknown_occupied) treat_unknown_as_occupied(env);
+  const planning::CollisionChecker checker(robot.model, std::move(env),
+                                           {.allowed_pairs = robot.mount.allowed_collisions});
+  const auto contact = checker.check(q);
+  const double clearance = contact.collision ? 0.0 : checker.clearance(q);
+  if (args.json) {
+    nlohmann::json j{{"collision", contact.collision}, {"clearance", clearance}};
+    j["pair"] =
+        contact.collision ? nlohmann::json{contact.first, contact.second} : nlohmann::json(nullptr);
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  } else if (contact.collision) {
+    out << "collision: " << contact.first << " touches " << contact.second << '\n';
+  } else {
+    out << "free: clearance " << clearance << " m\n";
+  }
+  return 0;
+}
+
+namespace internal {
+
+void add_check_command(CLI::App& app, Commands& commands) {
+  auto a = std::make_shared<CheckArguments>();
+  auto unknown = std::make_shared<std::string>("free");
+  auto* command = app.add_subcommand("check", "Collision check of one configuration");
+  add_robot_options(*command, a->robot, a->q);
+  command->add_option(
+      "--env", a->environment,
+      "Obstacle mesh (OFF, PLY, OBJ, STL) or OctoMap octree (.bt); repeat for several");
+  command
+      ->add_option("--unknown", *unknown,
+                   "The octree's unknown space inside its bounds: free or occupied")
+      ->check(CLI::IsMember({"free", "occupied"}))
+      ->capture_default_str();
+  command->add_flag("--json", a->json, "Print JSON");
+  commands.push_back({command, [a, unknown](std::ostream& out, std::ostream& diagnostics) {
+                        a->unknown_occupied = *unknown == "occupied";
+                        return run_check(*a, out, diagnostics);
+                      }});
+}
+
+}  // namespace internal
+}  // namespace sightline::apps

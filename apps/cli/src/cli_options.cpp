@@ -1,0 +1,107 @@
+// Options that several subcommands share.
+
+#include "cli_options.hpp"
+
+#include <unistd.h>
+
+#include <limits>
+
+#include "command_registry.hpp"
+#include "option_checks.hpp"
+#include "sightline/cli/interrupt.hpp"
+#include "sightline/files/text_input.hpp"
+#include "sightline/geometry/limits.hpp"
+
+namespace sightline::apps::internal {
+
+namespace {
+constexpr unsigned long long kMaxNode = std::numeric_limits<std::uint32_t>::max();
+}  // namespace
+
+bool progress_wanted() { return ::isatty(2) != 0; }
+
+void add_scene_options(CLI::App& command, SceneOptions& o) {
+  command
+      .add_option("--mesh", o.meshes, "Occluder mesh (OFF, PLY, OBJ or STL); repeat for several")
+      ->required();
+  command.add_option("--target", o.targets, "Target point X,Y,Z [m]; repeat for several")
+      ->required();
+  command
+      .add_option("--radius", o.radius, "Separating faces reach this far beyond the occluders [m]")
+      ->check(kPositive)
+      ->capture_default_str();
+  command.add_flag("--caps", o.caps, "Close each shadow volume with a cap");
+}
+
+void add_robot_files(CLI::App& command, RobotArguments& robot) {
+  command.add_option("--robot", robot.urdf, "Robot description (URDF)")->required();
+  command.add_option("--mount", robot.mount, "Sensor mount (YAML, see the README)")->required();
+  command.add_option("--package", robot.packages,
+                     "Resolve package://NAME/ to DIR (NAME=DIR); repeat for several");
+}
+
+void add_robot_options(CLI::App& command, RobotArguments& robot, std::string& q) {
+  add_robot_files(command, robot);
+  command.add_option("--q", q, "Joint values Q1,Q2,... [rad or m], in chain order")->required();
+}
+
+void PlanExtras::apply(PlanArguments& a) const {
+  if (*start_option) a.start_node = start_node;
+  if (*goal_option) a.goal_node = goal_node;
+  a.field_of_view = fov == "on";
+  a.progress = progress_wanted();
+}
+
+void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
+  add_robot_files(command, a.robot);
+  command.add_option("--roadmap", a.roadmap, "Roadmap file (sightline roadmap build)")->required();
+  command.add_option("--mesh", a.meshes, "Occluder mesh; repeat for several (or --scene)");
+  command.add_option("--env", a.environment,
+                     "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
+  command.add_option("--scene", a.scene,
+                     "Scene folder (sightline scene build): occluders, obstacles, octree");
+  command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
+  x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I")
+                       ->check(whole_number(0, kMaxNode));
+  x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J")
+                      ->check(whole_number(0, kMaxNode));
+  command
+      .add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
+      ->excludes(x.start_option);
+  command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
+  command.add_option("--planner", a.planner, "static, dynamic or shortest")
+      ->check(CLI::IsMember({"static", "dynamic", "shortest"}))
+      ->capture_default_str();
+  command.add_option("--psi-max", a.psi_max, "Dynamic: longest acceptable loss of sight [m]")
+      ->check(kNonNegative)
+      ->capture_default_str();
+  command.add_option("--iterations", a.iterations, "Dynamic: iteration limit")
+      ->check(whole_number(1, geometry::kMaxCount))
+      ->capture_default_str();
+  command.add_option("--lambda", a.lambda, "Penalty mixing, in [0, 1)")
+      ->check(kBelowOne)
+      ->capture_default_str();
+  command.add_option("--epsilon", a.epsilon, "Visibility sampling parameter [m]")
+      ->check(kPositive)
+      ->capture_default_str();
+  command.add_option("--fov", x.fov, "Field of view: on or off")
+      ->check(CLI::IsMember({"on", "off"}));
+  command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)")
+      ->check(whole_number(0, kMaxThreads));
+  command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
+  command.add_flag("--no-cache", a.no_cache, "Neither read nor write the edge weights file");
+  command.add_option("-o,--out", a.out, "Path file to write (JSON)")->required();
+  command.add_flag("--json", a.json, "Print a JSON summary");
+}
+
+SceneArguments to_scene(const SceneOptions& o) {
+  SceneArguments s;
+  s.meshes.assign(o.meshes.begin(), o.meshes.end());
+  for (const auto& t : o.targets) s.targets_W.push_back(parse_point(t, "--target"));
+  s.boundary.radius = o.radius;
+  s.boundary.caps = o.caps;
+  s.boundary.cancelled = interrupted;
+  return s;
+}
+
+}  // namespace sightline::apps::internal

@@ -1,0 +1,234 @@
+// sightline eval: runs datasets' experiments and prints a summary of each.
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <set>
+
+#include "cli_options.hpp"
+#include "command_registry.hpp"
+#include "option_checks.hpp"
+#include "progress.hpp"
+#include "sightline/cli/commands.hpp"
+#include "sightline/cli/interrupt.hpp"
+#include "sightline/eval/evaluation.hpp"
+#include "sightline/files/experiment.hpp"
+#include "sightline/geometry/atomic_file.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
+
+namespace sightline::apps {
+namespace {
+
+// The outermost folder of `dir` that does not exist yet, or empty when `dir` exists.
+std::filesystem::path first_missing(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::path missing;
+  for (std::filesystem::path p = std::filesystem::absolute(dir, ec);
+       !p.empty() && !std::filesystem::exists(p, ec); p = p.parent_path()) {
+    missing = p;
+    if (p == p.parent_path()) break;
+  }
+  return missing;
+}
+
+// Removes `dir` and the folders below it that hold no file.
+void remove_empty_folders(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (dir.empty() || !std::filesystem::is_directory(dir, ec)) return;
+  std::vector<std::filesystem::path> folders;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.is_directory(ec)) folders.push_back(entry.path());
+  }
+  for (const auto& folder : folders) remove_empty_folders(folder);
+  if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
+}
+
+// What eval wrote into an output folder, as its results.json says: report.md, results.json, the
+// pictures it lists, and the default cache/ (never deleted, only added to).
+std::function<bool(const std::filesystem::path&, bool)> eval_folder_entries(
+    const std::filesystem::path& dir) {
+  bool ours = false;
+  std::set<std::string> pictures;
+  std::error_code ec;
+  const auto results = dir / "results.json";
+  if (std::filesystem::is_regular_file(results, ec) &&
+      std::filesystem::file_size(results, ec) <= (1u << 26)) {
+    std::ifstream in(results, std::ios::binary);
+    const auto json = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (json.is_object() && json.contains("name") && json.contains("trials") &&
+        json["trials"].is_array()) {
+      ours = true;
+      for (const auto& t : json["trials"]) {
+        if (!t.is_object() || !t.contains("pictures") || !t["pictures"].is_array()) continue;
+        for (const auto& p : t["pictures"]) {
+          if (p.is_string()) pictures.insert(p.get<std::string>());
+        }
+      }
+    }
+  }
+  return [ours, pictures](const std::filesystem::path& relative, bool folder) {
+    const std::string top = relative.begin()->string();
+    if (top == "cache") return true;
+    if (!ours) return false;
+    if (folder) return relative == "pictures";
+    return relative == "report.md" || relative == "results.json" ||
+           pictures.contains(relative.generic_string());
+  };
+}
+
+}  // namespace
+
+int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  std::vector<std::filesystem::path> datasets = args.datasets;
+  if (args.all) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(args.datasets_root, ec)) {
+      throw FileError(args.datasets_root.string() + ": no such folder (--datasets)");
+    }
+    for (const auto& e : std::filesystem::directory_iterator(args.datasets_root)) {
+      if (e.is_directory() && e.path().filename().string().rfind("exp", 0) == 0 &&
+          std::filesystem::exists(e.path() / "experiment.yaml")) {
+        datasets.push_back(e.path());
+      }
+    }
+    std::sort(datasets.begin(), datasets.end());
+  }
+  if (datasets.empty()) throw InputError("give a DATASET folder or --all");
+  // Read every experiment first, so a bad file stops the run before hours of work.
+  std::vector<Experiment> experiments;
+  for (const auto& d : datasets) {
+    experiments.push_back(read_experiment(d));
+    check_experiment_files(experiments.back());
+  }
+
+  const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
+  const auto out_dir = [&](const Experiment& x) {
+    return experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
+  };
+  // Every output folder is checked before any work: never a dataset, never a folder of the user's.
+  std::vector<std::filesystem::path> inputs, outputs{args.cache};
+  for (const auto& x : experiments) {
+    inputs.push_back(x.file.parent_path());
+    outputs.push_back(out_dir(x));
+  }
+  check_outputs_distinct(inputs, outputs);
+  if (std::error_code ec; !args.cache.empty() && std::filesystem::exists(args.cache, ec) &&
+                          !std::filesystem::is_directory(args.cache, ec)) {
+    throw InputError(args.cache.string() + ": not a folder (--cache)");
+  }
+  for (const auto& x : experiments)
+    check_replaceable_folder(out_dir(x), "eval output folder", eval_folder_entries(out_dir(x)));
+  nlohmann::json summary = nlohmann::json::array();
+  for (const auto& x : experiments) {
+    EvaluationOptions options;
+    options.out_dir = out_dir(x);
+    options.cache_dir = args.cache;
+    options.quick = args.quick;
+    options.queries = args.queries;
+    options.ground_truth = args.ground_truth;
+    options.pictures = args.pictures;
+    options.threads = args.threads;
+    options.cancelled = interrupted;
+    if (args.progress) {
+      options.progress = [&x, line = internal::ProgressLine(diagnostics)](
+                             std::string_view stage, std::size_t done, std::size_t total) mutable {
+        line.update(x.name + ": " + std::string(stage), done, total);
+      };
+    }
+    // Folders this run creates are removed again if it fails before writing into them (a
+    // roadmap or weights cache it wrote is kept for the next run).
+    const auto created = first_missing(options.out_dir);
+    const auto created_cache =
+        options.cache_dir.empty() ? std::filesystem::path() : first_missing(options.cache_dir);
+    std::filesystem::create_directories(options.out_dir);
+    EvaluationResult r;
+    try {
+      r = evaluate(x, options);
+    } catch (...) {
+      remove_empty_folders(created);
+      remove_empty_folders(created_cache);
+      throw;
+    }
+    nlohmann::json trials = nlohmann::json::array();
+    if (!args.json) {
+      out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s
+          << " s\n";
+    }
+    for (const auto& t : r.trials) {
+      const auto& test = t.test;
+      trials.push_back({{"name", t.name},
+                        {"queries", t.queries.size()},
+                        {"tested", t.tested},
+                        {"aware_penalty", t.aware_penalty.mean},
+                        {"shortest_penalty", t.shortest_penalty.mean},
+                        {"t", test.defined ? nlohmann::json(test.t) : nlohmann::json(nullptr)},
+                        {"p_one_sided",
+                         test.defined ? nlohmann::json(test.p_one_sided) : nlohmann::json(nullptr)},
+                        {"success", t.success}});
+      if (args.json) continue;
+      out << "  " << t.name << ": " << t.queries.size() << " queries";
+      if (r.dynamic)
+        out << " (" << t.success << " success, " << t.iteration_limit << " iteration limit, "
+            << t.no_candidates << " no candidates)";
+      out << "; penalty " << t.aware_penalty.mean << " m (visibility-aware) vs "
+          << t.shortest_penalty.mean << " m (shortest)";
+      if (test.defined)
+        out << ", t(" << test.df << ") = " << test.t << ", one-sided p = " << test.p_one_sided;
+      out << '\n';
+    }
+    if (!args.json) out << "  report: " << (options.out_dir / "report.md").string() << '\n';
+    summary.push_back({{"name", x.name},
+                       {"report", (options.out_dir / "report.md").string()},
+                       {"seconds", r.total_s},
+                       {"trials", trials}});
+  }
+  if (args.json)
+    out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  return 0;
+}
+
+namespace internal {
+
+void add_eval_command(CLI::App& app, Commands& commands) {
+  struct Options {
+    EvalArguments args;
+    std::size_t queries = 0;
+    bool no_pictures = false;
+  };
+  auto o = std::make_shared<Options>();
+  auto* command = app.add_subcommand(
+      "eval", "Run the thesis's experiments on datasets: tables, t-tests, pictures");
+  command->add_option("dataset", o->args.datasets,
+                      "Dataset folder (with experiment.yaml); several allowed");
+  command->add_flag("--all", o->args.all, "Every exp* dataset under --datasets");
+  command->add_option("--datasets", o->args.datasets_root, "Where --all looks")
+      ->capture_default_str();
+  command->add_option("-o,--out", o->args.out,
+                      "Report folder (several datasets: their parent; default out/NAME)");
+  command->add_option("--cache", o->args.cache, "Roadmap and weights cache (default OUT/cache)");
+  auto* queries_option =
+      command->add_option("--queries", o->queries, "Queries per trial (default: the experiment's)")
+          ->check(whole_number(1, geometry::kMaxCount));
+  command->add_flag("--quick", o->args.quick,
+                    "Small roadmaps and few queries (the experiments' quick settings)");
+  command->add_flag("--ground-truth", o->args.ground_truth,
+                    "Occluders from the dataset's meshes instead of its scans");
+  command->add_flag("--no-pictures", o->no_pictures, "Skip the PNG pictures");
+  command->add_option("--threads", o->args.threads, "Threads (0: all cores)")
+      ->check(whole_number(0, kMaxThreads));
+  command->add_flag("--json", o->args.json, "Print a JSON summary");
+  commands.push_back({command, [o, queries_option](std::ostream& out, std::ostream& diagnostics) {
+                        if (*queries_option) o->args.queries = o->queries;
+                        o->args.pictures = !o->no_pictures;
+                        o->args.progress = progress_wanted();
+                        return run_eval(o->args, out, diagnostics);
+                      }});
+}
+
+}  // namespace internal
+}  // namespace sightline::apps

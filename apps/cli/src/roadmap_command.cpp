@@ -1,0 +1,225 @@
+// `sightline roadmap build` and `roadmap info`.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "cli_options.hpp"
+#include "command_registry.hpp"
+#include "command_support.hpp"
+#include "option_checks.hpp"
+#include "progress.hpp"
+#include "sightline/cli/commands.hpp"
+#include "sightline/cli/interrupt.hpp"
+#include "sightline/files/robot_files.hpp"
+#include "sightline/files/text_input.hpp"
+#include "sightline/geometry/atomic_file.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/planners.hpp"
+#include "sightline/planning/roadmap.hpp"
+
+namespace sightline::apps {
+namespace {
+
+using internal::configuration;
+using internal::to_json;
+
+nlohmann::json stats_json(const planning::RoadmapStats& s) {
+  return {{"nodes", s.nodes},
+          {"edges", s.edges},
+          {"components", s.components},
+          {"largest_component", s.largest_component},
+          {"degree",
+           {{"min", s.min_degree},
+            {"mean", s.mean_degree},
+            {"max", s.max_degree},
+            {"histogram", s.degree_histogram}}}};
+}
+
+nlohmann::json parameters_json(const planning::RoadmapParameters& p) {
+  return {{"nodes", p.nodes},
+          {"k", p.k},
+          {"neighbours", std::string(planning::to_string(p.metric))},
+          {"orientation_weight", p.orientation_weight},
+          {"seed", p.seed},
+          {"screen", p.screen}};
+}
+
+void print_structure(std::ostream& out, const planning::RoadmapStats& s) {
+  out << "nodes: " << s.nodes << ", edges: " << s.edges << ", components: " << s.components
+      << " (largest " << s.largest_component << " nodes)\n"
+      << "degree: min " << s.min_degree << ", mean " << std::fixed << std::setprecision(2)
+      << s.mean_degree << std::defaultfloat << ", max " << s.max_degree << '\n';
+}
+
+}  // namespace
+
+int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
+                      std::ostream& diagnostics) {
+  const auto robot = load_robot(args.robot, diagnostics);
+  auto inputs = robot_inputs(args.robot, robot);
+  inputs.insert(inputs.end(), args.environment.begin(), args.environment.end());
+  inputs.push_back(args.scene);
+  internal::check_file_outputs(inputs, {args.out});
+  planning::Environment env = environment_of(args.environment, args.scene);
+  if (args.unknown_occupied) treat_unknown_as_occupied(env);
+  if (args.nodes == 0) throw InputError("--nodes must be at least 1");
+  if (args.k == 0) throw InputError("--k must be at least 1");
+  if (args.k >= args.nodes) {
+    throw InputError("--k " + std::to_string(args.k) + " must be less than --nodes " +
+                     std::to_string(args.nodes));
+  }
+  planning::RoadmapBuildOptions options;
+  options.parameters.nodes = args.nodes;
+  options.parameters.k = args.k;
+  options.parameters.metric = planning::parse_neighbour_metric(args.neighbours);
+  options.parameters.orientation_weight = args.orientation_weight;
+  options.parameters.seed = args.seed;
+  options.threads = args.threads;
+  for (const auto& q : args.required)
+    options.required.push_back(configuration(robot.model, q, "--require"));
+
+  planning::NodeScreen screen;
+  std::optional<geometry::OcclusionBoundary> boundary;
+  if (args.screen != "none") {
+    if (args.target.empty()) throw InputError("--screen " + args.screen + " needs --target X,Y,Z");
+    const Eigen::Vector3d target = parse_point(args.target, "--target");
+    std::ostringstream what;
+    what << args.screen << " of target (" << target.x() << ", " << target.y() << ", " << target.z()
+         << ")";
+    options.parameters.screen = what.str();
+    if (args.screen == "fov") {
+      screen = planning::target_in_view(robot.model, target);
+    } else if (args.screen == "visible") {
+      boundary.emplace(env.meshes, std::vector<Eigen::Vector3d>{target},
+                       geometry::OcclusionBoundary::Options{.cancelled = interrupted});
+      screen = planning::target_seen(robot.model, *boundary, 0);
+    } else {
+      throw InputError("--screen '" + args.screen + "': expected fov, visible or none");
+    }
+  }
+  options.progress = [show = args.progress, line = internal::ProgressLine(diagnostics)](
+                         std::string_view stage, std::size_t done, std::size_t total) mutable {
+    throw_if_interrupted();
+    if (show) line.update(stage, done, total);
+  };
+  options.cancelled = interrupted;
+  const planning::CollisionChecker checker(robot.model, env,
+                                           {.allowed_pairs = robot.mount.allowed_collisions});
+  const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
+  planning::save_roadmap(args.out, result.roadmap);
+  const auto& s = result.stats;
+  if (args.json) {
+    nlohmann::json j = stats_json(s);
+    j["parameters"] = parameters_json(result.roadmap.parameters());
+    j["output"] = args.out.string();
+    j["samples"] = {{"drawn", s.samples},
+                    {"in_collision", s.rejected_collision},
+                    {"screened_out", s.rejected_screen}};
+    j["candidate_edges"] = s.candidate_edges;
+    j["rejected_edges"] = s.rejected_edges;
+    j["time_s"] = {{"sampling", s.sampling_s},
+                   {"neighbours", s.neighbours_s},
+                   {"collision", s.collision_s},
+                   {"total", s.total_s}};
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    return 0;
+  }
+  print_structure(out, s);
+  out << "samples: " << s.samples << " (" << s.rejected_collision << " in collision, "
+      << s.rejected_screen << " screened out); candidate edges: " << s.candidate_edges << " ("
+      << s.rejected_edges << " in collision)\n"
+      << "time: sampling " << s.sampling_s << " s, neighbours " << s.neighbours_s
+      << " s, collision " << s.collision_s << " s, total " << s.total_s << " s\nwrote "
+      << args.out.string() << '\n';
+  return 0;
+}
+
+int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out) {
+  const auto roadmap = planning::load_roadmap(args.file);
+  const auto s = roadmap.structure();
+  const auto& p = roadmap.parameters();
+  if (args.json) {
+    nlohmann::json j = stats_json(s);
+    j["parameters"] = parameters_json(p);
+    char fingerprint[17];
+    std::snprintf(fingerprint, sizeof fingerprint, "%016llx",
+                  static_cast<unsigned long long>(roadmap.fingerprint()));
+    j["fingerprint"] = fingerprint;
+    j["dof"] = roadmap.nodes().empty() ? 0 : roadmap.nodes()[0].q.size();
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    return 0;
+  }
+  out << args.file.string() << ": k " << p.k << ", neighbours " << planning::to_string(p.metric)
+      << ", seed " << p.seed << ", screen " << p.screen << '\n';
+  print_structure(out, s);
+  return 0;
+}
+
+namespace internal {
+
+void add_roadmap_command(CLI::App& app, Commands& commands) {
+  auto* roadmap = app.add_subcommand("roadmap", "Build or inspect a probabilistic roadmap");
+  roadmap->require_subcommand(1);
+  auto build_args = std::make_shared<RoadmapBuildArguments>();
+  auto build_unknown = std::make_shared<std::string>("free");
+  auto* build = roadmap->add_subcommand("build", "Sample, connect and save a roadmap");
+  add_robot_files(*build, build_args->robot);
+  build->add_option("--env", build_args->environment,
+                    "Obstacle mesh or OctoMap octree (.bt); repeat for several");
+  build->add_option("--scene", build_args->scene,
+                    "Scene folder (sightline scene build): its objects and octree are obstacles");
+  build->add_option("--unknown", *build_unknown, "The octree's unknown space: free or occupied")
+      ->check(CLI::IsMember({"free", "occupied"}));
+  build->add_option("--nodes", build_args->nodes, "Number of nodes")
+      ->check(whole_number(0, geometry::kMaxCount))
+      ->capture_default_str();
+  build->add_option("--k", build_args->k, "Neighbours per node")
+      ->check(whole_number(0, geometry::kMaxCount))
+      ->capture_default_str();
+  build->add_option("--neighbours", build_args->neighbours, "Neighbour metric: task, pose or joint")
+      ->check(CLI::IsMember({"task", "pose", "joint"}))
+      ->capture_default_str();
+  build
+      ->add_option("--orientation-weight", build_args->orientation_weight,
+                   "Pose metric weight [m/rad]")
+      ->check(kNonNegative)
+      ->capture_default_str();
+  build->add_option("--screen", build_args->screen, "Node screen: fov, visible or none")
+      ->check(CLI::IsMember({"fov", "visible", "none"}))
+      ->capture_default_str();
+  build->add_option("--target", build_args->target, "Target X,Y,Z for the screen [m]");
+  build->add_option("--require", build_args->required,
+                    "A node to add first, Q1,Q2,...; repeat for several");
+  build->add_option("--seed", build_args->seed, "Random seed")
+      ->check(whole_number(0, kMaxSeed))
+      ->capture_default_str();
+  build->add_option("--threads", build_args->threads, "Threads for edge checks (0: all cores)")
+      ->check(whole_number(0, kMaxThreads))
+      ->capture_default_str();
+  build->add_option("-o,--out", build_args->out, "Roadmap file to write")->required();
+  build->add_flag("--json", build_args->json, "Print JSON");
+
+  auto info_args = std::make_shared<RoadmapInfoArguments>();
+  auto* info = roadmap->add_subcommand("info", "What a roadmap file holds");
+  info->add_option("file", info_args->file, "Roadmap file")->required();
+  info->add_flag("--json", info_args->json, "Print JSON");
+
+  commands.push_back(
+      {build, [build_args, build_unknown](std::ostream& out, std::ostream& diagnostics) {
+         build_args->unknown_occupied = *build_unknown == "occupied";
+         build_args->progress = progress_wanted();
+         return run_roadmap_build(*build_args, out, diagnostics);
+       }});
+  commands.push_back({info, [info_args](std::ostream& out, std::ostream&) {
+                        return run_roadmap_info(*info_args, out);
+                      }});
+}
+
+}  // namespace internal
+}  // namespace sightline::apps

@@ -1,0 +1,11 @@
+find_package(nlohmann_json 3 REQUIRED)
+
+sightline_add_library(eval
+  src/evaluation.cpp
+  src/evaluation_pictures.cpp
+  src/evaluation_report.cpp
+  src/evaluation_scans.cpp
+  src/statistics.cpp
+)
+target_link_libraries(sightline_eval PUBLIC sightline::files sightline::planning
+  sightline::perception PRIVATE sightline::pictures nlohmann_json::nlohmann_json)

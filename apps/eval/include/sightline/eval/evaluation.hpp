@@ -1,0 +1,104 @@
+#pragma once
+/// @file
+/// `sightline eval`: runs a dataset's experiment as the thesis did (chapter 6) and writes its
+/// report.
+///
+/// Per experiment: the roadmap is built (or loaded from the cache, fingerprinted by robot,
+/// obstacles and parameters) in the workcell's obstacles plus the first trial's occluders. Per
+/// trial: the occluders come from the trial's scans (perception, the path a user takes) or from
+/// the ground-truth meshes; seeded random queries join nodes of the roadmap's largest component
+/// (for `endpoints: visible`, nodes that also see the target). Each query is answered by the
+/// shortest path (joint-space length) and the visibility-aware planner of the experiment:
+/// static (every edge weighted, cached like the roadmap) or dynamic (Algorithm 7; the boundary
+/// updated between trials, rebuilding only the occluders that moved). The penalties are
+/// compared by a paired t-test (statistics.hpp).
+///
+/// Outputs in the output folder: report.md (tables laid out like the thesis's, its numbers
+/// beside ours), results.json (every query), pictures/ (PNG).
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sightline/eval/statistics.hpp"
+#include "sightline/files/experiment.hpp"
+#include "sightline/geometry/cancellation.hpp"
+
+namespace sightline::apps {
+
+struct EvaluationOptions {
+  std::filesystem::path out_dir;       ///< report.md, results.json, pictures/
+  std::filesystem::path cache_dir;     ///< roadmaps and weights; empty: out_dir / "cache"
+  bool quick = false;                  ///< the experiment's small `quick` parameters
+  std::optional<std::size_t> queries;  ///< overrides every trial's query count
+  bool ground_truth = false;           ///< occluders from the meshes, not from the scans
+  bool pictures = true;
+  std::size_t picture_queries = 3;  ///< queries drawn per trial
+  std::size_t threads = 0;          ///< 0: all cores
+  /// Stage name, done, total; called often, from the calling thread. May be empty.
+  std::function<void(std::string_view stage, std::size_t done, std::size_t total)> progress;
+  /// Polled between and inside the stages (the CLI wires it to its signal flag); throws
+  /// sightline::Cancelled before any output is written.
+  CancelHook cancelled;
+};
+
+/// One planner's answer to one query.
+struct PathRecord {
+  std::string status;
+  std::vector<std::uint32_t> nodes;
+  double w_occ = 0.0;   ///< the penalty: sensor distance travelled without the target in sight [m]
+  double w_dist = 0.0;  ///< joint-space length [rad]
+  double psi = 0.0;     ///< longest contiguous loss [m]
+  std::size_t iterations = 0, evaluated_edges = 0;
+  double seconds = 0.0;
+};
+
+struct QueryRecord {
+  std::uint32_t start = 0, goal = 0;
+  PathRecord shortest, aware;
+};
+
+struct TrialResult {
+  std::string name;
+  std::string scene_source;  ///< "scans (N files)" or "ground truth"
+  std::size_t occluders = 0, occluder_triangles = 0, boundary_polygons = 0;
+  double scene_s = 0.0;     ///< building the occluders from the scans
+  double boundary_s = 0.0;  ///< building (first trial) or updating the boundary
+  std::size_t components_rebuilt = 0, components_reused = 0;
+  std::size_t endpoint_candidates = 0;
+  bool weights_reused = false;  ///< static: edge weights from the cache
+  double weights_s = 0.0;       ///< static: weighing every edge
+  std::vector<QueryRecord> queries;
+  std::size_t success = 0, iteration_limit = 0, no_candidates = 0, no_path = 0;
+  /// Over the queries the thesis tested: all (static), the successful ones (dynamic).
+  std::size_t tested = 0;
+  Summary aware_penalty, shortest_penalty, aware_length, shortest_length, aware_iterations,
+      aware_seconds;
+  PairedTTest test;  ///< shortest penalty - aware penalty
+  ThesisFigures thesis;
+  std::vector<std::filesystem::path> pictures;  ///< relative to the output folder
+};
+
+struct EvaluationResult {
+  std::string name, title;
+  std::filesystem::path dataset;
+  bool quick = false;
+  bool dynamic = false;  ///< the dynamic planner (else the static one)
+  std::size_t nodes = 0, edges = 0, components = 0, largest_component = 0, k = 0;
+  std::string neighbours, screen;
+  bool roadmap_reused = false;
+  double roadmap_s = 0.0;
+  std::vector<TrialResult> trials;
+  double total_s = 0.0;
+  std::vector<std::filesystem::path> outputs;  ///< files written
+};
+
+/// Runs the experiment and writes its outputs (see the file comment). Throws InputError /
+/// FileError for bad dataset files.
+EvaluationResult evaluate(const Experiment& experiment, const EvaluationOptions& options);
+
+}  // namespace sightline::apps

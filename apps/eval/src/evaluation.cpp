@@ -1,0 +1,381 @@
+// sightline eval: the experiments of the thesis's chapter 6 run on a dataset (evaluation.hpp).
+
+#include "sightline/eval/evaluation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "evaluation_output.hpp"
+#include "sightline/files/robot_files.hpp"
+#include "sightline/files/scene_inputs.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/geometry/frustum.hpp"
+#include "sightline/geometry/mesh_io.hpp"
+#include "sightline/planning/edge_weights.hpp"
+#include "sightline/planning/planners.hpp"
+#include "sightline/planning/replanning.hpp"
+#include "sightline/planning/roadmap.hpp"
+
+namespace sightline::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using geometry::Occluder;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string hex(std::uint64_t v) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+  return text;
+}
+
+// FNV-1a over a few values, for cache file names (the files carry their own checks).
+class NameHash {
+ public:
+  template <typename T>
+  NameHash& add(const T& v) {
+    const auto* p = reinterpret_cast<const unsigned char*>(&v);
+    for (std::size_t i = 0; i < sizeof v; ++i) value_ = (value_ ^ p[i]) * 1099511628211ULL;
+    return *this;
+  }
+  NameHash& add(const std::string& s) {
+    for (unsigned char c : s) value_ = (value_ ^ c) * 1099511628211ULL;
+    return add(s.size());
+  }
+  [[nodiscard]] std::uint64_t value() const { return value_; }
+
+ private:
+  std::uint64_t value_ = 14695981039346656037ULL;
+};
+
+std::vector<Occluder> read_meshes(const std::vector<SceneMesh>& meshes) {
+  std::vector<Occluder> out;
+  for (const auto& m : meshes) out.push_back({m.id, geometry::read_mesh(m.mesh).mesh});
+  return out;
+}
+
+std::size_t triangles(const std::vector<Occluder>& occluders) {
+  std::size_t n = 0;
+  for (const auto& o : occluders) n += o.mesh.triangles.size();
+  return n;
+}
+
+// The occluders a trial sees: from its scans (perception) or its ground-truth meshes.
+struct TrialScene {
+  std::vector<Occluder> occluders;
+  std::string source;
+  double seconds = 0.0;
+};
+
+TrialScene trial_scene(const Experiment& x, const ExperimentTrial& trial,
+                       const EvaluationOptions& options) {
+  const auto begin = Clock::now();
+  TrialScene scene;
+  if (options.ground_truth || trial.scans.empty()) {
+    scene.occluders = read_meshes(trial.occluders);
+    scene.source = "ground truth";
+  } else {
+    scene.occluders = occluders_from_scans(trial.scans, x.perception, options.cancelled);
+    scene.source = "scans (" + std::to_string(trial.scans.size()) + " files)";
+  }
+  scene.seconds = seconds_since(begin);
+  return scene;
+}
+
+// Seeded query endpoints; the mapping from random numbers is our own so that every platform
+// draws the same queries (std::uniform_int_distribution is implementation-defined).
+std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(
+    const std::vector<std::uint32_t>& candidates, std::size_t count, std::uint64_t seed) {
+  if (candidates.size() < 2) return {};
+  std::mt19937_64 rng(seed);
+  auto pick = [&] { return candidates[rng() % candidates.size()]; };
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+  while (out.size() < count) {
+    const std::uint32_t s = pick();
+    std::uint32_t g = pick();
+    while (g == s) g = pick();
+    out.emplace_back(s, g);
+  }
+  return out;
+}
+
+PathRecord record(const planning::PlannedPath& p, double seconds) {
+  return {std::string(planning::to_string(p.status)),
+          p.nodes,
+          p.w_occ,
+          p.w_dist,
+          p.psi,
+          p.iterations,
+          p.evaluated_edges,
+          seconds};
+}
+
+void summarise_trial(TrialResult& t) {
+  std::vector<double> aware_penalty, shortest_penalty, aware_length, shortest_length, iterations,
+      seconds;
+  for (const auto& q : t.queries) {
+    if (q.aware.status == "success") ++t.success;
+    if (q.aware.status == "iteration_limit") ++t.iteration_limit;
+    if (q.aware.status == "no_candidates") ++t.no_candidates;
+    if (q.aware.status == "no_path") ++t.no_path;
+    if (q.aware.status != "success") continue;  // the thesis tests the successful queries
+    aware_penalty.push_back(q.aware.w_occ);
+    shortest_penalty.push_back(q.shortest.w_occ);
+    aware_length.push_back(q.aware.w_dist);
+    shortest_length.push_back(q.shortest.w_dist);
+    iterations.push_back(static_cast<double>(q.aware.iterations));
+    seconds.push_back(q.aware.seconds);
+  }
+  t.tested = aware_penalty.size();
+  t.aware_penalty = summarise(aware_penalty);
+  t.shortest_penalty = summarise(shortest_penalty);
+  t.aware_length = summarise(aware_length);
+  t.shortest_length = summarise(shortest_length);
+  t.aware_iterations = summarise(iterations);
+  t.aware_seconds = summarise(seconds);
+  t.test = paired_t_test(shortest_penalty, aware_penalty);
+}
+
+}  // namespace
+
+EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options) {
+  const auto begin = Clock::now();
+  auto progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
+    throw_if_cancelled(options.cancelled);
+    if (options.progress) options.progress(stage, done, total);
+  };
+  std::ostringstream ignored;
+  const auto robot = load_robot({x.urdf, x.mount, {}}, ignored);
+  const bool dynamic = x.planner == Experiment::Planner::dynamic_planner;
+
+  // The report, the results and the pictures replace the previous run's all together (pictures/
+  // as a whole, so that no picture of an earlier run stays behind).
+  std::filesystem::create_directories(options.out_dir);
+  OutputTransaction outputs;
+  const std::filesystem::path pictures = outputs.stage_folder(options.out_dir / "pictures");
+
+  EvaluationResult result;
+  result.name = x.name;
+  result.title = x.title;
+  result.dataset = x.file.parent_path();
+  result.quick = options.quick;
+  result.dynamic = dynamic;
+
+  // The scenes of every trial first: the first trial's occluders are obstacles of the roadmap.
+  std::vector<TrialScene> scenes;
+  for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    progress("scene", i, x.trials.size());
+    scenes.push_back(trial_scene(x, x.trials[i], options));
+  }
+
+  // The roadmap, from the cache when it was built with the same robot, obstacles and parameters.
+  planning::Environment env;
+  const std::vector<Occluder> obstacles = read_meshes(x.obstacles);
+  env.meshes = obstacles;
+  for (const auto& o : scenes.front().occluders) env.meshes.push_back({"occluder:" + o.id, o.mesh});
+  planning::RoadmapBuildOptions build;
+  build.parameters.nodes = options.quick ? x.quick.nodes : x.roadmap.nodes;
+  build.parameters.k = options.quick ? x.quick.k : x.roadmap.k;
+  build.parameters.metric = planning::parse_neighbour_metric(x.roadmap.neighbours);
+  build.parameters.seed = x.roadmap.seed;
+  build.threads = options.threads;
+  build.progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
+    progress("roadmap " + std::string(stage), done, total);
+  };
+  build.cancelled = options.cancelled;
+  planning::NodeScreen screen;
+  std::optional<geometry::OcclusionBoundary> screen_boundary;
+  if (x.roadmap.screen == "fov") {
+    screen = planning::target_in_view(robot.model, x.target_W);
+  } else if (x.roadmap.screen == "visible") {
+    screen_boundary.emplace(scenes.front().occluders, std::vector<Eigen::Vector3d>{x.target_W},
+                            geometry::OcclusionBoundary::Options{.cancelled = options.cancelled});
+    screen = planning::target_seen(robot.model, *screen_boundary, 0);
+  }
+  build.parameters.screen = x.roadmap.screen;
+  const std::uint64_t fingerprint = planning::roadmap_fingerprint(robot.model, env);
+  const std::filesystem::path cache =
+      options.cache_dir.empty() ? options.out_dir / "cache" : options.cache_dir;
+  std::filesystem::create_directories(cache);
+  const auto& bp = build.parameters;
+  const std::filesystem::path roadmap_file = cache / (x.name + "-roadmap-" +
+                                                      hex(NameHash()
+                                                              .add(fingerprint)
+                                                              .add(bp.nodes)
+                                                              .add(bp.k)
+                                                              .add(bp.metric)
+                                                              .add(bp.seed)
+                                                              .add(bp.screen)
+                                                              .value()) +
+                                                      ".slr");
+  planning::Roadmap roadmap;
+  const auto roadmap_begin = Clock::now();
+  bool reused = false;
+  if (std::filesystem::exists(roadmap_file)) {
+    try {
+      roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
+      const auto& p = roadmap.parameters();
+      reused = p.nodes == bp.nodes && p.k == bp.k && p.metric == bp.metric && p.seed == bp.seed &&
+               p.screen == bp.screen;
+    } catch (const InputError&) {
+      reused = false;  // a damaged cache entry is rebuilt
+    }
+  }
+  if (!reused) {
+    const planning::CollisionChecker checker(robot.model, env,
+                                             {.allowed_pairs = robot.mount.allowed_collisions});
+    roadmap = planning::build_roadmap(robot.model, checker, env, screen, build).roadmap;
+    planning::save_roadmap(roadmap_file, roadmap);
+  }
+  result.roadmap_reused = reused;
+  result.roadmap_s = seconds_since(roadmap_begin);
+  const auto structure = roadmap.structure();
+  result.nodes = structure.nodes;
+  result.edges = structure.edges;
+  result.components = structure.components;
+  result.largest_component = structure.largest_component;
+  result.k = bp.k;
+  result.neighbours = x.roadmap.neighbours;
+  result.screen = x.roadmap.screen;
+  // The first of the largest components (std::max_element keeps the first).
+  const auto components = roadmap.components();
+  const std::vector<std::uint32_t> component =
+      components.empty()
+          ? std::vector<std::uint32_t>{}
+          : *std::max_element(components.begin(), components.end(),
+                              [](const auto& p, const auto& q) { return p.size() < q.size(); });
+
+  planning::WeighOptions weigh;
+  weigh.motion.field_of_view = x.visibility.field_of_view;
+  weigh.motion.epsilon = x.visibility.epsilon;
+  weigh.motion.merge = x.visibility.merge;
+  weigh.motion.lambda = x.visibility.lambda;
+  weigh.threads = options.threads;
+  weigh.cancelled = options.cancelled;
+
+  std::optional<geometry::OcclusionBoundary> boundary;
+  std::vector<Occluder> previous;
+  const geometry::CameraFrustum frustum(robot.model.mount().field_of_view);
+  for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    const ExperimentTrial& trial = x.trials[i];
+    const TrialScene& scene = scenes[i];
+    TrialResult t;
+    t.name = trial.name;
+    t.thesis = trial.thesis;
+    t.scene_source = scene.source;
+    t.scene_s = scene.seconds;
+    t.occluders = scene.occluders.size();
+    t.occluder_triangles = triangles(scene.occluders);
+
+    // The boundary: built for the first trial, then only the occluders that changed rebuilt.
+    auto start = Clock::now();
+    if (!boundary) {
+      boundary.emplace(scene.occluders, std::vector<Eigen::Vector3d>{x.target_W},
+                       geometry::OcclusionBoundary::Options{.cancelled = options.cancelled});
+      t.components_rebuilt = boundary->components().size();
+    } else {
+      t.components_rebuilt = planning::apply_changes(
+          *boundary, planning::compare_occluders(previous, scene.occluders), scene.occluders);
+    }
+    t.boundary_s = seconds_since(start);
+    t.components_reused = boundary->components().size() - t.components_rebuilt;
+    t.boundary_polygons = boundary->stats().polygons();
+    previous = scene.occluders;
+    const planning::VisibilityTarget visibility{&*boundary, nullptr, 0, x.target_W};
+
+    std::vector<std::uint32_t> candidates;
+    for (std::uint32_t v : component) {
+      const auto& X = roadmap.nodes()[v].X_WS;
+      const bool sees =
+          boundary->visible(X.translation(), 0) && frustum.contains(X.inverse() * x.target_W);
+      if (trial.endpoints == ExperimentTrial::Endpoints::any || sees) candidates.push_back(v);
+    }
+    t.endpoint_candidates = candidates.size();
+    const std::size_t count = options.queries ? *options.queries
+                              : options.quick ? x.quick.queries
+                                              : trial.queries;
+    const auto queries = draw_queries(candidates, count, trial.seed);
+
+    std::vector<planning::MotionVisibility> weights;
+    if (!dynamic) {
+      start = Clock::now();
+      const std::filesystem::path weights_file =
+          cache /
+          (x.name + "-weights-" +
+           hex(NameHash().add(planning::roadmap_digest(roadmap)).add(i).value()) + ".weights");
+      if (std::filesystem::exists(weights_file)) {
+        try {
+          auto cached = planning::load_edge_weights(weights_file);
+          if (planning::weights_match(cached, roadmap, scene.occluders, x.target_W, weigh.motion)) {
+            weights = std::move(cached.edges);
+            t.weights_reused = true;
+          }
+        } catch (const InputError&) {
+          t.weights_reused = false;  // a damaged cache entry is recomputed
+        }
+      }
+      if (!t.weights_reused) {
+        planning::WeighOptions o = weigh;
+        o.progress = [&](std::size_t done, std::size_t total) {
+          progress("weights: " + trial.name, done, total);
+        };
+        weights = planning::weigh_edges(roadmap, robot.model, visibility, o);
+        planning::save_edge_weights(weights_file, {planning::roadmap_digest(roadmap), x.target_W,
+                                                   weigh.motion, scene.occluders, weights});
+      }
+      t.weights_s = seconds_since(start);
+    }
+
+    planning::WeighOptions serial = weigh;
+    serial.threads = 1;  // per-query timings on one core
+    for (std::size_t q = 0; q < queries.size(); ++q) {
+      progress("queries: " + trial.name, q, queries.size());
+      const auto [s, g] = queries[q];
+      QueryRecord r{s, g, {}, {}};
+      start = Clock::now();
+      if (dynamic) {
+        const auto shortest =
+            planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial);
+        r.shortest = record(shortest, seconds_since(start));
+        start = Clock::now();
+        const auto aware = planning::dynamic_plan(roadmap, robot.model, visibility, s, g,
+                                                  {.motion = weigh.motion,
+                                                   .psi_max = x.psi_max,
+                                                   .iterations = trial.iterations,
+                                                   .cancelled = options.cancelled});
+        r.aware = record(aware, seconds_since(start));
+      } else {
+        const auto shortest =
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length);
+        r.shortest = record(shortest, seconds_since(start));
+        start = Clock::now();
+        const auto aware =
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::weight);
+        r.aware = record(aware, seconds_since(start));
+      }
+      t.queries.push_back(std::move(r));
+    }
+    progress("queries: " + trial.name, queries.size(), queries.size());
+    summarise_trial(t);
+    if (options.pictures) {
+      draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary},
+                          options, pictures);
+    }
+    result.trials.push_back(std::move(t));
+  }
+  result.total_s = seconds_since(begin);
+  write_outputs(result, options, outputs);
+  throw_if_cancelled(
+      options.cancelled);  // the last moment at which an interrupt keeps the previous outputs
+  outputs.commit();
+  return result;
+}
+
+}  // namespace sightline::apps

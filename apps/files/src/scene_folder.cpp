@@ -1,0 +1,421 @@
+#include "sightline/files/scene_folder.hpp"
+
+#include <fcntl.h>
+#include <octomap/OcTree.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "sightline/geometry/atomic_file.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
+#include "sightline/geometry/mesh_io.hpp"
+#include "yaml_reader.hpp"
+
+namespace sightline::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kFormat = "sightline-scene 1";
+
+// Why `id` cannot name an object (its mesh file is meshes/<id>.ply), or empty.
+std::string id_problem(const std::string& id) {
+  if (id.empty() || id.find_first_of("/\\\0", 0, 3) != std::string::npos || id == "." ||
+      id == "..") {
+    return "object id '" + id + "' is empty or not usable as a file name";
+  }
+  return {};
+}
+
+class SceneReader : public internal::YamlReader {
+ public:
+  explicit SceneReader(fs::path dir) : YamlReader(dir / "scene.yaml"), dir_(std::move(dir)) {}
+
+  SceneFolder read() const {
+    const YAML::Node root = load("scene file");
+    allow_only(root, "", {"format", "occluders", "obstacles", "octree", "targets", "provenance"});
+    const auto format = child(root, "format", "format", true);
+    if (text(format, "format") != kFormat)
+      fail("format", "expected '" + std::string(kFormat) + "'", &format);
+    SceneFolder scene;
+    std::set<std::string> seen;
+    scene.occluders = objects(root, "occluders", seen, scene.provenance);
+    scene.obstacles = objects(root, "obstacles", seen, scene.provenance);
+    if (const auto octree = child(root, "octree", "octree", false)) {
+      scene.octree = fs::absolute(file(octree, "octree"));
+      std::error_code ec;
+      if (!fs::is_regular_file(scene.octree, ec))
+        fail("octree", scene.octree.string() + ": no such file", &octree);
+    }
+    if (const auto targets = child(root, "targets", "targets", false)) {
+      for (const auto& [item, field] : items(targets, "targets"))
+        scene.targets_W.push_back(triple(item, field));
+    }
+    if (const auto provenance = child(root, "provenance", "provenance", false)) {
+      allow_only(provenance, "provenance", {"scans", "parameters"});
+      if (const auto scans = child(provenance, "scans", "provenance.scans", false)) {
+        for (const auto& [item, field] : items(scans, "provenance.scans")) {
+          allow_only(item, field, {"file", "pose"});
+          scene.provenance.scans.push_back(
+              {text(child(item, "file", field + ".file", true), field + ".file"),
+               pose(child(item, "pose", field + ".pose", true), field + ".pose")});
+        }
+      }
+      if (const auto parameters = child(provenance, "parameters", "provenance.parameters", false)) {
+        if (!parameters.IsMap())
+          fail("provenance.parameters", "expected a mapping of names to values", &parameters);
+        for (const auto& entry : parameters) {
+          const std::string key = text(entry.first, "provenance.parameters");
+          if (!entry.second.IsScalar())
+            fail("provenance.parameters." + key, "expected a value", &entry.second);
+          scene.provenance.parameters[key] = entry.second.Scalar();
+        }
+      }
+    }
+    return scene;
+  }
+
+ private:
+  std::vector<geometry::Occluder> objects(const YAML::Node& root, const std::string& field,
+                                          std::set<std::string>& seen,
+                                          SceneProvenance& provenance) const {
+    std::vector<geometry::Occluder> out;
+    const auto list = child(root, field, field, false);
+    if (!list) return out;
+    for (const auto& [item, f] : items(list, field)) {
+      allow_only(item, f, {"id", "mesh", "method"});
+      const std::string id = text(child(item, "id", f + ".id", true), f + ".id");
+      if (const std::string problem = id_problem(id); !problem.empty())
+        fail(f + ".id", problem, &item);
+      if (!seen.insert(id).second) fail(f + ".id", "duplicate object id '" + id + "'", &item);
+      if (const auto method = child(item, "method", f + ".method", false)) {
+        provenance.methods[id] = text(method, f + ".method");
+      }
+      const fs::path mesh = dir_ / text(child(item, "mesh", f + ".mesh", true), f + ".mesh");
+      auto validated = geometry::read_mesh(mesh);
+      if (!validated.closed)
+        throw InputError(mesh.string() + ": the mesh of '" + id + "' is not closed");
+      out.push_back({id, std::move(validated.mesh)});
+    }
+    return out;
+  }
+
+  Eigen::Isometry3d pose(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 7)
+      fail(field, "expected [x, y, z, qw, qx, qy, qz]", &node);
+    double v[7];
+    for (std::size_t k = 0; k < 7; ++k)
+      v[k] = number(node[k], field + "[" + std::to_string(k) + "]");
+    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (q.norm() < 1e-9) fail(field, "the quaternion is zero", &node);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = q.normalized().toRotationMatrix();
+    X.translation() << v[0], v[1], v[2];
+    return X;
+  }
+
+  fs::path dir_;
+};
+
+// Runs f with standard error discarded: OctoMap's binary reader and writer report progress there
+// (std::cerr and fprintf(stderr)), and a command prints only its own output. Redirecting file
+// descriptor 2 is process-wide, so this is only used around those short calls.
+template <typename F>
+auto without_stderr(F&& f) {
+  std::ostringstream sink;
+  std::streambuf* previous = std::cerr.rdbuf(sink.rdbuf());
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (saved >= 0 && null >= 0) ::dup2(null, 2);
+  struct Restore {
+    std::streambuf* buffer;
+    int saved, null;
+    ~Restore() {
+      std::fflush(stderr);
+      if (saved >= 0 && null >= 0) ::dup2(saved, 2);
+      if (saved >= 0) ::close(saved);
+      if (null >= 0) ::close(null);
+      std::cerr.rdbuf(buffer);
+    }
+  } restore{previous, saved, null};
+  return f();
+}
+
+YAML::Node pose_node(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.rotation());
+  YAML::Node n;
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  for (const double v : {X.translation().x(), X.translation().y(), X.translation().z(), q.w(),
+                         q.x(), q.y(), q.z()}) {
+    n.push_back(v);
+  }
+  return n;
+}
+
+std::string yaml_text(const SceneFolder& scene, bool has_octree) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  YAML::Node root;
+  root["format"] = kFormat;
+  auto objects = [&](const std::vector<geometry::Occluder>& list) {
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (const auto& o : list) {
+      YAML::Node n;
+      n["id"] = o.id;
+      n["mesh"] = "meshes/" + o.id + ".ply";
+      const auto m = scene.provenance.methods.find(o.id);
+      if (m != scene.provenance.methods.end()) n["method"] = m->second;
+      seq.push_back(n);
+    }
+    return seq;
+  };
+  root["occluders"] = objects(scene.occluders);
+  root["obstacles"] = objects(scene.obstacles);
+  if (has_octree) root["octree"] = "octree.bt";
+  YAML::Node targets(YAML::NodeType::Sequence);
+  for (const auto& t : scene.targets_W) {
+    YAML::Node p;
+    p.SetStyle(YAML::EmitterStyle::Flow);
+    p.push_back(t.x());
+    p.push_back(t.y());
+    p.push_back(t.z());
+    targets.push_back(p);
+  }
+  root["targets"] = targets;
+  YAML::Node provenance;
+  YAML::Node scans(YAML::NodeType::Sequence);
+  for (const auto& s : scene.provenance.scans) {
+    YAML::Node n;
+    n["file"] = s.file.string();
+    n["pose"] = pose_node(s.X_WS);
+    scans.push_back(n);
+  }
+  provenance["scans"] = scans;
+  YAML::Node parameters(YAML::NodeType::Map);
+  for (const auto& [k, v] : scene.provenance.parameters) parameters[k] = v;
+  provenance["parameters"] = parameters;
+  root["provenance"] = provenance;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+SceneFolder read_scene_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "scene.yaml", ec)) {
+    throw FileError((dir / "scene.yaml").string() + ": no such file (not a scene folder?)");
+  }
+  return SceneReader(dir).read();
+}
+
+namespace {
+
+// OctoMap's binary format (.bt): a text header, then the tree depth first, two bytes a node
+// holding two bits a child (10 free leaf, 01 occupied leaf, 11 inner node, 00 none).
+// OcTree::readBinaryData trusts the bytes: it recurses without a depth limit and reads on past
+// the end of the data. So the bytes are checked here first, and their node count against the
+// header's.
+// Whether all of `text` is a number, stored in `value`.
+template <typename T>
+bool whole_text(const std::string& text, T& value) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc() && end == text.data() + text.size();
+}
+
+class OctreeData {
+ public:
+  explicit OctreeData(const std::string& bytes) : bytes_(bytes) {}
+
+  // The number of nodes of the tree; empty `problem` when the bytes hold exactly one tree.
+  std::size_t count(std::string& problem) {
+    nodes_ = 1;  // the root
+    if (!node(0)) {
+      problem = too_deep_ ? "corrupted octree data (deeper than 16 levels)"
+                          : "truncated or corrupted octree data";
+    } else if (at_ != bytes_.size()) {
+      problem = "corrupted octree data (" + std::to_string(bytes_.size() - at_) +
+                " bytes after the tree)";
+    }
+    return nodes_;
+  }
+
+ private:
+  static constexpr int kDepth = 16;  // OcTree's fixed depth: nodes at depth 16 are leaves
+
+  bool node(int depth) {
+    if (at_ + 2 > bytes_.size()) return false;
+    const auto low = static_cast<unsigned char>(bytes_[at_]);
+    const auto high = static_cast<unsigned char>(bytes_[at_ + 1]);
+    at_ += 2;
+    const unsigned bits = low | (static_cast<unsigned>(high) << 8);
+    int inner = 0;
+    for (int child = 0; child < 8; ++child) {
+      const unsigned code = (bits >> (2 * child)) & 3u;
+      if (code != 0) ++nodes_;
+      if (code == 3) ++inner;
+    }
+    if (inner > 0 && depth + 1 >= kDepth) {
+      too_deep_ = true;
+      return false;
+    }
+    for (int i = 0; i < inner; ++i) {
+      if (!node(depth + 1)) return false;
+    }
+    return true;
+  }
+
+  const std::string& bytes_;
+  std::size_t at_ = 0;
+  std::size_t nodes_ = 0;
+  bool too_deep_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<octomap::OcTree> read_octree(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw FileError(file.string() + ": no such file");
+  geometry::check_file_size(file, geometry::kMaxDataFileBytes, "octree file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw FileError(file.string() + ": cannot open for reading");
+  const std::string source = file.string();
+  auto bad = [&](std::size_t line, const std::string& problem) {
+    throw InputError(source + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+                     problem);
+  };
+  // The header, parsed here (rather than by OcTree::readBinary) to name the problem.
+  std::string line;
+  std::size_t number = 0;
+  if (!std::getline(in, line) || line.rfind("# Octomap OcTree binary file", 0) != 0) {
+    bad(0,
+        "not a readable OctoMap binary octree (.bt): no '# Octomap OcTree binary file' on the "
+        "first line");
+  }
+  ++number;
+  double resolution = 0.0;
+  long long size = -1;
+  bool has_id = false, data = false;
+  while (!data && std::getline(in, line)) {
+    ++number;
+    std::istringstream words(line);
+    std::string key, value, rest;
+    if (!(words >> key) || key[0] == '#') continue;
+    if (key == "data") {
+      data = true;
+      break;
+    }
+    if (!(words >> value) || (words >> rest))
+      bad(number, "'" + key.substr(0, 40) + "' needs one value");
+    if (key == "id") {
+      if (value != "OcTree") bad(number, "octree type '" + value.substr(0, 40) + "' is not OcTree");
+      has_id = true;
+    } else if (key == "size") {
+      if (!whole_text(value, size) || size < 0)
+        bad(number, "size '" + value.substr(0, 40) + "' is not a node count");
+    } else if (key == "res") {
+      if (!whole_text(value, resolution) || !std::isfinite(resolution) || !(resolution > 0.0) ||
+          resolution > 1000.0) {
+        bad(number, "resolution '" + value.substr(0, 40) + "' is not a number in (0, 1000] m");
+      }
+    } else {
+      bad(number, "unknown header entry '" + key.substr(0, 40) + "'");
+    }
+    if (number > 64) break;
+  }
+  if (!data || !has_id || size < 0 || resolution == 0.0) {
+    bad(0, "not a readable OctoMap binary octree (.bt): the header needs id, size, res and data");
+  }
+  if (size == 0) bad(0, "the octree is empty");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(source + ": read error");
+  std::string problem;
+  const std::size_t nodes = OctreeData(bytes).count(problem);
+  if (!problem.empty()) bad(0, problem);
+  if (nodes != static_cast<std::size_t>(size)) {
+    bad(0, "corrupted octree data (" + std::to_string(nodes) + " nodes, the header says " +
+               std::to_string(size) + ")");
+  }
+  auto tree = std::make_unique<octomap::OcTree>(resolution);
+  std::istringstream stream(bytes);
+  without_stderr([&] { tree->readBinaryData(stream); });
+  if (!stream || tree->size() != nodes) bad(0, "truncated or corrupted octree data");
+  return tree;
+}
+
+std::function<bool(const fs::path&, bool)> scene_folder_entries(const fs::path& dir) {
+  // What the folder's scene.yaml says it holds, when it is one that sightline wrote.
+  std::string listed;
+  std::error_code ec;
+  if (fs::is_regular_file(dir / "scene.yaml", ec) &&
+      fs::file_size(dir / "scene.yaml", ec) <= (1u << 24)) {
+    std::ifstream in(dir / "scene.yaml", std::ios::binary);
+    listed.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (listed.rfind(std::string("format: ") + kFormat + "\n", 0) != 0) listed.clear();
+  }
+  return [listed](const fs::path& relative, bool folder) {
+    if (listed.empty()) return false;  // no scene.yaml of ours: nothing in it is ours
+    if (folder) return relative == "meshes";
+    if (relative == "scene.yaml") return true;
+    if (relative == "octree.bt") return listed.find("\noctree: octree.bt\n") != std::string::npos;
+    return relative.parent_path() == "meshes" && relative.extension() == ".ply" &&
+           listed.find("mesh: " + relative.generic_string() + "\n") != std::string::npos;
+  };
+}
+
+void stage_scene_folder(OutputTransaction& outputs, const fs::path& dir, const SceneFolder& scene,
+                        const octomap::OcTree* octree) {
+  std::set<std::string> seen;
+  for (const auto* list : {&scene.occluders, &scene.obstacles}) {
+    for (const auto& o : *list) {
+      if (const std::string problem = id_problem(o.id); !problem.empty())
+        throw InputError(dir.string() + ": " + problem);
+      if (!seen.insert(o.id).second)
+        throw InputError(dir.string() + ": duplicate object id '" + o.id + "'");
+    }
+  }
+  check_replaceable_folder(dir, "scene folder", scene_folder_entries(dir));
+  const fs::path tmp = outputs.stage_folder(dir);
+  std::error_code ec;
+  fs::create_directory(tmp / "meshes", ec);
+  if (ec) throw FileError(dir.string() + ": cannot create a folder beside it: " + ec.message());
+  for (const auto* list : {&scene.occluders, &scene.obstacles}) {
+    for (const auto& o : *list) geometry::write_mesh(tmp / "meshes" / (o.id + ".ply"), o.mesh);
+  }
+  bool has_octree = false;
+  if (octree != nullptr) {
+    // OcTree::writeBinary is not const (it prunes); write a copy.
+    octomap::OcTree copy(*octree);
+    const auto file = (tmp / "octree.bt").string();
+    if (!without_stderr([&] { return copy.writeBinary(file); }))
+      throw FileError(dir.string() + ": cannot write octree.bt");
+    has_octree = true;
+  } else if (!scene.octree.empty()) {
+    fs::copy_file(scene.octree, tmp / "octree.bt", ec);
+    if (ec) throw FileError(scene.octree.string() + ": cannot copy the octree: " + ec.message());
+    has_octree = true;
+  }
+  const std::string text = yaml_text(scene, has_octree);
+  std::ofstream out(tmp / "scene.yaml", std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) throw FileError(dir.string() + ": cannot write scene.yaml");
+}
+
+void write_scene_folder(const fs::path& dir, const SceneFolder& scene,
+                        const octomap::OcTree* octree) {
+  OutputTransaction outputs;
+  stage_scene_folder(outputs, dir, scene, octree);
+  outputs.commit();
+}
+
+}  // namespace sightline::apps
