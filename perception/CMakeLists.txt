@@ -9,6 +9,7 @@ sightline_add_library(perception
   src/reconstruction.cpp
   src/scene_build.cpp
   src/scene_change.cpp
+  src/scene_update.cpp
   src/simulator.cpp
 )
 target_link_libraries(sightline_perception

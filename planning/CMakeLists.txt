@@ -13,6 +13,7 @@ sightline_add_library(planning
   src/edge_weights.cpp
   src/motion_visibility.cpp
   src/planners.cpp
+  src/query.cpp
   src/replanning.cpp
   src/roadmap.cpp
   src/robot_model.cpp

@@ -38,11 +38,13 @@ target_compile_definitions(cli_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightl
   SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests sightline)
 
-sightline_add_test_program(eval_tests eval/evaluation_test.cpp)
-target_link_libraries(eval_tests PRIVATE sightline::eval)
+sightline_add_test_program(eval_tests eval/evaluation_test.cpp eval/experiment_test.cpp
+  eval/statistics_test.cpp)
+target_link_libraries(eval_tests PRIVATE sightline::eval nlohmann_json::nlohmann_json)
 target_compile_definitions(eval_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-sightline_add_test_program(pictures_tests pictures/pictures_test.cpp)
+sightline_add_test_program(pictures_tests pictures/contact_sheet_test.cpp pictures/image_test.cpp
+  pictures/top_down_test.cpp pictures/view_test.cpp)
 target_link_libraries(pictures_tests PRIVATE sightline::pictures)
 
 # The installed package works for a consumer project (after OMPL's test of the same kind).
@@ -57,6 +59,7 @@ sightline_add_test_program(planning_tests
   planning/collision_test.cpp
   planning/motion_visibility_test.cpp
   planning/planners_test.cpp
+  planning/query_test.cpp
   planning/replanning_test.cpp
   planning/roadmap_test.cpp
   planning/robot_model_test.cpp
@@ -69,9 +72,17 @@ find_package(octomap REQUIRED)
 find_package(yaml-cpp REQUIRED)
 sightline_add_test_program(perception_tests
   perception/pcd_io_test.cpp
+  perception/pose_text_test.cpp
   perception/scene_build_test.cpp
   perception/scene_change_test.cpp
+  perception/scene_update_test.cpp
   perception/simulator_test.cpp
 )
 target_link_libraries(perception_tests PRIVATE sightline::perception)
 target_compile_definitions(perception_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The file formats of sightline::files: read and write, every field.
+sightline_add_test_program(files_tests files/build_options_test.cpp files/experiment_test.cpp
+  files/mount_file_test.cpp files/points_csv_test.cpp files/scene_folder_test.cpp)
+target_link_libraries(files_tests PRIVATE sightline::files)
+target_compile_definitions(files_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -15,8 +15,11 @@ add_library(sightline_cli STATIC
   src/interrupt.cpp
   src/motion_command.cpp
   src/plan_command.cpp
+  src/plan_support.cpp
   src/progress.cpp
+  src/replan_command.cpp
   src/roadmap_command.cpp
+  src/scan_command.cpp
   src/scene_command.cpp
 )
 target_include_directories(sightline_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <optional>
 
 #include "sightline/geometry/error.hpp"
 
@@ -118,11 +119,19 @@ std::size_t apply_changes(geometry::OcclusionBoundary& boundary, const OccluderC
 std::vector<geometry::Occluder> changed_occluders(const std::vector<geometry::Occluder>& before,
                                                   const std::vector<geometry::Occluder>& after,
                                                   const OccluderChanges& changes) {
-  const auto old_ids = by_id(before), new_ids = by_id(after);
+  const auto old_ids = by_id(before);
   std::vector<geometry::Occluder> out;
   for (const auto* list : {&changes.removed, &changes.moved}) {
     for (const auto& id : *list) out.push_back({"before:" + id, old_ids.at(id)->mesh});
   }
+  for (auto& o : changed_occluders_now(after, changes)) out.push_back(std::move(o));
+  return out;
+}
+
+std::vector<geometry::Occluder> changed_occluders_now(const std::vector<geometry::Occluder>& after,
+                                                      const OccluderChanges& changes) {
+  const auto new_ids = by_id(after);
+  std::vector<geometry::Occluder> out;
   for (const auto* list : {&changes.added, &changes.moved}) {
     for (const auto& id : *list) out.push_back({"after:" + id, new_ids.at(id)->mesh});
   }
@@ -218,6 +227,35 @@ SceneUpdate update_for_scene_change(const Roadmap& roadmap, const EdgeWeights& w
   update.stats.edges_reused = update.kept.size() - redo.size();
   update.stats.weigh_s = seconds_since(start);
   return update;
+}
+
+ReplanResult replan_after_change(const Roadmap& roadmap, const EdgeWeights& weights,
+                                 const RobotModel& robot, const Environment& obstacles_now,
+                                 const std::vector<geometry::Occluder>& occluders_now,
+                                 const std::vector<geometry::Occluder>& changed_obstacles,
+                                 const ReplanOptions& options) {
+  const auto begin = Clock::now();
+  geometry::OcclusionBoundary boundary(weights.occluders, {weights.target_W}, options.boundary);
+  OccluderChanges changes = compare_occluders(weights.occluders, occluders_now);
+  const std::size_t rebuilt = apply_changes(boundary, changes, occluders_now);
+  const double boundary_s = seconds_since(begin);
+
+  Environment changed = unchecked_obstacles(roadmap, obstacles_now);
+  for (auto& o : changed_occluders_now(occluders_now, changes))
+    changed.meshes.push_back(std::move(o));
+  changed.meshes.insert(changed.meshes.end(), changed_obstacles.begin(), changed_obstacles.end());
+  std::optional<CollisionChecker> obstacles;
+  if (!changed.meshes.empty() || changed.octree) {
+    CollisionChecker::Options collision = options.collision;
+    collision.self_collision = false;
+    obstacles.emplace(robot, changed, collision);
+  }
+  SceneUpdate update = update_for_scene_change(roadmap, weights, robot, occluders_now, boundary,
+                                               obstacles ? &*obstacles : nullptr, options.weigh);
+  update.roadmap = rechecked(update.roadmap, obstacles_now, changed);
+  check_scene(update.roadmap, robot, obstacles_now, SceneMatch::same, options.source);
+  update.weights.roadmap_digest = roadmap_digest(update.roadmap);
+  return {std::move(update), std::move(changes), std::move(boundary), rebuilt, boundary_s};
 }
 
 }  // namespace sightline::planning

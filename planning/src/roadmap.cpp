@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <set>
@@ -158,6 +159,46 @@ NodeScreen target_seen(const RobotModel& robot, const geometry::OcclusionBoundar
              const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WS) {
     return in_view(q, X_WS) && boundary.visible(X_WS.translation(), target);
   };
+}
+
+std::string_view to_string(ScreenKind kind) {
+  switch (kind) {
+    case ScreenKind::none:
+      return "none";
+    case ScreenKind::field_of_view:
+      return "fov";
+    case ScreenKind::visible:
+      return "visible";
+  }
+  return "?";
+}
+
+ScreenKind parse_screen_kind(std::string_view text) {
+  for (const ScreenKind kind : {ScreenKind::none, ScreenKind::field_of_view, ScreenKind::visible}) {
+    if (text == to_string(kind)) return kind;
+  }
+  throw InputError("node screen '" + std::string(text) + "': expected fov, visible or none");
+}
+
+NodeScreen node_screen(ScreenKind kind, const RobotModel& robot,
+                       const std::vector<geometry::Occluder>& occluders,
+                       const Eigen::Vector3d& target_W,
+                       const geometry::OcclusionBoundary::Options& boundary) {
+  switch (kind) {
+    case ScreenKind::none:
+      return {};
+    case ScreenKind::field_of_view:
+      return target_in_view(robot, target_W);
+    case ScreenKind::visible: {
+      // Shared, not unique: a NodeScreen is a copyable std::function, and its copies all use
+      // this one boundary.
+      auto seen_from = std::make_shared<const geometry::OcclusionBoundary>(
+          occluders, std::vector<Eigen::Vector3d>{target_W}, boundary);
+      return [seen = target_seen(robot, *seen_from, 0), seen_from](
+                 const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WS) { return seen(q, X_WS); };
+    }
+  }
+  throw InputError("node screen: unknown kind");
 }
 
 double node_distance(const RobotModel& robot, NeighbourMetric metric, double orientation_weight,

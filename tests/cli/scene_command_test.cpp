@@ -59,7 +59,7 @@ TEST(SceneFolder, RoundTrip) {
   scene.occluders.push_back({"panel", geometry::make_box({0, 0, 0}, {1, 0.01, 1})});
   scene.obstacles.push_back({"floor", geometry::make_box({-2, -2, -0.1}, {2, 2, 0})});
   scene.targets_W.push_back({0.5, 1.0, 0.5});
-  scene.provenance.scans.push_back({"/data/a.pcd", perception::parse_pose("1,2,3,0,0,1", "t")});
+  scene.provenance.scans.push_back({"/data/a.pcd", perception::parse_pose("1,2,3,0,0,1")});
   scene.provenance.parameters["voxel"] = "0.01";
   scene.provenance.methods["panel"] = "slab";
   const fs::path out = dir.path() / "scene";

@@ -1,126 +1,229 @@
-// The evaluation's statistics and experiment files; the datasets of datasets/.
+// The experiment runner on a tiny experiment (the bundled exp3 workcell, a 60-node roadmap, a
+// few queries, ground-truth occluders): its results agree with each other and with the files it
+// writes, two runs give the same results and files, and a cancelled run writes nothing.
+
+#include "sightline/eval/evaluation.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <fstream>
-#include <numbers>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
 
-#include "../support/expect_throws.hpp"
 #include "../support/temp_dir.hpp"
-#include "sightline/eval/statistics.hpp"
 #include "sightline/files/experiment.hpp"
-#include "sightline/geometry/error.hpp"
-#include "sightline/geometry/mesh_io.hpp"
+#include "sightline/geometry/cancellation.hpp"
 
 namespace sightline::apps {
 namespace {
 
 const std::filesystem::path kDatasets = std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "datasets";
 
-// A hand-computed example: differences 2, 3, 1, 4 -> mean 2.5, s.d. sqrt(5/3), t = sqrt(15)
-// with 3 degrees of freedom, where Student's t has the closed form
-// P(T > t) = 1/2 - (x / (1 + x^2) + atan(x)) / pi, x = t / sqrt(3) = sqrt(5).
-TEST(Statistics, PairedTTestMatchesAHandComputedExample) {
-  const auto r = paired_t_test({5, 7, 9, 6}, {3, 4, 8, 2});
-  ASSERT_TRUE(r.defined);
-  EXPECT_EQ(r.n, 4u);
-  EXPECT_DOUBLE_EQ(r.difference.mean, 2.5);
-  EXPECT_NEAR(r.difference.sd, std::sqrt(5.0 / 3.0), 1e-12);
-  EXPECT_NEAR(r.t, std::sqrt(15.0), 1e-12);
-  EXPECT_EQ(r.df, 3.0);
-  const double x = std::sqrt(5.0);
-  const double p = 0.5 - (x / (1 + x * x) + std::atan(x)) / std::numbers::pi;
-  EXPECT_NEAR(r.p_one_sided, p, 1e-12);
-  EXPECT_NEAR(r.p_two_sided, 2 * p, 1e-12);
-  // Critical values of t(3) from the printed tables: 2.353 (0.95) and 3.182 (0.975).
-  EXPECT_NEAR(r.t_crit_one_sided, 2.353363, 1e-6);
-  EXPECT_NEAR(r.t_crit_two_sided, 3.182446, 1e-6);
-  EXPECT_NEAR(r.ci95, 3.182446 * std::sqrt(5.0 / 3.0) / 2.0, 1e-5);
+std::string read(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-TEST(Statistics, ThesisCriticalValuesAndDegenerateSamples) {
-  // The thesis's Tcrit for 99 degrees of freedom: 1.660 one-sided, 1.984 two-sided.
-  std::vector<double> a(100), b(100);
-  for (int i = 0; i < 100; ++i) {
-    a[i] = 1.0 + 0.01 * i;
-    b[i] = 0.5 + 0.013 * ((i * 37) % 100);
+// Every file below `dir` (relative path -> bytes).
+std::map<std::string, std::string> files_below(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out;
+  if (!std::filesystem::exists(dir)) return out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file())
+      out[std::filesystem::relative(e.path(), dir).generic_string()] = read(e.path());
   }
-  const auto r = paired_t_test(a, b);
-  EXPECT_NEAR(r.t_crit_one_sided, 1.660, 5e-4);
-  EXPECT_NEAR(r.t_crit_two_sided, 1.984, 5e-4);
-  EXPECT_FALSE(paired_t_test({1, 2, 3}, {1, 2, 3}).defined);  // no spread
-  EXPECT_FALSE(paired_t_test({1}, {0}).defined);
-  EXPECT_THROW((void)paired_t_test({1, 2}, {1}), std::invalid_argument);
-  const auto s = summarise({2, 4, 4, 4, 5, 5, 7, 9});
-  EXPECT_DOUBLE_EQ(s.mean, 5.0);
-  EXPECT_NEAR(s.sd, std::sqrt(32.0 / 7.0), 1e-12);
+  return out;
 }
 
-TEST(Experiment, EveryDatasetReadsAndItsFilesExist) {
-  for (const char* name :
-       {"exp1_car_body", "exp2_wall_gap", "exp3_s_channel", "exp4_moving_panels"}) {
-    SCOPED_TRACE(name);
-    const Experiment x = read_experiment(kDatasets / name);
-    EXPECT_EQ(x.name, name);
-    EXPECT_TRUE(std::filesystem::exists(x.urdf)) << x.urdf;
-    EXPECT_TRUE(std::filesystem::exists(x.mount)) << x.mount;
-    for (const auto& o : x.obstacles)
-      EXPECT_TRUE(geometry::is_closed(geometry::read_mesh(o.mesh).mesh)) << o.mesh;
-    ASSERT_FALSE(x.trials.empty());
-    for (const auto& t : x.trials) {
-      for (const auto& o : t.occluders)
-        EXPECT_TRUE(geometry::is_closed(geometry::read_mesh(o.mesh).mesh)) << o.mesh;
-      EXPECT_FALSE(t.thesis.table.empty());
-      EXPECT_TRUE(t.thesis.get("t").has_value());
+// The exp3 workcell with a 60-node roadmap and four queries, in `dir`.
+Experiment tiny_experiment(const test::TempDir& dir) {
+  const auto robots = kDatasets / "robots" / "crs_a465";
+  const auto scene = kDatasets / "exp3_s_channel" / "scene";
+  const std::string yaml =
+      "name: tiny\ntitle: \"A tiny run\"\n"
+      "robot: {urdf: \"" +
+      (robots / "crs_a465.urdf").string() + "\", mount: \"" + (robots / "mount.yaml").string() +
+      "\"}\n" +
+      "target: [0.02, 0.01, 1.8]\n"
+      "obstacles:\n  - {id: pillar, mesh: \"" +
+      (scene / "pillar.ply").string() + "\"}\n" +
+      "roadmap: {nodes: 60, k: 6, neighbours: task, screen: fov, seed: 1}\n"
+      "visibility: {field_of_view: true, epsilon: 0.01, merge: 0.01, lambda: 0.99}\n"
+      "planner: {kind: static}\n"
+      "trials:\n  - name: \"four queries\"\n    occluders: [{id: panel, mesh: \"" +
+      (scene / "panel.ply").string() + "\"}]\n    queries: 4\n    seed: 7\n";
+  return read_experiment(dir.write("experiment.yaml", yaml));
+}
+
+EvaluationOptions options_for(const std::filesystem::path& out,
+                              const std::filesystem::path& cache) {
+  EvaluationOptions options;
+  options.out_dir = out;
+  options.cache_dir = cache;
+  options.picture_queries = 1;
+  options.threads = 2;
+  return options;
+}
+
+// results.json without what depends on the clock.
+nlohmann::json without_timings(nlohmann::json j) {
+  if (j.is_object()) {
+    for (const char* key : {"seconds", "total_s", "scene_s", "boundary_s"}) j.erase(key);
+    for (auto& [key, value] : j.items()) value = without_timings(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_timings(value);
+  }
+  return j;
+}
+
+class EvaluateTiny : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir;
+    experiment_ = new Experiment(tiny_experiment(*dir_));
+    result_ = new EvaluationResult(
+        evaluate(*experiment_, options_for(dir_->path() / "out", dir_->path() / "cache")));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete experiment_;
+    delete dir_;
+  }
+  static test::TempDir* dir_;
+  static Experiment* experiment_;
+  static EvaluationResult* result_;
+};
+test::TempDir* EvaluateTiny::dir_ = nullptr;
+Experiment* EvaluateTiny::experiment_ = nullptr;
+EvaluationResult* EvaluateTiny::result_ = nullptr;
+
+TEST_F(EvaluateTiny, ResultsAreConsistent) {
+  const EvaluationResult& r = *result_;
+  EXPECT_EQ(r.name, "tiny");
+  EXPECT_FALSE(r.dynamic);
+  EXPECT_FALSE(r.roadmap_reused);
+  EXPECT_EQ(r.nodes, 60u);
+  EXPECT_EQ(r.k, 6u);
+  EXPECT_GE(r.nodes, r.largest_component);
+  EXPECT_GE(r.components, 1u);
+  ASSERT_EQ(r.trials.size(), 1u);
+  const TrialResult& t = r.trials[0];
+  EXPECT_EQ(t.scene_source, "ground truth");
+  EXPECT_EQ(t.occluders, 1u);
+  ASSERT_EQ(t.queries.size(), 4u);
+  EXPECT_LE(t.endpoint_candidates, r.largest_component);
+  // Static planning inside one component: every query succeeds, both paths join start and goal.
+  EXPECT_EQ(t.success + t.iteration_limit + t.no_candidates + t.no_path, t.queries.size());
+  EXPECT_EQ(t.success, t.queries.size());
+  std::vector<double> aware, shortest;
+  for (const auto& q : t.queries) {
+    for (const PathRecord* p : {&q.aware, &q.shortest}) {
+      EXPECT_EQ(p->status, planning::PlanStatus::success);
+      ASSERT_FALSE(p->nodes.empty());
+      EXPECT_EQ(p->nodes.front(), q.start);
+      EXPECT_EQ(p->nodes.back(), q.goal);
+      EXPECT_GE(p->w_occ, 0.0);
+      EXPECT_LE(p->psi, p->w_occ + 1e-12);
     }
+    // The shortest path is shortest in joint space.
+    EXPECT_LE(q.shortest.w_dist, q.aware.w_dist + 1e-9);
+    aware.push_back(q.aware.w_occ);
+    shortest.push_back(q.shortest.w_occ);
   }
-  const Experiment x4 = read_experiment(kDatasets / "exp4_moving_panels" / "experiment.yaml");
-  EXPECT_EQ(x4.planner, Experiment::Planner::dynamic_planner);
-  ASSERT_EQ(x4.trials.size(), 3u);
-  EXPECT_EQ(x4.trials[0].iterations, 25u);
-  EXPECT_EQ(x4.trials[1].occluders[0].mesh, x4.trials[0].occluders[0].mesh);  // YAML anchors
-  EXPECT_NE(x4.trials[2].occluders[0].mesh, x4.trials[0].occluders[0].mesh);
-  EXPECT_EQ(x4.trials[1].thesis.get("outcomes.success"), 46.0);
+  // The summaries and the test are those of the queries.
+  EXPECT_EQ(t.tested, 4u);
+  EXPECT_DOUBLE_EQ(t.aware_penalty.mean, summarise(aware).mean);
+  EXPECT_DOUBLE_EQ(t.shortest_penalty.mean, summarise(shortest).mean);
+  EXPECT_DOUBLE_EQ(t.test.difference.mean, paired_t_test(shortest, aware).difference.mean);
+  EXPECT_EQ(t.test.defined, paired_t_test(shortest, aware).defined);
 }
 
-TEST(Experiment, BadFilesNameTheFileFieldAndLine) {
-  test::TempDir dir;
-  const std::string good =
-      std::string("name: x\ntitle: t\nrobot: {urdf: r.urdf, mount: m.yaml}\ntarget: [0, 0, 1]\n") +
-      "roadmap: {nodes: 10, k: 3, neighbours: task, screen: none}\n" +
-      "visibility: {field_of_view: true, epsilon: 0.01, merge: 0.01, lambda: 0.99}\n" +
-      "planner: {kind: static}\n" + "trials:\n  - name: a\n    occluders: [{id: p, mesh: p.ply}]\n";
-  EXPECT_EQ(read_experiment(dir.write("ok.yaml", good)).trials.size(), 1u);
-  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.path() / "none.yaml"), FileError,
-                        "none.yaml: no such dataset folder or experiment file");
-  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write("empty.yaml", "")), InputError,
-                        "empty experiment file");
-  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write("bad.yaml", "name: [x\n")), InputError,
-                        "not valid YAML");
-  auto replaced = [&](const std::string& from, const std::string& to) {
-    std::string s = good;
-    s.replace(s.find(from), from.size(), to);
-    return s;
-  };
-  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write("k.yaml", replaced("k: 3", "k: 0"))),
-                        InputError, "k.yaml:5: field 'roadmap.k': 0 is outside");
-  EXPECT_THROWS_MESSAGE(
-      (void)read_experiment(dir.write("l.yaml", replaced("lambda: 0.99", "lambda: 1.5"))),
-      InputError, "field 'visibility.lambda': must be in [0, 1)");
-  EXPECT_THROWS_MESSAGE(
-      (void)read_experiment(dir.write("n.yaml", replaced("neighbours: task", "neighbours: car"))),
-      InputError, "'car': expected task, pose or joint");
-  EXPECT_THROWS_MESSAGE(
-      (void)read_experiment(dir.write("p.yaml", replaced("kind: static", "kind: dynamic"))),
-      InputError, "field 'planner.psi_max': missing");
-  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write(
-                            "t.yaml", replaced("target: [0, 0, 1]", "target: [0, nan, 1]"))),
-                        InputError, "field 'target[1]': 'nan' is not a finite number");
-  EXPECT_THROWS_MESSAGE(
-      (void)read_experiment(
-          dir.write("o.yaml", replaced("occluders: [{id: p, mesh: p.ply}]", "occluders: []"))),
-      InputError, "trials[0].occluders");
+TEST_F(EvaluateTiny, WrittenFilesAgreeWithTheResult) {
+  const auto out = dir_->path() / "out";
+  const TrialResult& t = result_->trials[0];
+  EXPECT_EQ(result_->outputs,
+            (std::vector<std::filesystem::path>{out / "report.md", out / "results.json"}));
+  ASSERT_EQ(t.pictures.size(), 2u);  // one query drawn: its top-down plot and its frames
+  EXPECT_EQ(t.pictures[0], "pictures/tiny_four_queries_query_1_top.svg");
+  EXPECT_EQ(t.pictures[1], "pictures/tiny_four_queries_query_1_frames.png");
+  std::set<std::string> expected{"report.md", "results.json"};
+  for (const auto& p : t.pictures) expected.insert(p.generic_string());
+  std::set<std::string> written;
+  for (const auto& [name, bytes] : files_below(out)) written.insert(name);
+  EXPECT_EQ(written, expected);
+  EXPECT_TRUE(read(out / t.pictures[0]).starts_with("<?xml"));
+  EXPECT_TRUE(read(out / t.pictures[1]).starts_with("\x89PNG"));
+
+  const auto json = nlohmann::json::parse(read(out / "results.json"));
+  const auto& trial = json.at("trials").at(0);
+  ASSERT_EQ(trial.at("queries").size(), t.queries.size());
+  for (std::size_t i = 0; i < t.queries.size(); ++i) {
+    const auto& q = trial.at("queries").at(i);
+    EXPECT_EQ(q.at("start"), t.queries[i].start);
+    EXPECT_EQ(q.at("aware").at("status"), "success");
+    EXPECT_EQ(q.at("aware").at("nodes").get<std::vector<std::uint32_t>>(),
+              t.queries[i].aware.nodes);
+    EXPECT_EQ(q.at("shortest").at("w_occ").get<double>(), t.queries[i].shortest.w_occ);
+  }
+  EXPECT_EQ(trial.at("outcomes").at("success"), t.success);
+  EXPECT_EQ(trial.at("pictures"),
+            (nlohmann::json{t.pictures[0].generic_string(), t.pictures[1].generic_string()}));
+  const std::string report = read(out / "report.md");
+  EXPECT_NE(report.find("](pictures/tiny_four_queries_query_1_top.svg)"), std::string::npos);
+  EXPECT_NE(report.find("| n = 4 |"), std::string::npos);
+}
+
+TEST_F(EvaluateTiny, TwoRunsGiveTheSameResultsAndFiles) {
+  const test::TempDir again;
+  const auto second =
+      evaluate(*experiment_, options_for(again.path() / "out", again.path() / "cache"));
+  EXPECT_FALSE(second.roadmap_reused);  // built afresh, in its own cache
+  ASSERT_EQ(second.trials.size(), 1u);
+  const auto& a = result_->trials[0].queries;
+  const auto& b = second.trials[0].queries;
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].start, b[i].start);
+    EXPECT_EQ(a[i].aware.nodes, b[i].aware.nodes);
+    EXPECT_EQ(a[i].shortest.nodes, b[i].shortest.nodes);
+    EXPECT_EQ(a[i].aware.w_occ, b[i].aware.w_occ);
+  }
+  const auto out1 = dir_->path() / "out", out2 = again.path() / "out";
+  for (const auto& p : second.trials[0].pictures) {
+    EXPECT_EQ(read(out1 / p), read(out2 / p)) << p;
+  }
+  EXPECT_EQ(without_timings(nlohmann::json::parse(read(out1 / "results.json"))),
+            without_timings(nlohmann::json::parse(read(out2 / "results.json"))));
+  EXPECT_EQ(files_below(dir_->path() / "cache"), files_below(again.path() / "cache"));
+}
+
+TEST_F(EvaluateTiny, ACancelledRunWritesNothing) {
+  // A run into a fresh folder with the warm cache, counting the polls of the hook.
+  const auto cache = dir_->path() / "cache";
+  std::size_t polls = 0;
+  {
+    const test::TempDir counted;
+    EvaluationOptions options = options_for(counted.path() / "out", cache);
+    options.cancelled = [&polls] { return ++polls, false; };
+    EXPECT_TRUE(evaluate(*experiment_, options).roadmap_reused);
+  }
+  ASSERT_GT(polls, 3u);
+  // Stopped at the first poll, in the middle, and at the last one: nothing in a new output
+  // folder, and an earlier run's outputs are left as they were.
+  const auto earlier = files_below(dir_->path() / "out");
+  for (const std::size_t stop : {std::size_t{1}, polls / 2, polls}) {
+    SCOPED_TRACE("cancelled at poll " + std::to_string(stop) + " of " + std::to_string(polls));
+    const test::TempDir fresh;
+    for (const auto& out : {fresh.path() / "out", dir_->path() / "out"}) {
+      EvaluationOptions options = options_for(out, cache);
+      std::size_t n = 0;
+      options.cancelled = [&n, stop] { return ++n >= stop; };
+      EXPECT_THROW(static_cast<void>(evaluate(*experiment_, options)), Cancelled);
+    }
+    EXPECT_TRUE(files_below(fresh.path() / "out").empty());
+    EXPECT_EQ(files_below(dir_->path() / "out"), earlier);
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <memory>
 #include <random>
 
 #include "../support/expect_throws.hpp"
@@ -184,6 +185,107 @@ TEST_F(ReplanningTest, IncrementalUpdateEqualsFullRecomputation) {
     EXPECT_GT(differ, 0u);
     EXPECT_TRUE(weights_match(update.weights, update.roadmap, change.after, target_, {}));
   }
+}
+
+// replan_after_change against the sequence of calls it replaces (the replan command's old
+// code, the changed obstacles picked by their "after:" id), on random scene changes: occluders
+// moved, removed and added, obstacles added to the scene and named as changed.
+TEST_F(ReplanningTest, ReplanAfterChangeEqualsTheStepsItReplaces) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> coin(0, 1);
+  const auto random_box = [&](const std::string& id, double z) {
+    return box(id, {u(rng), u(rng), z}, {0.1 + 0.1 * std::abs(u(rng)), 0.1, 0.1});
+  };
+  std::size_t invalidated = 0, reweighed = 0, rebuilt = 0;
+  for (int i = 0; i < 10; ++i) {
+    SCOPED_TRACE("case " + std::to_string(i));
+    std::vector<Occluder> after = occluders_;
+    if (coin(rng)) after = with(after, random_box("a", 1.2));
+    if (coin(rng)) after = without(after, "b");
+    if (coin(rng)) after = with(after, random_box("d", 1.4));
+    Environment now;
+    if (coin(rng)) now.meshes.push_back(box("post", {u(rng), u(rng), 0.2}, {0.1, 0.1, 0.6}));
+    std::vector<Occluder> named;
+    if (coin(rng)) named.push_back(box("crate", {u(rng), u(rng), 0.0}, {0.2, 0.2, 0.2}));
+    if (i == 0) after = with(after, random_box("c", 1.3));  // at least one change of each kind
+    if (i == 1) now.meshes.push_back(box("post", {0.3, 0.3, 0.2}, {0.1, 0.1, 0.6}));
+
+    // The steps, one by one.
+    geometry::OcclusionBoundary boundary(weights_.occluders, {weights_.target_W}, {});
+    const OccluderChanges changes = compare_occluders(weights_.occluders, after);
+    const std::size_t built = apply_changes(boundary, changes, after);
+    Environment changed = unchecked_obstacles(roadmap_, now);
+    for (const auto& o : changed_occluders(weights_.occluders, after, changes)) {
+      if (o.id.rfind("after:", 0) == 0) changed.meshes.push_back(o);
+    }
+    for (const auto& o : named) changed.meshes.push_back(o);
+    std::unique_ptr<CollisionChecker> obstacles;
+    if (!changed.meshes.empty()) {
+      CollisionChecker::Options options;
+      options.self_collision = false;
+      obstacles = std::make_unique<CollisionChecker>(robot_, changed, options);
+    }
+    SceneUpdate expected =
+        update_for_scene_change(roadmap_, weights_, robot_, after, boundary, obstacles.get(), {});
+    expected.roadmap = rechecked(expected.roadmap, now, changed);
+    check_scene(expected.roadmap, robot_, now, SceneMatch::same, "r");
+    expected.weights.roadmap_digest = roadmap_digest(expected.roadmap);
+
+    const ReplanResult r = replan_after_change(roadmap_, weights_, robot_, now, after, named, {});
+    EXPECT_EQ(r.changes.added, changes.added);
+    EXPECT_EQ(r.changes.moved, changes.moved);
+    EXPECT_EQ(r.changes.removed, changes.removed);
+    EXPECT_EQ(r.changes.unchanged, changes.unchanged);
+    EXPECT_EQ(r.components_rebuilt, built);
+    EXPECT_EQ(r.boundary.components().size(), boundary.components().size());
+    EXPECT_TRUE(r.update.roadmap == expected.roadmap);
+    EXPECT_EQ(r.update.kept, expected.kept);
+    EXPECT_EQ(r.update.weights.roadmap_digest, expected.weights.roadmap_digest);
+    EXPECT_EQ(r.update.weights.target_W, expected.weights.target_W);
+    ASSERT_EQ(r.update.weights.occluders.size(), expected.weights.occluders.size());
+    ASSERT_EQ(r.update.weights.edges.size(), expected.weights.edges.size());
+    for (std::size_t e = 0; e < expected.weights.edges.size(); ++e) {
+      expect_same(r.update.weights.edges[e], expected.weights.edges[e], e);
+      EXPECT_EQ(r.update.weights.edges[e].distance_evaluations,
+                expected.weights.edges[e].distance_evaluations);
+    }
+    const auto& s = r.update.stats;
+    EXPECT_EQ(s.edges_before, expected.stats.edges_before);
+    EXPECT_EQ(s.edges_invalidated, expected.stats.edges_invalidated);
+    EXPECT_EQ(s.nodes_isolated, expected.stats.nodes_isolated);
+    EXPECT_EQ(s.edges_reweighed, expected.stats.edges_reweighed);
+    EXPECT_EQ(s.edges_reused, expected.stats.edges_reused);
+    for (int k = 0; k < 200; ++k) {
+      const Vector3d p(2 * u(rng), 2 * u(rng), u(rng));
+      ASSERT_EQ(r.boundary.visible(p, 0), boundary.visible(p, 0)) << p.transpose();
+      ASSERT_EQ(r.boundary.distance(p, 0), boundary.distance(p, 0)) << p.transpose();
+    }
+    EXPECT_NO_THROW(check_scene(r.update.roadmap, robot_, now, SceneMatch::same, "r"));
+    invalidated += s.edges_invalidated;
+    reweighed += s.edges_reweighed;
+    rebuilt += built;
+  }
+  // The cases did real work of every kind.
+  EXPECT_GT(invalidated, 0u);
+  EXPECT_GT(reweighed, 0u);
+  EXPECT_GT(rebuilt, 0u);
+}
+
+TEST_F(ReplanningTest, ChangedOccludersNowAreTheAfterSideOfTheChange) {
+  auto after = with(without(occluders_, "b"), box("d", {0, 0, 1}, {0.1, 0.1, 0.1}));
+  after = with(after, box("a", {-0.7, 0.0, 1.2}, {0.2, 0.2, 0.05}));
+  const auto c = compare_occluders(occluders_, after);
+  const auto now = changed_occluders_now(after, c);
+  const auto both = changed_occluders(occluders_, after, c);
+  ASSERT_EQ(now.size(), 2u);
+  ASSERT_EQ(both.size(), 4u);
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    EXPECT_EQ(now[i].id, both[2 + i].id);
+    EXPECT_EQ(now[i].mesh.vertices, both[2 + i].mesh.vertices);
+  }
+  EXPECT_EQ(now[0].id, "after:d");
+  EXPECT_EQ(now[1].id, "after:a");
 }
 
 TEST_F(ReplanningTest, RefusesWeightsOfAnotherRoadmapOrOptions) {

@@ -434,6 +434,43 @@ TEST_F(RoadmapTest, ImpossibleScreenGivesUpWithAMessage) {
                         InputError, "no valid node found in 200 samples");
 }
 
+// node_screen against the screens it chooses from, on random configurations (a gantry under a
+// slab that hides the target from part of the workspace).
+TEST(NodeScreens, EachKindIsItsScreen) {
+  const RobotModel robot = test::gantry_robot();
+  const Vector3d target(0.0, 0.0, 2.0);
+  const std::vector<geometry::Occluder> occluders{
+      {"slab", geometry::make_box({-0.4, -0.4, 0.9}, {0.4, 0.4, 1.1})}};
+  const geometry::OcclusionBoundary boundary(occluders, {target}, {});
+  const NodeScreen in_view = target_in_view(robot, target);
+  const NodeScreen seen = target_seen(robot, boundary, 0);
+  EXPECT_FALSE(node_screen(ScreenKind::none, robot, occluders, target));
+  NodeScreen fov = node_screen(ScreenKind::field_of_view, robot, occluders, target);
+  NodeScreen visible = node_screen(ScreenKind::visible, robot, occluders, target);
+  // A copy outlives the screen it was copied from (it shares the boundary).
+  const NodeScreen visible_copy = visible;
+  visible = nullptr;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::size_t passed_fov = 0, passed_visible = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const VectorXd q = Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Isometry3d X_WS = robot.sensor_pose(q);
+    ASSERT_EQ(fov(q, X_WS), in_view(q, X_WS)) << q.transpose();
+    ASSERT_EQ(visible_copy(q, X_WS), seen(q, X_WS)) << q.transpose();
+    passed_fov += in_view(q, X_WS);
+    passed_visible += seen(q, X_WS);
+  }
+  EXPECT_GT(passed_fov, passed_visible);  // the slab hides the target from some poses in view
+  EXPECT_GT(passed_visible, 0u);
+  EXPECT_LT(passed_fov, 3000u);
+  for (const ScreenKind kind : {ScreenKind::none, ScreenKind::field_of_view, ScreenKind::visible})
+    EXPECT_EQ(parse_screen_kind(to_string(kind)), kind);
+  EXPECT_EQ(to_string(ScreenKind::field_of_view), "fov");
+  EXPECT_THROWS_MESSAGE((void)parse_screen_kind("seen"), InputError,
+                        "'seen': expected fov, visible or none");
+}
+
 TEST(RobotModelWrap, ContinuousJointsTakeTheShortWayRound) {
   const auto robot = RobotModel::from_urdf_string(
       "<robot name='r'><link name='base'/><link name='arm'/>"

@@ -12,6 +12,7 @@
 #include "command_registry.hpp"
 #include "command_support.hpp"
 #include "option_checks.hpp"
+#include "plan_support.hpp"
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
@@ -57,20 +58,16 @@ namespace internal {
 
 void add_check_command(CLI::App& app, Commands& commands) {
   auto a = std::make_shared<CheckArguments>();
-  auto unknown = std::make_shared<std::string>("free");
   auto* command = app.add_subcommand("check", "Collision check of one configuration");
   add_robot_options(*command, a->robot, a->q);
   command->add_option(
       "--env", a->environment,
       "Obstacle mesh (OFF, PLY, OBJ, STL) or OctoMap octree (.bt); repeat for several");
-  command
-      ->add_option("--unknown", *unknown,
-                   "The octree's unknown space inside its bounds: free or occupied")
-      ->check(CLI::IsMember({"free", "occupied"}))
-      ->capture_default_str();
+  add_choice<bool>(*command, "--unknown", a->unknown_occupied,
+                   {{"free", false}, {"occupied", true}},
+                   "The octree's unknown space inside its bounds: free or occupied");
   command->add_flag("--json", a->json, "Print JSON");
-  commands.push_back({command, [a, unknown](std::ostream& out, std::ostream& diagnostics) {
-                        a->unknown_occupied = *unknown == "occupied";
+  commands.push_back({command, [a](std::ostream& out, std::ostream& diagnostics) {
                         return run_check(*a, out, diagnostics);
                       }});
 }

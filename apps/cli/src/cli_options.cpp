@@ -8,6 +8,7 @@
 
 #include "command_registry.hpp"
 #include "option_checks.hpp"
+#include "plan_support.hpp"
 #include "sightline/cli/interrupt.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/limits.hpp"
@@ -48,7 +49,6 @@ void add_robot_options(CLI::App& command, RobotArguments& robot, std::string& q)
 void PlanExtras::apply(PlanArguments& a) const {
   if (*start_option) a.start_node = start_node;
   if (*goal_option) a.goal_node = goal_node;
-  a.field_of_view = fov == "on";
   a.progress = progress_wanted();
 }
 
@@ -69,24 +69,28 @@ void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
       .add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
       ->excludes(x.start_option);
   command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
-  command.add_option("--planner", a.planner, "static, dynamic or shortest")
-      ->check(CLI::IsMember({"static", "dynamic", "shortest"}))
-      ->capture_default_str();
-  command.add_option("--psi-max", a.psi_max, "Dynamic: longest acceptable loss of sight [m]")
+  add_choice(command, "--planner", a.query.planner,
+             {{"static", planning::Planner::static_visibility},
+              {"dynamic", planning::Planner::dynamic_visibility},
+              {"shortest", planning::Planner::shortest_path}},
+             "static, dynamic or shortest");
+  command.add_option("--psi-max", a.query.psi_max, "Dynamic: longest acceptable loss of sight [m]")
       ->check(kNonNegative)
       ->capture_default_str();
-  command.add_option("--iterations", a.iterations, "Dynamic: iteration limit")
+  command.add_option("--iterations", a.query.iterations, "Dynamic: iteration limit")
       ->check(whole_number(1, geometry::kMaxCount))
       ->capture_default_str();
-  command.add_option("--lambda", a.lambda, "Penalty mixing, in [0, 1)")
+  command.add_option("--lambda", a.query.weigh.motion.lambda, "Penalty mixing, in [0, 1)")
       ->check(kBelowOne)
       ->capture_default_str();
-  command.add_option("--epsilon", a.epsilon, "Visibility sampling parameter [m]")
+  command
+      .add_option("--epsilon", a.query.weigh.motion.epsilon, "Visibility sampling parameter [m]")
       ->check(kPositive)
       ->capture_default_str();
-  command.add_option("--fov", x.fov, "Field of view: on or off")
-      ->check(CLI::IsMember({"on", "off"}));
-  command.add_option("--threads", a.threads, "Threads for edge weighting (0: all cores)")
+  add_choice<bool>(command, "--fov", a.query.weigh.motion.field_of_view,
+                   {{"on", true}, {"off", false}}, "Field of view: on or off");
+  command
+      .add_option("--threads", a.query.weigh.threads, "Threads for edge weighting (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
   command.add_flag("--no-cache", a.no_cache, "Neither read nor write the edge weights file");

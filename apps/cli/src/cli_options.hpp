@@ -30,7 +30,6 @@ struct PlanExtras {
   CLI::Option* start_option = nullptr;
   CLI::Option* goal_option = nullptr;
   std::uint32_t start_node = 0, goal_node = 0;
-  std::string fov = "on";
   void apply(PlanArguments& a) const;
 };
 

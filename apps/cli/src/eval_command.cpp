@@ -111,28 +111,23 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     return experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
   };
   // Every output folder is checked before any work: never a dataset, never a folder of the user's.
-  std::vector<std::filesystem::path> inputs, outputs{args.cache};
+  const std::filesystem::path& cache = args.evaluation.cache_dir;
+  std::vector<std::filesystem::path> inputs, outputs{cache};
   for (const auto& x : experiments) {
     inputs.push_back(x.file.parent_path());
     outputs.push_back(out_dir(x));
   }
   check_outputs_distinct(inputs, outputs);
-  if (std::error_code ec; !args.cache.empty() && std::filesystem::exists(args.cache, ec) &&
-                          !std::filesystem::is_directory(args.cache, ec)) {
-    throw InputError(args.cache.string() + ": not a folder (--cache)");
+  if (std::error_code ec; !cache.empty() && std::filesystem::exists(cache, ec) &&
+                          !std::filesystem::is_directory(cache, ec)) {
+    throw InputError(cache.string() + ": not a folder (--cache)");
   }
   for (const auto& x : experiments)
     check_replaceable_folder(out_dir(x), "eval output folder", eval_folder_entries(out_dir(x)));
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& x : experiments) {
-    EvaluationOptions options;
+    EvaluationOptions options = args.evaluation;
     options.out_dir = out_dir(x);
-    options.cache_dir = args.cache;
-    options.quick = args.quick;
-    options.queries = args.queries;
-    options.ground_truth = args.ground_truth;
-    options.pictures = args.pictures;
-    options.threads = args.threads;
     options.cancelled = interrupted;
     if (args.progress) {
       options.progress = [&x, line = internal::ProgressLine(diagnostics)](
@@ -210,21 +205,22 @@ void add_eval_command(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   command->add_option("-o,--out", o->args.out,
                       "Report folder (several datasets: their parent; default out/NAME)");
-  command->add_option("--cache", o->args.cache, "Roadmap and weights cache (default OUT/cache)");
+  command->add_option("--cache", o->args.evaluation.cache_dir,
+                      "Roadmap and weights cache (default OUT/cache)");
   auto* queries_option =
       command->add_option("--queries", o->queries, "Queries per trial (default: the experiment's)")
           ->check(whole_number(1, geometry::kMaxCount));
-  command->add_flag("--quick", o->args.quick,
+  command->add_flag("--quick", o->args.evaluation.quick,
                     "Small roadmaps and few queries (the experiments' quick settings)");
-  command->add_flag("--ground-truth", o->args.ground_truth,
+  command->add_flag("--ground-truth", o->args.evaluation.ground_truth,
                     "Occluders from the dataset's meshes instead of its scans");
-  command->add_flag("--no-pictures", o->no_pictures, "Skip the PNG pictures");
-  command->add_option("--threads", o->args.threads, "Threads (0: all cores)")
+  command->add_flag("--no-pictures", o->no_pictures, "Skip the pictures (SVG plots, PNG frames)");
+  command->add_option("--threads", o->args.evaluation.threads, "Threads (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command->add_flag("--json", o->args.json, "Print a JSON summary");
   commands.push_back({command, [o, queries_option](std::ostream& out, std::ostream& diagnostics) {
-                        if (*queries_option) o->args.queries = o->queries;
-                        o->args.pictures = !o->no_pictures;
+                        if (*queries_option) o->args.evaluation.queries = o->queries;
+                        o->args.evaluation.pictures = !o->no_pictures;
                         o->args.progress = progress_wanted();
                         return run_eval(o->args, out, diagnostics);
                       }});

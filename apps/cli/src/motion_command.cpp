@@ -12,6 +12,7 @@
 #include "command_registry.hpp"
 #include "command_support.hpp"
 #include "option_checks.hpp"
+#include "plan_support.hpp"
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
@@ -40,17 +41,8 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
   const std::vector<geometry::Occluder> occluders = occluder_meshes(args.meshes, diagnostics);
   const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
-  planning::MotionVisibilityOptions options;
-  options.evaluator = args.evaluator == "dense"
-                          ? planning::MotionVisibilityOptions::Evaluator::dense
-                          : planning::MotionVisibilityOptions::Evaluator::adaptive;
-  options.bound = args.bound == "worst" ? planning::MotionVisibilityOptions::Bound::worst_case
-                                        : planning::MotionVisibilityOptions::Bound::pose_aware;
-  options.field_of_view = args.field_of_view;
-  options.epsilon = args.epsilon;
-  options.lambda = args.lambda;
-  const auto mv =
-      planning::evaluate_motion(robot.model, {&boundary, &oracle, 0, target}, qa, qb, options);
+  const auto mv = planning::evaluate_motion(robot.model, {&boundary, &oracle, 0, target}, qa, qb,
+                                            args.visibility);
   auto kind = [](planning::VisibilityCrossing::Kind k) {
     return k == planning::VisibilityCrossing::Kind::occlusion ? "occlusion" : "field_of_view";
   };
@@ -96,7 +88,6 @@ namespace internal {
 
 void add_motion_command(CLI::App& app, Commands& commands) {
   auto motion_args = std::make_shared<MotionArguments>();
-  auto fov = std::make_shared<std::string>("on");
   auto* command =
       app.add_subcommand("motion", "Where one motion loses sight of the target, and its penalties");
   add_robot_files(*command, motion_args->robot);
@@ -105,26 +96,25 @@ void add_motion_command(CLI::App& app, Commands& commands) {
   command->add_option("--target", motion_args->target, "Target X,Y,Z [m]")->required();
   command->add_option("--from", motion_args->from, "Start configuration Q1,Q2,...")->required();
   command->add_option("--to", motion_args->to, "End configuration Q1,Q2,...")->required();
-  command->add_option("--fov", *fov, "Field of view segmentation: on or off")
-      ->check(CLI::IsMember({"on", "off"}));
-  command
-      ->add_option("--evaluator", motion_args->evaluator,
-                   "adaptive (bisection) or dense (ray casts)")
-      ->check(CLI::IsMember({"adaptive", "dense"}))
-      ->capture_default_str();
-  command->add_option("--bound", motion_args->bound, "Displacement bound: pose or worst")
-      ->check(CLI::IsMember({"pose", "worst"}))
-      ->capture_default_str();
-  command->add_option("--epsilon", motion_args->epsilon, "Sampling parameter [m]")
+  using Options = planning::MotionVisibilityOptions;
+  Options& visibility = motion_args->visibility;
+  add_choice<bool>(*command, "--fov", visibility.field_of_view, {{"on", true}, {"off", false}},
+                   "Field of view segmentation: on or off");
+  add_choice(*command, "--evaluator", visibility.evaluator,
+             {{"adaptive", Options::Evaluator::adaptive}, {"dense", Options::Evaluator::dense}},
+             "adaptive (bisection) or dense (ray casts)");
+  add_choice(*command, "--bound", visibility.bound,
+             {{"pose", Options::Bound::pose_aware}, {"worst", Options::Bound::worst_case}},
+             "Displacement bound: pose or worst");
+  command->add_option("--epsilon", visibility.epsilon, "Sampling parameter [m]")
       ->check(kPositive)
       ->capture_default_str();
-  command->add_option("--lambda", motion_args->lambda, "Penalty mixing, in [0, 1)")
+  command->add_option("--lambda", visibility.lambda, "Penalty mixing, in [0, 1)")
       ->check(kBelowOne)
       ->capture_default_str();
   command->add_flag("--json", motion_args->json, "Print JSON");
 
-  commands.push_back({command, [motion_args, fov](std::ostream& out, std::ostream& diagnostics) {
-                        motion_args->field_of_view = *fov == "on";
+  commands.push_back({command, [motion_args](std::ostream& out, std::ostream& diagnostics) {
                         return run_motion(*motion_args, out, diagnostics);
                       }});
 }

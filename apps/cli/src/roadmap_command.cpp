@@ -12,6 +12,7 @@
 #include "command_registry.hpp"
 #include "command_support.hpp"
 #include "option_checks.hpp"
+#include "plan_support.hpp"
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
@@ -68,40 +69,27 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
   internal::check_file_outputs(inputs, {args.out});
   planning::Environment env = environment_of(args.environment, args.scene);
   if (args.unknown_occupied) treat_unknown_as_occupied(env);
-  if (args.nodes == 0) throw InputError("--nodes must be at least 1");
-  if (args.k == 0) throw InputError("--k must be at least 1");
-  if (args.k >= args.nodes) {
-    throw InputError("--k " + std::to_string(args.k) + " must be less than --nodes " +
-                     std::to_string(args.nodes));
+  planning::RoadmapBuildOptions options = args.build;
+  const auto& p = options.parameters;
+  if (p.nodes == 0) throw InputError("--nodes must be at least 1");
+  if (p.k == 0) throw InputError("--k must be at least 1");
+  if (p.k >= p.nodes) {
+    throw InputError("--k " + std::to_string(p.k) + " must be less than --nodes " +
+                     std::to_string(p.nodes));
   }
-  planning::RoadmapBuildOptions options;
-  options.parameters.nodes = args.nodes;
-  options.parameters.k = args.k;
-  options.parameters.metric = planning::parse_neighbour_metric(args.neighbours);
-  options.parameters.orientation_weight = args.orientation_weight;
-  options.parameters.seed = args.seed;
-  options.threads = args.threads;
   for (const auto& q : args.required)
     options.required.push_back(configuration(robot.model, q, "--require"));
 
   planning::NodeScreen screen;
-  std::optional<geometry::OcclusionBoundary> boundary;
-  if (args.screen != "none") {
-    if (args.target.empty()) throw InputError("--screen " + args.screen + " needs --target X,Y,Z");
+  if (args.screen != planning::ScreenKind::none) {
+    const std::string kind(planning::to_string(args.screen));
+    if (args.target.empty()) throw InputError("--screen " + kind + " needs --target X,Y,Z");
     const Eigen::Vector3d target = parse_point(args.target, "--target");
     std::ostringstream what;
-    what << args.screen << " of target (" << target.x() << ", " << target.y() << ", " << target.z()
-         << ")";
+    what << kind << " of target (" << target.x() << ", " << target.y() << ", " << target.z() << ")";
     options.parameters.screen = what.str();
-    if (args.screen == "fov") {
-      screen = planning::target_in_view(robot.model, target);
-    } else if (args.screen == "visible") {
-      boundary.emplace(env.meshes, std::vector<Eigen::Vector3d>{target},
-                       geometry::OcclusionBoundary::Options{.cancelled = interrupted});
-      screen = planning::target_seen(robot.model, *boundary, 0);
-    } else {
-      throw InputError("--screen '" + args.screen + "': expected fov, visible or none");
-    }
+    screen = planning::node_screen(args.screen, robot.model, env.meshes, target,
+                                   {.cancelled = interrupted});
   }
   options.progress = [show = args.progress, line = internal::ProgressLine(diagnostics)](
                          std::string_view stage, std::size_t done, std::size_t total) mutable {
@@ -167,39 +155,45 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   auto* roadmap = app.add_subcommand("roadmap", "Build or inspect a probabilistic roadmap");
   roadmap->require_subcommand(1);
   auto build_args = std::make_shared<RoadmapBuildArguments>();
-  auto build_unknown = std::make_shared<std::string>("free");
   auto* build = roadmap->add_subcommand("build", "Sample, connect and save a roadmap");
   add_robot_files(*build, build_args->robot);
   build->add_option("--env", build_args->environment,
                     "Obstacle mesh or OctoMap octree (.bt); repeat for several");
   build->add_option("--scene", build_args->scene,
                     "Scene folder (sightline scene build): its objects and octree are obstacles");
-  build->add_option("--unknown", *build_unknown, "The octree's unknown space: free or occupied")
-      ->check(CLI::IsMember({"free", "occupied"}));
-  build->add_option("--nodes", build_args->nodes, "Number of nodes")
+  add_choice<bool>(*build, "--unknown", build_args->unknown_occupied,
+                   {{"free", false}, {"occupied", true}},
+                   "The octree's unknown space: free or occupied");
+  auto& parameters = build_args->build.parameters;
+  build->add_option("--nodes", parameters.nodes, "Number of nodes")
       ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
-  build->add_option("--k", build_args->k, "Neighbours per node")
+  build->add_option("--k", parameters.k, "Neighbours per node")
       ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
-  build->add_option("--neighbours", build_args->neighbours, "Neighbour metric: task, pose or joint")
-      ->check(CLI::IsMember({"task", "pose", "joint"}))
-      ->capture_default_str();
+  add_choice(*build, "--neighbours", parameters.metric,
+             {{"task", planning::NeighbourMetric::task_space},
+              {"pose", planning::NeighbourMetric::sensor_pose},
+              {"joint", planning::NeighbourMetric::joint_space}},
+             "Neighbour metric: task, pose or joint");
   build
-      ->add_option("--orientation-weight", build_args->orientation_weight,
+      ->add_option("--orientation-weight", parameters.orientation_weight,
                    "Pose metric weight [m/rad]")
       ->check(kNonNegative)
       ->capture_default_str();
-  build->add_option("--screen", build_args->screen, "Node screen: fov, visible or none")
-      ->check(CLI::IsMember({"fov", "visible", "none"}))
-      ->capture_default_str();
+  add_choice(*build, "--screen", build_args->screen,
+             {{"fov", planning::ScreenKind::field_of_view},
+              {"visible", planning::ScreenKind::visible},
+              {"none", planning::ScreenKind::none}},
+             "Node screen: fov, visible or none");
   build->add_option("--target", build_args->target, "Target X,Y,Z for the screen [m]");
   build->add_option("--require", build_args->required,
                     "A node to add first, Q1,Q2,...; repeat for several");
-  build->add_option("--seed", build_args->seed, "Random seed")
+  build->add_option("--seed", parameters.seed, "Random seed")
       ->check(whole_number(0, kMaxSeed))
       ->capture_default_str();
-  build->add_option("--threads", build_args->threads, "Threads for edge checks (0: all cores)")
+  build
+      ->add_option("--threads", build_args->build.threads, "Threads for edge checks (0: all cores)")
       ->check(whole_number(0, kMaxThreads))
       ->capture_default_str();
   build->add_option("-o,--out", build_args->out, "Roadmap file to write")->required();
@@ -210,12 +204,10 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   info->add_option("file", info_args->file, "Roadmap file")->required();
   info->add_flag("--json", info_args->json, "Print JSON");
 
-  commands.push_back(
-      {build, [build_args, build_unknown](std::ostream& out, std::ostream& diagnostics) {
-         build_args->unknown_occupied = *build_unknown == "occupied";
-         build_args->progress = progress_wanted();
-         return run_roadmap_build(*build_args, out, diagnostics);
-       }});
+  commands.push_back({build, [build_args](std::ostream& out, std::ostream& diagnostics) {
+                        build_args->progress = progress_wanted();
+                        return run_roadmap_build(*build_args, out, diagnostics);
+                      }});
   commands.push_back({info, [info_args](std::ostream& out, std::ostream&) {
                         return run_roadmap_info(*info_args, out);
                       }});

@@ -1,22 +1,14 @@
-// `sightline scene build`, `scene update` and `scan simulate`: scans to scene folders, scene
-// updates with a change list, and simulated depth scans.
+// `sightline scene build` and `scene update`: scans to scene folders, and scene updates with a
+// change list.
 #include <octomap/OcTree.h>
 #include <yaml-cpp/yaml.h>
 
-#include <chrono>
-#include <cmath>
-#include <fstream>
 #include <iomanip>
-#include <iostream>
-#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
-#include <set>
-#include <sstream>
 
 #include "command_registry.hpp"
-#include "option_checks.hpp"
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
@@ -25,19 +17,16 @@
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
-#include "sightline/geometry/mesh_io.hpp"
 #include "sightline/perception/scan.hpp"
 #include "sightline/perception/scene_build.hpp"
 #include "sightline/perception/scene_change.hpp"
-#include "sightline/perception/simulator.hpp"
+#include "sightline/perception/scene_update.hpp"
 
 namespace sightline::apps {
 namespace {
 
 namespace fs = std::filesystem;
 using perception::SceneBuildOptions;
-
-constexpr double kMaxScanPixels = 1e8;  // POINTS a PCD file may hold (pcd_io.cpp)
 
 nlohmann::json to_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
@@ -46,7 +35,7 @@ nlohmann::json to_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()};
 std::vector<perception::Scan> load_scans(const std::vector<std::string>& arguments) {
   std::vector<perception::Scan> scans;
   for (const auto& a : arguments) {
-    const auto arg = perception::parse_scan_argument(a);
+    const auto arg = parse_scan_argument(a, "--scan");
     throw_if_interrupted();
     scans.push_back(perception::load_pcd(arg.file, arg.X_WS));
   }
@@ -72,6 +61,55 @@ SceneFolder to_folder(const perception::BuiltScene& built,
   folder.provenance.parameters["build_options"] = build_options_yaml(options);
   folder.provenance.parameters["created_by"] = "sightline scene build";
   return folder;
+}
+
+// The updated scene as a folder: its objects and methods, the old targets, the new scans.
+SceneFolder to_folder(perception::UpdatedScene& updated, const std::vector<perception::Scan>& scans,
+                      const SceneBuildOptions& options, const SceneFolder& old,
+                      const fs::path& old_dir) {
+  SceneFolder folder;
+  folder.occluders = std::move(updated.occluders);
+  folder.obstacles = std::move(updated.obstacles);
+  folder.provenance.methods = std::move(updated.methods);
+  folder.targets_W = old.targets_W;
+  for (const auto& s : scans) folder.provenance.scans.push_back({fs::absolute(s.source), s.X_WS});
+  folder.provenance.parameters["build_options"] = build_options_yaml(options);
+  folder.provenance.parameters["created_by"] = "sightline scene update";
+  folder.provenance.parameters["updated_from"] = fs::absolute(old_dir).string();
+  return folder;
+}
+
+perception::SceneBefore scene_before(const SceneFolder& folder, const octomap::OcTree* octree) {
+  return {folder.occluders, folder.provenance.methods, octree};
+}
+
+// The change list `sightline replan` reads (YAML).
+std::string change_list_text(const perception::UpdatedScene& updated, const fs::path& scene) {
+  const auto& change = updated.change;
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "sightline-changes 1";
+  e << YAML::Key << "scene" << YAML::Value << fs::absolute(scene).string();
+  e << YAML::Key << "occluders" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "added" << YAML::Value << YAML::Flow << updated.added_ids;
+  e << YAML::Key << "moved" << YAML::Value << YAML::BeginSeq;
+  for (const auto& m : change.moved) {
+    e << YAML::BeginMap << YAML::Key << "id" << YAML::Value << m.id << YAML::Key << "displacement"
+      << YAML::Value << YAML::Flow
+      << std::vector<double>{m.displacement_W.x(), m.displacement_W.y(), m.displacement_W.z()}
+      << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::Key << "removed" << YAML::Value << YAML::Flow << change.removed;
+  e << YAML::Key << "unchanged" << YAML::Value << YAML::Flow << change.unchanged << YAML::EndMap;
+  e << YAML::Key << "obstacle_regions" << YAML::Value << YAML::BeginSeq;
+  for (const auto& b : change.changed_regions_W) {
+    e << YAML::BeginMap << YAML::Key << "min" << YAML::Value << YAML::Flow
+      << std::vector<double>{b.min().x(), b.min().y(), b.min().z()} << YAML::Key << "max"
+      << YAML::Value << YAML::Flow << std::vector<double>{b.max().x(), b.max().y(), b.max().z()}
+      << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
 }
 
 nlohmann::json report_json(const perception::BuiltScene& built) {
@@ -122,6 +160,42 @@ void print_report(std::ostream& out, const perception::BuiltScene& built, double
   out << std::defaultfloat << '\n';
 }
 
+nlohmann::json update_json(const perception::UpdatedScene& updated) {
+  const auto& change = updated.change;
+  nlohmann::json moved = nlohmann::json::array();
+  for (const auto& m : change.moved)
+    moved.push_back({{"id", m.id}, {"displacement", to_json(m.displacement_W)}});
+  nlohmann::json regions = nlohmann::json::array();
+  for (const auto& b : change.changed_regions_W) {
+    regions.push_back({{"min", to_json(b.min())}, {"max", to_json(b.max())}});
+  }
+  return {{"added", updated.added_ids},
+          {"moved", moved},
+          {"removed", change.removed},
+          {"unchanged", change.unchanged},
+          {"octree_regions", regions},
+          {"changed_voxels", change.changed_voxels},
+          {"report", report_json(updated.rebuilt)}};
+}
+
+void print_update(std::ostream& out, const perception::UpdatedScene& updated) {
+  const auto& change = updated.change;
+  auto list = [&](const char* what, const std::vector<std::string>& ids) {
+    out << what << ':';
+    for (const auto& id : ids) out << ' ' << id;
+    out << '\n';
+  };
+  list("added", updated.added_ids);
+  std::vector<std::string> moved_ids;
+  for (const auto& m : change.moved)
+    moved_ids.push_back(m.id + " (" + std::to_string(m.displacement_W.norm()) + " m)");
+  list("moved", moved_ids);
+  list("removed", change.removed);
+  list("unchanged", change.unchanged);
+  out << "octree regions changed: " << change.changed_regions_W.size() << " ("
+      << change.changed_voxels << " voxels)\n";
+}
+
 struct PreparedBuild {
   BuildConfig config;
   std::vector<perception::Scan> scans;
@@ -150,6 +224,21 @@ PreparedBuild prepare(const std::vector<std::string>& scan_args,
   for (const auto& t : target_args) p.config.targets.push_back(parse_point(t, "--target"));
   p.scans = load_scans(all);
   return p;
+}
+
+// The build options of an update: --config, else those the scene was built with (without the
+// scans they listed), else the defaults.
+BuildConfig update_config(const SceneUpdateArguments& args, const SceneFolder& old) {
+  BuildConfig config;
+  if (args.config) {
+    config = read_build_config(*args.config);
+  } else if (const auto it = old.provenance.parameters.find("build_options");
+             it != old.provenance.parameters.end()) {
+    config = read_embedded_build_config(it->second, args.scene / "scene.yaml",
+                                        "provenance.parameters.build_options");
+    config.scans.clear();
+  }
+  return config;
 }
 
 }  // namespace
@@ -181,15 +270,7 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out,
   const SceneFolder old = read_scene_folder(args.scene);
   const std::unique_ptr<octomap::OcTree> before =
       old.octree.empty() ? nullptr : read_octree(old.octree);
-  BuildConfig config;
-  if (args.config) {
-    config = read_build_config(*args.config);
-  } else if (const auto it = old.provenance.parameters.find("build_options");
-             it != old.provenance.parameters.end()) {
-    config = read_embedded_build_config(it->second, args.scene / "scene.yaml",
-                                        "provenance.parameters.build_options");
-    config.scans.clear();
-  }
+  BuildConfig config = update_config(args, old);
   std::vector<std::string> scan_args = config.scans;
   scan_args.insert(scan_args.end(), args.scans.begin(), args.scans.end());
   if (scan_args.empty()) throw InputError("no new scan given (--scan FILE[@POSE])");
@@ -200,199 +281,28 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out,
                 {args.changes.value_or(fs::path())});
   if (args.changes) check_outputs_distinct({args.scene}, {*args.changes});
   config.options.cancelled = interrupted;
-  const auto built =
-      perception::build_scene(scans, config.options, progress_printer(diagnostics, args.progress));
 
-  std::vector<geometry::Occluder> fresh;
-  std::vector<std::size_t> fresh_index;
-  for (std::size_t k = 0; k < built.objects.size(); ++k) {
-    if (!built.objects[k].occludes) continue;
-    fresh.push_back(built.objects[k].occluder);
-    fresh_index.push_back(k);
-  }
-  auto change = perception::compare_objects(old.occluders, fresh);
-  if (before) perception::compare_octrees(*before, *built.octree, {}, change);
-
-  // The updated scene: unchanged objects keep mesh and id, moved ones keep the id with the new
-  // mesh, added ones get fresh ids.
-  SceneFolder updated = to_folder(built, scans, config.options, old.targets_W);
-  updated.occluders.clear();
-  updated.provenance.methods.clear();
-  std::set<std::string> used;
-  for (const auto& o : old.occluders) used.insert(o.id);
-  for (const auto& o : updated.obstacles) used.insert(o.id);
-  auto method_of = [&](std::size_t fresh_k) { return built.objects[fresh_index[fresh_k]].method; };
-  for (std::size_t u = 0; u < change.unchanged.size(); ++u) {
-    for (const auto& o : old.occluders) {
-      if (o.id == change.unchanged[u]) updated.occluders.push_back(o);
-    }
-    const auto m = old.provenance.methods.find(change.unchanged[u]);
-    if (m != old.provenance.methods.end())
-      updated.provenance.methods[change.unchanged[u]] = m->second;
-  }
-  for (const auto& m : change.moved) {
-    updated.occluders.push_back({m.id, fresh[m.new_index].mesh});
-    updated.provenance.methods[m.id] = method_of(m.new_index);
-  }
-  std::vector<std::string> added_ids;
-  std::size_t next = 0;
-  for (const std::size_t a : change.added) {
-    std::string id;
-    do id = config.options.id_prefix + std::to_string(next++);
-    while (used.contains(id));
-    used.insert(id);
-    added_ids.push_back(id);
-    updated.occluders.push_back({id, fresh[a].mesh});
-    updated.provenance.methods[id] = method_of(a);
-  }
-  for (const auto& o : built.objects) {
-    if (!o.occludes) updated.provenance.methods[o.occluder.id] = o.method;
-  }
-  updated.provenance.parameters["created_by"] = "sightline scene update";
-  updated.provenance.parameters["updated_from"] = fs::absolute(args.scene).string();
+  auto updated = perception::update_scene(scene_before(old, before.get()), scans,
+                                          {.build = config.options, .change = {}},
+                                          progress_printer(diagnostics, args.progress));
 
   // The change list and the scene folder are committed together: a failure leaves neither.
-  YAML::Emitter e;
-  e << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "sightline-changes 1";
-  e << YAML::Key << "scene" << YAML::Value << fs::absolute(out_dir).string();
-  e << YAML::Key << "occluders" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "added" << YAML::Value << YAML::Flow << added_ids;
-  e << YAML::Key << "moved" << YAML::Value << YAML::BeginSeq;
-  for (const auto& m : change.moved) {
-    e << YAML::BeginMap << YAML::Key << "id" << YAML::Value << m.id << YAML::Key << "displacement"
-      << YAML::Value << YAML::Flow
-      << std::vector<double>{m.displacement_W.x(), m.displacement_W.y(), m.displacement_W.z()}
-      << YAML::EndMap;
-  }
-  e << YAML::EndSeq;
-  e << YAML::Key << "removed" << YAML::Value << YAML::Flow << change.removed;
-  e << YAML::Key << "unchanged" << YAML::Value << YAML::Flow << change.unchanged << YAML::EndMap;
-  e << YAML::Key << "obstacle_regions" << YAML::Value << YAML::BeginSeq;
-  for (const auto& b : change.changed_regions_W) {
-    e << YAML::BeginMap << YAML::Key << "min" << YAML::Value << YAML::Flow
-      << std::vector<double>{b.min().x(), b.min().y(), b.min().z()} << YAML::Key << "max"
-      << YAML::Value << YAML::Flow << std::vector<double>{b.max().x(), b.max().y(), b.max().z()}
-      << YAML::EndMap;
-  }
-  e << YAML::EndSeq << YAML::EndMap;
-  const std::string changes_text = std::string(e.c_str()) + "\n";
+  const std::string changes_text = change_list_text(updated, out_dir);
+  const auto octree = updated.rebuilt.octree;
   OutputTransaction outputs;
   if (args.changes) outputs.write(*args.changes, [&](std::ostream& s) { s << changes_text; });
-  stage_scene_folder(outputs, out_dir, updated, built.octree.get());
+  stage_scene_folder(outputs, out_dir, to_folder(updated, scans, config.options, old, args.scene),
+                     octree.get());
   throw_if_interrupted();  // before the folder is replaced
   outputs.commit();
 
   if (args.json) {
-    nlohmann::json moved = nlohmann::json::array();
-    for (const auto& m : change.moved)
-      moved.push_back({{"id", m.id}, {"displacement", to_json(m.displacement_W)}});
-    nlohmann::json regions = nlohmann::json::array();
-    for (const auto& b : change.changed_regions_W) {
-      regions.push_back({{"min", to_json(b.min())}, {"max", to_json(b.max())}});
-    }
-    out << nlohmann::json{{"added", added_ids},          {"moved", moved},
-                          {"removed", change.removed},   {"unchanged", change.unchanged},
-                          {"octree_regions", regions},   {"changed_voxels", change.changed_voxels},
-                          {"report", report_json(built)}}
-               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+    out << update_json(updated).dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
         << '\n';
   } else {
-    auto list = [&](const char* what, const std::vector<std::string>& ids) {
-      out << what << ':';
-      for (const auto& id : ids) out << ' ' << id;
-      out << '\n';
-    };
-    list("added", added_ids);
-    std::vector<std::string> moved_ids;
-    for (const auto& m : change.moved)
-      moved_ids.push_back(m.id + " (" + std::to_string(m.displacement_W.norm()) + " m)");
-    list("moved", moved_ids);
-    list("removed", change.removed);
-    list("unchanged", change.unchanged);
-    out << "octree regions changed: " << change.changed_regions_W.size() << " ("
-        << change.changed_voxels << " voxels)\n";
+    print_update(out, updated);
     out << "wrote " << out_dir.string() << (args.changes ? " and " + args.changes->string() : "")
         << '\n';
-  }
-  return 0;
-}
-
-int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
-                      std::ostream& /*diagnostics*/) {
-  if (args.out.empty()) throw InputError("no output file given (-o FILE.pcd)");
-  check_outputs_distinct(args.scene, {args.out});
-  check_file_output(args.out);
-  // PCL throws an untyped exception for a file it cannot create; name the problem first.
-  if (const fs::path folder = args.out.parent_path(); !folder.empty()) {
-    std::error_code ec;
-    if (!fs::is_directory(folder, ec))
-      throw FileError(args.out.string() + ": cannot open for writing (no folder " +
-                      folder.string() + ")");
-  }
-  std::vector<geometry::TriangleMesh> scene;
-  for (const auto& p : args.scene) {
-    std::error_code ec;
-    if (fs::is_directory(p, ec)) {
-      const auto folder = read_scene_folder(p);
-      for (const auto* list : {&folder.occluders, &folder.obstacles}) {
-        for (const auto& o : *list) scene.push_back(o.mesh);
-      }
-    } else {
-      scene.push_back(geometry::read_mesh(p).mesh);
-    }
-  }
-  if (scene.empty()) throw InputError("no scene given (--scene MESH_OR_SCENE_DIR)");
-  perception::DepthCamera camera;
-  const Eigen::VectorXd k = parse_vector(args.intrinsics, "--intrinsics");
-  if (k.size() != 6)
-    throw InputError("--intrinsics: '" + args.intrinsics + "' needs fx,fy,cx,cy,WIDTH,HEIGHT");
-  camera.fx = k[0];
-  camera.fy = k[1];
-  camera.cx = k[2];
-  camera.cy = k[3];
-  if (k[4] < 1 || k[5] < 1 || k[4] != std::floor(k[4]) || k[5] != std::floor(k[5])) {
-    throw InputError("--intrinsics: WIDTH and HEIGHT must be positive integers");
-  }
-  // The simulator's and the PCD reader's limit, checked here to name the option.
-  if (k[4] * k[5] > kMaxScanPixels) {
-    throw InputError("--intrinsics: WIDTH * HEIGHT = " + std::to_string(std::llround(k[4])) +
-                     " * " + std::to_string(std::llround(k[5])) + " is above the limit of " +
-                     "100000000 pixels");
-  }
-  camera.width = static_cast<std::size_t>(k[4]);
-  camera.height = static_cast<std::size_t>(k[5]);
-  if (!args.range.empty()) {
-    const Eigen::VectorXd r = parse_vector(args.range, "--range");
-    if (r.size() != 2) throw InputError("--range: '" + args.range + "' needs MIN,MAX");
-    camera.min_range = r[0];
-    camera.max_range = r[1];
-  }
-  camera.noise_sigma = args.noise;
-  camera.noise_quadratic = args.noise_quadratic;
-  camera.dropout = args.dropout;
-  camera.seed = args.seed;
-  const auto X_WC = perception::parse_pose(args.camera, "--camera");
-  auto scan = perception::simulate_scan(scene, camera, X_WC);
-  // A scan without a return is no use, and load_pcd refuses it.
-  if (scan.finite_points() == 0) {
-    throw InputError("--camera '" + args.camera +
-                     "': no ray of the camera hits the scene; nothing written");
-  }
-  const auto format = args.format == "ascii" ? perception::PcdFormat::ascii
-                      : args.format == "binary_compressed"
-                          ? perception::PcdFormat::binary_compressed
-                          : perception::PcdFormat::binary;
-  perception::save_pcd(args.out, scan, format);
-  if (args.json) {
-    out << nlohmann::json{{"file", args.out.string()},
-                          {"width", scan.width},
-                          {"height", scan.height},
-                          {"returns", scan.finite_points()}}
-               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
-        << '\n';
-  } else {
-    out << "wrote " << args.out.string() << ": " << scan.width << " x " << scan.height << ", "
-        << scan.finite_points() << " returns\n";
   }
   return 0;
 }
@@ -445,40 +355,6 @@ void add_scene_command(CLI::App& app, Commands& commands) {
                         if (!o->update_changes.empty()) args.changes = o->update_changes;
                         args.progress = progress_wanted();
                         return run_scene_update(args, out, diagnostics);
-                      }});
-}
-
-void add_scan_command(CLI::App& app, Commands& commands) {
-  auto a = std::make_shared<ScanSimulateArguments>();
-  auto* scan = app.add_subcommand("scan", "Depth scans");
-  scan->require_subcommand(1);
-  auto* simulate = scan->add_subcommand(
-      "simulate", "Simulate a depth-camera scan of a mesh scene (organized PCD)");
-  simulate->add_option("--scene,--mesh", a->scene, "Mesh file or scene folder; repeat for several")
-      ->required();
-  simulate
-      ->add_option("--camera", a->camera,
-                   "Camera pose x,y,z,qw,qx,qy,qz or x,y,z,roll,pitch,yaw (optical frame: z "
-                   "forward, y down)")
-      ->required();
-  simulate->add_option("--intrinsics", a->intrinsics, "fx,fy,cx,cy,WIDTH,HEIGHT [pixels]")
-      ->required();
-  simulate->add_option("--range", a->range, "MIN,MAX depth [m] (default 0.1,6)");
-  simulate->add_option("--noise", a->noise, "Depth noise sigma [m]")->check(internal::kNonNegative);
-  simulate->add_option("--noise-quadratic", a->noise_quadratic, "Extra sigma per depth^2 [1/m]")
-      ->check(internal::kNonNegative);
-  simulate->add_option("--dropout", a->dropout, "Probability of a missing return")
-      ->check(internal::kProbability);
-  simulate->add_option("--seed", a->seed, "Random seed")
-      ->check(internal::whole_number(0, internal::kMaxSeed))
-      ->capture_default_str();
-  simulate->add_option("--format", a->format, "ascii, binary or binary_compressed")
-      ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
-      ->capture_default_str();
-  simulate->add_option("-o,--out", a->out, "PCD file to write")->required();
-  simulate->add_flag("--json", a->json, "Print JSON");
-  commands.push_back({simulate, [a](std::ostream& out, std::ostream& diagnostics) {
-                        return run_scan_simulate(*a, out, diagnostics);
                       }});
 }
 

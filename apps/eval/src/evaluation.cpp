@@ -107,25 +107,28 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(
 }
 
 PathRecord record(const planning::PlannedPath& p, double seconds) {
-  return {std::string(planning::to_string(p.status)),
-          p.nodes,
-          p.w_occ,
-          p.w_dist,
-          p.psi,
-          p.iterations,
-          p.evaluated_edges,
-          seconds};
+  return {p.status, p.nodes, p.w_occ, p.w_dist, p.psi, p.iterations, p.evaluated_edges, seconds};
 }
 
 void summarise_trial(TrialResult& t) {
   std::vector<double> aware_penalty, shortest_penalty, aware_length, shortest_length, iterations,
       seconds;
   for (const auto& q : t.queries) {
-    if (q.aware.status == "success") ++t.success;
-    if (q.aware.status == "iteration_limit") ++t.iteration_limit;
-    if (q.aware.status == "no_candidates") ++t.no_candidates;
-    if (q.aware.status == "no_path") ++t.no_path;
-    if (q.aware.status != "success") continue;  // the thesis tests the successful queries
+    switch (q.aware.status) {
+      case planning::PlanStatus::success:
+        ++t.success;
+        break;
+      case planning::PlanStatus::iteration_limit:
+        ++t.iteration_limit;
+        break;
+      case planning::PlanStatus::no_candidates:
+        ++t.no_candidates;
+        break;
+      case planning::PlanStatus::no_path:
+        ++t.no_path;
+        break;
+    }
+    if (q.aware.status != planning::PlanStatus::success) continue;  // the thesis tests these
     aware_penalty.push_back(q.aware.w_occ);
     shortest_penalty.push_back(q.shortest.w_occ);
     aware_length.push_back(q.aware.w_dist);
@@ -190,15 +193,9 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     progress("roadmap " + std::string(stage), done, total);
   };
   build.cancelled = options.cancelled;
-  planning::NodeScreen screen;
-  std::optional<geometry::OcclusionBoundary> screen_boundary;
-  if (x.roadmap.screen == "fov") {
-    screen = planning::target_in_view(robot.model, x.target_W);
-  } else if (x.roadmap.screen == "visible") {
-    screen_boundary.emplace(scenes.front().occluders, std::vector<Eigen::Vector3d>{x.target_W},
-                            geometry::OcclusionBoundary::Options{.cancelled = options.cancelled});
-    screen = planning::target_seen(robot.model, *screen_boundary, 0);
-  }
+  const planning::NodeScreen screen =
+      planning::node_screen(planning::parse_screen_kind(x.roadmap.screen), robot.model,
+                            scenes.front().occluders, x.target_W, {.cancelled = options.cancelled});
   build.parameters.screen = x.roadmap.screen;
   const std::uint64_t fingerprint = planning::roadmap_fingerprint(robot.model, env);
   const std::filesystem::path cache =

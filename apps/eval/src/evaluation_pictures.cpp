@@ -119,8 +119,8 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in,
                                    {230, 140, 0}, shortest));
     plot.paths.push_back(plot_path("visibility-aware (" + metres(query.aware.w_occ) + " unseen)",
                                    {0, 90, 200}, aware));
-    const auto top = folder / (stem + "_top.png");
-    write_png(top, plot_top_down(plot));
+    const auto top = folder / (stem + "_top.svg");
+    write_svg(top, top_down_svg(plot));
 
     std::vector<std::vector<Image>> rows;
     for (const Sampled* s : {&shortest, &aware}) {

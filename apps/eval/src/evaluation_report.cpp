@@ -133,7 +133,7 @@ void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult
 }
 
 nlohmann::json path_json(const PathRecord& p) {
-  return {{"status", p.status},
+  return {{"status", std::string(planning::to_string(p.status))},
           {"nodes", p.nodes},
           {"w_occ", p.w_occ},
           {"w_dist", p.w_dist},

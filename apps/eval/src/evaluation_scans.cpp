@@ -14,12 +14,7 @@ std::vector<geometry::Occluder> occluders_from_scans(
     throw_if_cancelled(cancelled);
     scans.push_back(perception::load_pcd(f));  // poses from VIEWPOINT
   }
-  perception::SceneBuildOptions build;
-  build.voxel = options.voxel;
-  build.cluster_tolerance = options.cluster_tolerance;
-  build.min_cluster_size = options.min_cluster_size;
-  build.remove_planes = options.remove_planes;
-  build.split_planar_clusters = options.split_planar_clusters;
+  perception::SceneBuildOptions build = options;  // the experiment's perception section
   build.cancelled = cancelled;
   std::vector<geometry::Occluder> occluders;
   for (auto& object : perception::build_scene(scans, build).objects) {

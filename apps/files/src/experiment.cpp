@@ -1,9 +1,13 @@
 #include "sightline/files/experiment.hpp"
 
+#include <algorithm>
 #include <limits>
 
+#include "build_options_yaml.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/limits.hpp"
+#include "yaml_archive.hpp"
 #include "yaml_reader.hpp"
 
 namespace sightline::apps {
@@ -37,181 +41,169 @@ std::string name_problem(const std::string& name) {
   return {};
 }
 
-class ExperimentReader : public internal::YamlReader {
- public:
-  using YamlReader::YamlReader;
+// A check that text is one of `names`.
+auto one_of(std::vector<std::string> names) {
+  return [names = std::move(names)](const std::string& v) -> std::string {
+    if (std::find(names.begin(), names.end(), v) != names.end()) return {};
+    std::string expected;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      expected += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+    return "'" + v + "': expected " + expected;
+  };
+}
 
-  std::vector<SceneMesh> meshes(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() == 0) fail(field, "expected a list of {id, mesh}", &node);
-    std::vector<SceneMesh> out;
-    for (const auto& [item, f] : items(node, field)) {
-      allow_only(item, f, {"id", "mesh"});
-      out.push_back({text(child(item, "id", f + ".id", true), f + ".id"),
-                     file(child(item, "mesh", f + ".mesh", true), f + ".mesh")});
+}  // namespace
+
+namespace internal {
+
+template <>
+struct EnumNames<ExperimentTrial::Endpoints> {
+  static constexpr std::pair<ExperimentTrial::Endpoints, const char*> names[] = {
+      {ExperimentTrial::Endpoints::any, "any"}, {ExperimentTrial::Endpoints::visible, "visible"}};
+};
+template <>
+struct EnumNames<Experiment::Planner> {
+  static constexpr std::pair<Experiment::Planner, const char*> names[] = {
+      {Experiment::Planner::static_planner, "static"},
+      {Experiment::Planner::dynamic_planner, "dynamic"}};
+};
+
+// A mapping of numbers nested one level, flattened into "key" / "parent.key"; "table" is text.
+template <>
+struct Codec<ThesisFigures> {
+  static void read(const YamlReader& r, const YAML::Node& node, const std::string& field,
+                   ThesisFigures& out) {
+    read(r, node, "", field, out);
+  }
+  static void write(YAML::Emitter& e, const WriteContext& c, const ThesisFigures& figures) {
+    e << YAML::BeginMap;
+    if (!figures.table.empty())  // quoted: "6.6" names a table, it is no number
+      e << YAML::Key << "table" << YAML::Value << YAML::DoubleQuoted << figures.table;
+    for (auto it = figures.values.begin(); it != figures.values.end();) {
+      const auto dot = it->first.find('.');
+      if (dot == std::string::npos) {
+        e << YAML::Key << it->first << YAML::Value;
+        write_number(e, c, it->second);
+        ++it;
+        continue;
+      }
+      const std::string parent = it->first.substr(0, dot + 1);
+      e << YAML::Key << parent.substr(0, dot) << YAML::Value << YAML::Flow << YAML::BeginMap;
+      for (; it != figures.values.end() && it->first.rfind(parent, 0) == 0; ++it) {
+        e << YAML::Key << it->first.substr(parent.size()) << YAML::Value;
+        write_number(e, c, it->second);
+      }
+      e << YAML::EndMap;
     }
-    return out;
+    e << YAML::EndMap;
   }
 
-  std::size_t count(const YAML::Node& node, const std::string& field) const {
-    return static_cast<std::size_t>(
-        integer(node, field, 1, static_cast<long long>(geometry::kMaxCount)));
-  }
-
-  // Flattens a mapping of numbers (nested one level) into "key" / "parent.key".
-  void figures(const YAML::Node& node, const std::string& prefix, const std::string& field,
-               ThesisFigures& out) const {
-    if (!node.IsMap()) fail(field, "expected a mapping", &node);
+ private:
+  static void read(const YamlReader& r, const YAML::Node& node, const std::string& prefix,
+                   const std::string& field, ThesisFigures& out) {
+    if (!node.IsMap()) r.fail(field, "expected a mapping", &node);
     for (const auto& entry : node) {
-      const std::string key = text(entry.first, field);
+      const std::string key = r.text(entry.first, field);
       const std::string name = prefix.empty() ? key : prefix + "." + key;
       if (key == "table" && prefix.empty()) {
-        out.table = text(entry.second, field + ".table");
+        out.table = r.text(entry.second, field + ".table");
       } else if (entry.second.IsMap() && prefix.empty()) {
-        figures(entry.second, name, field + "." + key, out);
+        read(r, entry.second, name, field + "." + key, out);
       } else {
-        out.values[name] = finite_number(entry.second, field + "." + key);
+        out.values[name] = r.finite_number(entry.second, field + "." + key);
       }
     }
-  }
-
-  ExperimentTrial trial(const YAML::Node& node, const std::string& field) const {
-    ExperimentTrial t;
-    allow_only(
-        node, field,
-        {"name", "occluders", "scans", "queries", "iterations", "seed", "endpoints", "thesis"});
-    t.name = text(child(node, "name", field + ".name", true), field + ".name");
-    t.occluders =
-        meshes(child(node, "occluders", field + ".occluders", true), field + ".occluders");
-    if (const auto scans = child(node, "scans", field + ".scans", false)) {
-      if (!scans.IsSequence()) fail(field + ".scans", "expected a list of PCD files", &scans);
-      for (const auto& [item, f] : items(scans, field + ".scans")) t.scans.push_back(file(item, f));
-    }
-    if (const auto q = child(node, "queries", field + ".queries", false))
-      t.queries = count(q, field + ".queries");
-    if (const auto it = child(node, "iterations", field + ".iterations", false)) {
-      t.iterations = count(it, field + ".iterations");
-    }
-    if (const auto s = child(node, "seed", field + ".seed", false)) {
-      t.seed = static_cast<std::uint64_t>(
-          integer(s, field + ".seed", 0, std::numeric_limits<long long>::max()));
-    }
-    if (const auto e = child(node, "endpoints", field + ".endpoints", false)) {
-      const std::string v = text(e, field + ".endpoints");
-      if (v == "any") {
-        t.endpoints = ExperimentTrial::Endpoints::any;
-      } else if (v == "visible") {
-        t.endpoints = ExperimentTrial::Endpoints::visible;
-      } else {
-        fail(field + ".endpoints", "'" + v + "': expected any or visible", &e);
-      }
-    }
-    if (const auto th = child(node, "thesis", field + ".thesis", false))
-      figures(th, "", field + ".thesis", t.thesis);
-    return t;
-  }
-
-  Experiment read() const {
-    const YAML::Node root = load("experiment file");
-    allow_only(root, "",
-               {"name", "title", "robot", "target", "obstacles", "roadmap", "visibility", "planner",
-                "trials", "perception", "quick"});
-    Experiment x;
-    x.file = path();
-    const auto name = child(root, "name", "name", true);
-    x.name = text(name, "name");
-    if (const std::string problem = name_problem(x.name); !problem.empty())
-      fail("name", problem, &name);
-    x.title = text(child(root, "title", "title", true), "title");
-    const auto robot = child(root, "robot", "robot", true);
-    allow_only(robot, "robot", {"urdf", "mount"});
-    x.urdf = file(child(robot, "urdf", "robot.urdf", true), "robot.urdf");
-    x.mount = file(child(robot, "mount", "robot.mount", true), "robot.mount");
-    x.target_W = triple(child(root, "target", "target", true), "target");
-    if (const auto o = child(root, "obstacles", "obstacles", false))
-      x.obstacles = meshes(o, "obstacles");
-
-    const auto r = child(root, "roadmap", "roadmap", true);
-    allow_only(r, "roadmap", {"nodes", "k", "neighbours", "screen", "seed"});
-    x.roadmap.nodes = count(child(r, "nodes", "roadmap.nodes", true), "roadmap.nodes");
-    const auto k = child(r, "k", "roadmap.k", true);
-    x.roadmap.k = count(k, "roadmap.k");
-    if (x.roadmap.k >= x.roadmap.nodes) fail("roadmap.k", "must be less than roadmap.nodes", &k);
-    x.roadmap.neighbours =
-        text(child(r, "neighbours", "roadmap.neighbours", true), "roadmap.neighbours");
-    if (x.roadmap.neighbours != "task" && x.roadmap.neighbours != "pose" &&
-        x.roadmap.neighbours != "joint") {
-      fail("roadmap.neighbours", "'" + x.roadmap.neighbours + "': expected task, pose or joint",
-           &r);
-    }
-    x.roadmap.screen = text(child(r, "screen", "roadmap.screen", true), "roadmap.screen");
-    if (x.roadmap.screen != "fov" && x.roadmap.screen != "visible" && x.roadmap.screen != "none") {
-      fail("roadmap.screen", "'" + x.roadmap.screen + "': expected fov, visible or none", &r);
-    }
-    if (const auto s = child(r, "seed", "roadmap.seed", false)) {
-      x.roadmap.seed = static_cast<std::uint64_t>(
-          integer(s, "roadmap.seed", 0, std::numeric_limits<long long>::max()));
-    }
-
-    const auto v = child(root, "visibility", "visibility", true);
-    allow_only(v, "visibility", {"field_of_view", "epsilon", "merge", "lambda"});
-    x.visibility.field_of_view = boolean(
-        child(v, "field_of_view", "visibility.field_of_view", true), "visibility.field_of_view");
-    x.visibility.epsilon =
-        positive(child(v, "epsilon", "visibility.epsilon", true), "visibility.epsilon");
-    x.visibility.merge =
-        non_negative(child(v, "merge", "visibility.merge", true), "visibility.merge");
-    x.visibility.lambda =
-        number(child(v, "lambda", "visibility.lambda", true), "visibility.lambda");
-    if (!(x.visibility.lambda >= 0.0 && x.visibility.lambda < 1.0))
-      fail("visibility.lambda", "must be in [0, 1)", &v);
-
-    const auto p = child(root, "planner", "planner", true);
-    allow_only(p, "planner", {"kind", "psi_max"});
-    const std::string kind = text(child(p, "kind", "planner.kind", true), "planner.kind");
-    if (kind == "static") {
-      x.planner = Experiment::Planner::static_planner;
-    } else if (kind == "dynamic") {
-      x.planner = Experiment::Planner::dynamic_planner;
-      x.psi_max = non_negative(child(p, "psi_max", "planner.psi_max", true), "planner.psi_max");
-    } else {
-      fail("planner.kind", "'" + kind + "': expected static or dynamic", &p);
-    }
-
-    const auto trials = child(root, "trials", "trials", true);
-    if (!trials.IsSequence() || trials.size() == 0)
-      fail("trials", "expected a list of trials", &trials);
-    for (const auto& [item, f] : items(trials, "trials")) x.trials.push_back(trial(item, f));
-
-    if (const auto c = child(root, "perception", "perception", false)) {
-      auto& o = x.perception;
-      allow_only(c, "perception",
-                 {"voxel", "cluster_tolerance", "min_cluster_size", "remove_planes",
-                  "split_planar_clusters"});
-      optional(c, "perception", "voxel", o.voxel, &YamlReader::positive);
-      optional(c, "perception", "cluster_tolerance", o.cluster_tolerance, &YamlReader::positive);
-      if (const auto e = child(c, "min_cluster_size", "perception.min_cluster_size", false)) {
-        o.min_cluster_size = count(e, "perception.min_cluster_size");
-      }
-      optional(c, "perception", "remove_planes", o.remove_planes, &YamlReader::boolean);
-      optional(c, "perception", "split_planar_clusters", o.split_planar_clusters,
-               &YamlReader::boolean);
-    }
-    if (const auto q = child(root, "quick", "quick", false)) {
-      allow_only(q, "quick", {"nodes", "k", "queries"});
-      if (const auto n = child(q, "nodes", "quick.nodes", false))
-        x.quick.nodes = count(n, "quick.nodes");
-      if (const auto n = child(q, "queries", "quick.queries", false))
-        x.quick.queries = count(n, "quick.queries");
-      if (const auto quick_k = child(q, "k", "quick.k", false)) {
-        x.quick.k = count(quick_k, "quick.k");
-        if (x.quick.k >= x.quick.nodes) fail("quick.k", "must be less than quick.nodes", &quick_k);
-      }
-    }
-    return x;
   }
 };
 
-}  // namespace
+// A count of things a run makes (nodes, queries, ...).
+constexpr Range kCount{1, static_cast<long long>(geometry::kMaxCount)};
+constexpr Range kSeed{0, std::numeric_limits<long long>::max()};
+
+template <typename Archive>
+void Serialize(Archive& a, SceneMesh& m) {
+  a.Visit("id", m.id, Required{});
+  a.Visit("mesh", m.mesh, Required{});
+}
+
+template <typename Archive>
+void Serialize(Archive& a, ExperimentTrial& t) {
+  a.Visit("name", t.name, Required{});
+  a.Visit("occluders", t.occluders, Required{}, Form{"expected a list of {id, mesh}", true});
+  a.Visit("scans", t.scans, Form{"expected a list of PCD files"});
+  a.Visit("queries", t.queries, kCount);
+  a.Visit("iterations", t.iterations, kCount);
+  a.Visit("seed", t.seed, kSeed);
+  a.Visit("endpoints", t.endpoints);
+  a.Visit("thesis", t.thesis);
+}
+
+template <typename Archive>
+void Serialize(Archive& a, Experiment& x) {
+  a.Visit("name", x.name, Required{}, &name_problem);
+  a.Visit("title", x.title, Required{});
+  a.Group(
+      "robot",
+      [&](auto& g) {
+        g.Visit("urdf", x.urdf, Required{});
+        g.Visit("mount", x.mount, Required{});
+      },
+      Required{});
+  a.Visit("target", x.target_W, Required{});
+  a.Visit("obstacles", x.obstacles, Form{"expected a list of {id, mesh}", true});
+  a.Group(
+      "roadmap",
+      [&](auto& g) {
+        auto& r = x.roadmap;
+        g.Visit("nodes", r.nodes, Required{}, kCount);
+        g.Visit("k", r.k, Required{}, kCount);
+        g.Check(r.k < r.nodes, "k", "must be less than roadmap.nodes");
+        g.Visit("neighbours", r.neighbours, Required{}, one_of({"task", "pose", "joint"}));
+        g.Visit("screen", r.screen, Required{}, one_of({"fov", "visible", "none"}));
+        g.Visit("seed", r.seed, kSeed);
+      },
+      Required{});
+  a.Group(
+      "visibility",
+      [&](auto& g) {
+        auto& v = x.visibility;
+        g.Visit("field_of_view", v.field_of_view, Required{});
+        g.Visit("epsilon", v.epsilon, Required{}, Positive{});
+        g.Visit("merge", v.merge, Required{}, NonNegative{});
+        g.Visit("lambda", v.lambda, Required{});
+        g.Check(v.lambda >= 0.0 && v.lambda < 1.0, "lambda", "must be in [0, 1)", Where::mapping);
+      },
+      Required{});
+  a.Group(
+      "planner",
+      [&](auto& g) {
+        g.Visit("kind", x.planner, Required{});
+        g.Visit("psi_max", x.psi_max, NonNegative{},
+                Required{x.planner == Experiment::Planner::dynamic_planner});
+      },
+      Required{});
+  a.Visit("trials", x.trials, Required{}, Form{"expected a list of trials", true});
+  a.Group("perception", [&](auto& g) {
+    Serialize(g, x.perception);
+    // The flat keys of the five options experiments could set before (read, not written).
+    auto& o = x.perception;
+    g.Visit("cluster_tolerance", o.cluster_tolerance, Positive{}, ReadOnly{});
+    g.Visit("min_cluster_size", o.min_cluster_size, kCount, ReadOnly{});
+    g.Visit("remove_planes", o.remove_planes, ReadOnly{});
+    g.Visit("split_planar_clusters", o.split_planar_clusters, ReadOnly{});
+  });
+  a.Group("quick", [&](auto& g) {
+    auto& q = x.quick;
+    g.Visit("nodes", q.nodes, kCount);
+    g.Visit("k", q.k, kCount);
+    g.Check(q.k < q.nodes, "k", "must be less than quick.nodes");
+    g.Visit("queries", q.queries, kCount);
+  });
+}
+
+}  // namespace internal
+
+namespace {}  // namespace
 
 std::optional<double> ThesisFigures::get(const std::string& key) const {
   const auto it = values.find(key);
@@ -248,7 +240,23 @@ Experiment read_experiment(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path, ec))
     throw FileError(path.string() + ": no such dataset folder or experiment file");
   const auto file = std::filesystem::is_directory(path, ec) ? path / "experiment.yaml" : path;
-  return ExperimentReader(file).read();
+  const internal::YamlReader reader(file);
+  Experiment x;
+  internal::YamlReadArchive::read_mapping(reader, reader.load("experiment file"), "", x);
+  x.file = file;
+  return x;
+}
+
+std::string experiment_yaml(const Experiment& experiment, const std::filesystem::path& folder) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  internal::YamlWriteArchive(e, {folder, true}).write_mapping(experiment);
+  return std::string(e.c_str()) + "\n";
+}
+
+void write_experiment(const std::filesystem::path& file, const Experiment& experiment) {
+  const std::string text = experiment_yaml(experiment, file.parent_path());
+  write_file_atomically(file, [&](std::ostream& out) { out << text; });
 }
 
 }  // namespace sightline::apps

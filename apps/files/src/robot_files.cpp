@@ -4,80 +4,111 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <ostream>
 
 #include "sightline/files/scene_folder.hpp"
+#include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
-#include "yaml_reader.hpp"
+#include "yaml_archive.hpp"
 
 namespace sightline::apps {
-namespace {
+namespace internal {
 
-class MountReader : public internal::YamlReader {
- public:
-  using YamlReader::YamlReader;
-
-  MountFile read() const {
-    const YAML::Node root = load("mount file");
-    allow_only(root, "",
-               {"base_link", "sensor_link", "camera_origin", "field_of_view", "range",
-                "allowed_collisions", "packages"});
-    MountFile out;
-    auto& m = out.mount;
-    if (const auto base = child(root, "base_link", "base_link", false))
-      m.base_link = text(base, "base_link");
-    m.sensor_link = text(child(root, "sensor_link", "sensor_link", true), "sensor_link");
-    const auto origin = child(root, "camera_origin", "camera_origin", true);
-    allow_only(origin, "camera_origin", {"xyz", "rpy"});
-    const Eigen::Vector3d xyz =
-        triple(child(origin, "xyz", "camera_origin.xyz", true), "camera_origin.xyz");
-    const Eigen::Vector3d rpy =
-        triple(child(origin, "rpy", "camera_origin.rpy", true), "camera_origin.rpy");
-    m.X_LC = Eigen::Isometry3d::Identity();
-    m.X_LC.translation() = xyz;
-    m.X_LC.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                       Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                       Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                          .toRotationMatrix();
-    const auto fov = child(root, "field_of_view", "field_of_view", true);
-    allow_only(fov, "field_of_view", {"horizontal", "vertical"});
-    m.field_of_view.horizontal_fov = number(
-        child(fov, "horizontal", "field_of_view.horizontal", true), "field_of_view.horizontal");
-    m.field_of_view.vertical_fov =
-        number(child(fov, "vertical", "field_of_view.vertical", true), "field_of_view.vertical");
-    if (const auto range = child(root, "range", "range", false)) {
-      allow_only(range, "range", {"near", "far"});
-      optional(range, "range", "near", m.field_of_view.near, &YamlReader::number);
-      optional(range, "range", "far", m.field_of_view.far, &YamlReader::number);
-    }
-    try {
-      (void)geometry::CameraFrustum(m.field_of_view);
-    } catch (const InputError& e) {
-      throw InputError(path().string() + ": " + e.what());
-    }
-    if (const auto allowed = child(root, "allowed_collisions", "allowed_collisions", false)) {
-      if (!allowed.IsSequence())
-        fail("allowed_collisions", "expected a list of [link, link] pairs", &allowed);
-      for (const auto& [pair, field] : items(allowed, "allowed_collisions")) {
-        if (!pair.IsSequence() || pair.size() != 2) fail(field, "expected [link, link]", &pair);
-        out.allowed_collisions.emplace_back(text(pair[0], field), text(pair[1], field));
-      }
-    }
-    if (const auto packages = child(root, "packages", "packages", false)) {
-      if (!packages.IsMap()) fail("packages", "expected a mapping NAME: DIR", &packages);
-      for (const auto& entry : packages) {
-        const std::string name = text(entry.first, "packages");
-        out.packages[name] = file(entry.second, "packages." + name);
-      }
-    }
-    return out;
+template <>
+struct Codec<std::pair<std::string, std::string>> {
+  static void read(const YamlReader& r, const YAML::Node& n, const std::string& f,
+                   std::pair<std::string, std::string>& v) {
+    if (!n.IsSequence() || n.size() != 2) r.fail(f, "expected [link, link]", &n);
+    v = {r.text(n[0], f), r.text(n[1], f)};
+  }
+  static void write(YAML::Emitter& e, const WriteContext&,
+                    const std::pair<std::string, std::string>& v) {
+    e << YAML::Flow << YAML::BeginSeq << v.first << v.second << YAML::EndSeq;
   }
 };
 
-}  // namespace
+/// camera_origin: URDF's {xyz, rpy}, rpy about fixed x, y, z.
+struct CameraOrigin {
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
 
-MountFile read_mount_file(const std::filesystem::path& path) { return MountReader(path).read(); }
+  static CameraOrigin of(const Eigen::Isometry3d& X) {
+    const Eigen::Vector3d ypr = X.rotation().eulerAngles(2, 1, 0);
+    return {X.translation(), {ypr.z(), ypr.y(), ypr.x()}};
+  }
+  [[nodiscard]] Eigen::Isometry3d pose() const {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = xyz;
+    X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    return X;
+  }
+};
+
+template <typename Archive>
+void Serialize(Archive& a, CameraOrigin& o) {
+  a.Visit("xyz", o.xyz, Required{});
+  a.Visit("rpy", o.rpy, Required{});
+}
+
+template <typename Archive>
+void Serialize(Archive& a, MountFile& file) {
+  auto& m = file.mount;
+  a.Visit("base_link", m.base_link, WrittenIf{!m.base_link.empty()});
+  a.Visit("sensor_link", m.sensor_link, Required{});
+  CameraOrigin origin = CameraOrigin::of(m.X_LC);
+  a.Visit("camera_origin", origin, Required{});
+  if constexpr (Archive::kReading) m.X_LC = origin.pose();
+  auto& fov = m.field_of_view;
+  a.Group(
+      "field_of_view",
+      [&](auto& g) {
+        g.Visit("horizontal", fov.horizontal_fov, Required{});
+        g.Visit("vertical", fov.vertical_fov, Required{});
+      },
+      Required{});
+  const geometry::CameraFrustum::Options defaults;
+  a.Group(
+      "range",
+      [&](auto& g) {
+        g.Visit("near", fov.near);
+        g.Visit("far", fov.far, WrittenIf{std::isfinite(fov.far)});  // none: infinity
+      },
+      WrittenIf{fov.near != defaults.near || fov.far != defaults.far});
+  a.Visit("allowed_collisions", file.allowed_collisions,
+          Form{"expected a list of [link, link] pairs"});
+  a.Visit("packages", file.packages, Form{"expected a mapping NAME: DIR"});
+}
+
+}  // namespace internal
+
+MountFile read_mount_file(const std::filesystem::path& path) {
+  const internal::YamlReader reader(path);
+  MountFile out;
+  internal::YamlReadArchive::read_mapping(reader, reader.load("mount file"), "", out);
+  try {
+    (void)geometry::CameraFrustum(out.mount.field_of_view);
+  } catch (const InputError& e) {
+    throw InputError(path.string() + ": " + e.what());
+  }
+  return out;
+}
+
+std::string mount_file_yaml(const MountFile& mount, const std::filesystem::path& folder) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  internal::YamlWriteArchive(e, {folder, true}).write_mapping(mount);
+  return std::string(e.c_str()) + "\n";
+}
+
+void write_mount_file(const std::filesystem::path& file, const MountFile& mount) {
+  const std::string text = mount_file_yaml(mount, file.parent_path());
+  write_file_atomically(file, [&](std::ostream& out) { out << text; });
+}
 
 std::pair<std::string, std::filesystem::path> parse_package(const std::string& text) {
   const auto eq = text.find('=');

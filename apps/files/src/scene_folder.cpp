@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -17,7 +19,7 @@
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/limits.hpp"
 #include "sightline/geometry/mesh_io.hpp"
-#include "yaml_reader.hpp"
+#include "yaml_archive.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -35,95 +37,144 @@ std::string id_problem(const std::string& id) {
   return {};
 }
 
-class SceneReader : public internal::YamlReader {
- public:
-  explicit SceneReader(fs::path dir) : YamlReader(dir / "scene.yaml"), dir_(std::move(dir)) {}
+}  // namespace
 
-  SceneFolder read() const {
-    const YAML::Node root = load("scene file");
-    allow_only(root, "", {"format", "occluders", "obstacles", "octree", "targets", "provenance"});
-    const auto format = child(root, "format", "format", true);
-    if (text(format, "format") != kFormat)
-      fail("format", "expected '" + std::string(kFormat) + "'", &format);
-    SceneFolder scene;
-    std::set<std::string> seen;
-    scene.occluders = objects(root, "occluders", seen, scene.provenance);
-    scene.obstacles = objects(root, "obstacles", seen, scene.provenance);
-    if (const auto octree = child(root, "octree", "octree", false)) {
-      scene.octree = fs::absolute(file(octree, "octree"));
-      std::error_code ec;
-      if (!fs::is_regular_file(scene.octree, ec))
-        fail("octree", scene.octree.string() + ": no such file", &octree);
-    }
-    if (const auto targets = child(root, "targets", "targets", false)) {
-      for (const auto& [item, field] : items(targets, "targets"))
-        scene.targets_W.push_back(triple(item, field));
-    }
-    if (const auto provenance = child(root, "provenance", "provenance", false)) {
-      allow_only(provenance, "provenance", {"scans", "parameters"});
-      if (const auto scans = child(provenance, "scans", "provenance.scans", false)) {
-        for (const auto& [item, field] : items(scans, "provenance.scans")) {
-          allow_only(item, field, {"file", "pose"});
-          scene.provenance.scans.push_back(
-              {text(child(item, "file", field + ".file", true), field + ".file"),
-               pose(child(item, "pose", field + ".pose", true), field + ".pose")});
-        }
-      }
-      if (const auto parameters = child(provenance, "parameters", "provenance.parameters", false)) {
-        if (!parameters.IsMap())
-          fail("provenance.parameters", "expected a mapping of names to values", &parameters);
-        for (const auto& entry : parameters) {
-          const std::string key = text(entry.first, "provenance.parameters");
-          if (!entry.second.IsScalar())
-            fail("provenance.parameters." + key, "expected a value", &entry.second);
-          scene.provenance.parameters[key] = entry.second.Scalar();
-        }
-      }
-    }
-    return scene;
+namespace internal {
+
+/// scene.yaml as written: object entries, scan poses as [x, y, z, qw, qx, qy, qz].
+struct SceneObjectEntry {
+  std::string id;
+  std::string mesh;  ///< relative to the folder
+  std::optional<std::string> method;
+};
+
+struct ScenePose {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+};
+
+struct SceneScanEntry {
+  std::string file;
+  ScenePose pose;
+};
+
+/// Any scalar, as its text (provenance parameters).
+struct ScalarText {
+  std::string text;
+};
+
+struct SceneFile {
+  std::string format = kFormat;
+  std::vector<SceneObjectEntry> occluders, obstacles;
+  std::optional<std::string> octree;  ///< relative to the folder
+  std::vector<Eigen::Vector3d> targets;
+  std::vector<SceneScanEntry> scans;
+  std::map<std::string, ScalarText> parameters;
+};
+
+template <>
+struct Codec<ScenePose> {
+  static void read(const YamlReader& r, const YAML::Node& n, const std::string& f, ScenePose& v) {
+    if (!n.IsSequence() || n.size() != 7) r.fail(f, "expected [x, y, z, qw, qx, qy, qz]", &n);
+    double p[7];
+    for (std::size_t k = 0; k < 7; ++k) p[k] = r.number(n[k], f + "[" + std::to_string(k) + "]");
+    const Eigen::Quaterniond q(p[3], p[4], p[5], p[6]);
+    if (q.norm() < 1e-9) r.fail(f, "the quaternion is zero", &n);
+    v.X = Eigen::Isometry3d::Identity();
+    v.X.linear() = q.normalized().toRotationMatrix();
+    v.X.translation() << p[0], p[1], p[2];
   }
+  static void write(YAML::Emitter& e, const WriteContext&, const ScenePose& v) {
+    const Eigen::Quaterniond q(v.X.rotation());
+    e << YAML::Flow << YAML::BeginSeq;
+    for (const double x : {v.X.translation().x(), v.X.translation().y(), v.X.translation().z(),
+                           q.w(), q.x(), q.y(), q.z()}) {
+      e << x;
+    }
+    e << YAML::EndSeq;
+  }
+};
 
- private:
-  std::vector<geometry::Occluder> objects(const YAML::Node& root, const std::string& field,
-                                          std::set<std::string>& seen,
-                                          SceneProvenance& provenance) const {
+template <>
+struct Codec<ScalarText> {
+  static void read(const YamlReader& r, const YAML::Node& n, const std::string& f, ScalarText& v) {
+    if (!n.IsScalar()) r.fail(f, "expected a value", &n);
+    v.text = n.Scalar();
+  }
+  static void write(YAML::Emitter& e, const WriteContext&, const ScalarText& v) { e << v.text; }
+};
+
+template <typename Archive>
+void Serialize(Archive& a, SceneObjectEntry& o) {
+  a.Visit("id", o.id, Required{}, &id_problem);
+  a.Visit("mesh", o.mesh, Required{});
+  a.Visit("method", o.method);
+}
+
+template <typename Archive>
+void Serialize(Archive& a, SceneScanEntry& s) {
+  a.Visit("file", s.file, Required{});
+  a.Visit("pose", s.pose, Required{});
+}
+
+template <typename Archive>
+void Serialize(Archive& a, SceneFile& f) {
+  a.Visit(
+      "format", f.format, Required{},
+      Satisfies{[](const std::string& v) { return v == kFormat; }, "expected 'sightline-scene 1'"});
+  a.Visit("occluders", f.occluders);
+  a.Visit("obstacles", f.obstacles);
+  a.Visit("octree", f.octree);
+  a.Visit("targets", f.targets);
+  a.Group("provenance", [&](auto& g) {
+    g.Visit("scans", f.scans);
+    g.Visit("parameters", f.parameters, Form{"expected a mapping of names to values"});
+  });
+}
+
+}  // namespace internal
+
+namespace {
+
+SceneFolder read_scene_file(const fs::path& dir) {
+  const internal::YamlReader reader(dir / "scene.yaml");
+  const YAML::Node root = reader.load("scene file");
+  internal::SceneFile file;
+  internal::YamlReadArchive::read_mapping(reader, root, "", file);
+  SceneFolder scene;
+  std::set<std::string> seen;
+  auto objects = [&](const std::vector<internal::SceneObjectEntry>& entries, const char* list) {
     std::vector<geometry::Occluder> out;
-    const auto list = child(root, field, field, false);
-    if (!list) return out;
-    for (const auto& [item, f] : items(list, field)) {
-      allow_only(item, f, {"id", "mesh", "method"});
-      const std::string id = text(child(item, "id", f + ".id", true), f + ".id");
-      if (const std::string problem = id_problem(id); !problem.empty())
-        fail(f + ".id", problem, &item);
-      if (!seen.insert(id).second) fail(f + ".id", "duplicate object id '" + id + "'", &item);
-      if (const auto method = child(item, "method", f + ".method", false)) {
-        provenance.methods[id] = text(method, f + ".method");
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      const auto& entry = entries[i];
+      const std::string field = std::string(list) + "[" + std::to_string(i) + "]";
+      if (!seen.insert(entry.id).second) {
+        const YAML::Node item = root[list][i];
+        reader.fail(field + ".id", "duplicate object id '" + entry.id + "'", &item);
       }
-      const fs::path mesh = dir_ / text(child(item, "mesh", f + ".mesh", true), f + ".mesh");
+      if (entry.method) scene.provenance.methods[entry.id] = *entry.method;
+      const fs::path mesh = dir / entry.mesh;
       auto validated = geometry::read_mesh(mesh);
       if (!validated.closed)
-        throw InputError(mesh.string() + ": the mesh of '" + id + "' is not closed");
-      out.push_back({id, std::move(validated.mesh)});
+        throw InputError(mesh.string() + ": the mesh of '" + entry.id + "' is not closed");
+      out.push_back({entry.id, std::move(validated.mesh)});
     }
     return out;
+  };
+  scene.occluders = objects(file.occluders, "occluders");
+  scene.obstacles = objects(file.obstacles, "obstacles");
+  if (file.octree) {
+    scene.octree = fs::absolute(dir / *file.octree);
+    std::error_code ec;
+    if (!fs::is_regular_file(scene.octree, ec)) {
+      const YAML::Node octree = root["octree"];
+      reader.fail("octree", scene.octree.string() + ": no such file", &octree);
+    }
   }
-
-  Eigen::Isometry3d pose(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() != 7)
-      fail(field, "expected [x, y, z, qw, qx, qy, qz]", &node);
-    double v[7];
-    for (std::size_t k = 0; k < 7; ++k)
-      v[k] = number(node[k], field + "[" + std::to_string(k) + "]");
-    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-    if (q.norm() < 1e-9) fail(field, "the quaternion is zero", &node);
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.linear() = q.normalized().toRotationMatrix();
-    X.translation() << v[0], v[1], v[2];
-    return X;
-  }
-
-  fs::path dir_;
-};
+  scene.targets_W = std::move(file.targets);
+  for (auto& s : file.scans) scene.provenance.scans.push_back({s.file, s.pose.X});
+  for (auto& [key, value] : file.parameters) scene.provenance.parameters[key] = value.text;
+  return scene;
+}
 
 // Runs f with standard error discarded: OctoMap's binary reader and writer report progress there
 // (std::cerr and fprintf(stderr)), and a command prints only its own output. Redirecting file
@@ -150,61 +201,27 @@ auto without_stderr(F&& f) {
   return f();
 }
 
-YAML::Node pose_node(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.rotation());
-  YAML::Node n;
-  n.SetStyle(YAML::EmitterStyle::Flow);
-  for (const double v : {X.translation().x(), X.translation().y(), X.translation().z(), q.w(),
-                         q.x(), q.y(), q.z()}) {
-    n.push_back(v);
-  }
-  return n;
-}
-
 std::string yaml_text(const SceneFolder& scene, bool has_octree) {
+  internal::SceneFile file;
+  auto objects = [&](const std::vector<geometry::Occluder>& list) {
+    std::vector<internal::SceneObjectEntry> out;
+    for (const auto& o : list) {
+      const auto m = scene.provenance.methods.find(o.id);
+      out.push_back({o.id, "meshes/" + o.id + ".ply",
+                     m == scene.provenance.methods.end() ? std::nullopt
+                                                         : std::optional<std::string>(m->second)});
+    }
+    return out;
+  };
+  file.occluders = objects(scene.occluders);
+  file.obstacles = objects(scene.obstacles);
+  if (has_octree) file.octree = "octree.bt";
+  file.targets = scene.targets_W;
+  for (const auto& s : scene.provenance.scans) file.scans.push_back({s.file.string(), {s.X_WS}});
+  for (const auto& [key, value] : scene.provenance.parameters) file.parameters[key] = {value};
   YAML::Emitter out;
   out.SetDoublePrecision(17);
-  YAML::Node root;
-  root["format"] = kFormat;
-  auto objects = [&](const std::vector<geometry::Occluder>& list) {
-    YAML::Node seq(YAML::NodeType::Sequence);
-    for (const auto& o : list) {
-      YAML::Node n;
-      n["id"] = o.id;
-      n["mesh"] = "meshes/" + o.id + ".ply";
-      const auto m = scene.provenance.methods.find(o.id);
-      if (m != scene.provenance.methods.end()) n["method"] = m->second;
-      seq.push_back(n);
-    }
-    return seq;
-  };
-  root["occluders"] = objects(scene.occluders);
-  root["obstacles"] = objects(scene.obstacles);
-  if (has_octree) root["octree"] = "octree.bt";
-  YAML::Node targets(YAML::NodeType::Sequence);
-  for (const auto& t : scene.targets_W) {
-    YAML::Node p;
-    p.SetStyle(YAML::EmitterStyle::Flow);
-    p.push_back(t.x());
-    p.push_back(t.y());
-    p.push_back(t.z());
-    targets.push_back(p);
-  }
-  root["targets"] = targets;
-  YAML::Node provenance;
-  YAML::Node scans(YAML::NodeType::Sequence);
-  for (const auto& s : scene.provenance.scans) {
-    YAML::Node n;
-    n["file"] = s.file.string();
-    n["pose"] = pose_node(s.X_WS);
-    scans.push_back(n);
-  }
-  provenance["scans"] = scans;
-  YAML::Node parameters(YAML::NodeType::Map);
-  for (const auto& [k, v] : scene.provenance.parameters) parameters[k] = v;
-  provenance["parameters"] = parameters;
-  root["provenance"] = provenance;
-  out << root;
+  internal::YamlWriteArchive(out, {}).write_mapping(file);
   return std::string(out.c_str()) + "\n";
 }
 
@@ -215,7 +232,7 @@ SceneFolder read_scene_folder(const fs::path& dir) {
   if (!fs::is_regular_file(dir / "scene.yaml", ec)) {
     throw FileError((dir / "scene.yaml").string() + ": no such file (not a scene folder?)");
   }
-  return SceneReader(dir).read();
+  return read_scene_file(dir);
 }
 
 namespace {

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
-#include <cmath>
 #include <fstream>
 
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/limits.hpp"
+#include "sightline/perception/pose_text.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -18,47 +17,16 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split(std::string_view s, char separator) {
-  std::vector<std::string_view> fields;
-  for (;;) {
-    const auto at = s.find(separator);
-    fields.push_back(trim(s.substr(0, at)));
-    if (at == std::string_view::npos) return fields;
-    s.remove_prefix(at + 1);
-  }
-}
-
-// Parses comma-separated finite numbers within the workspace bound into `out`; returns an empty
-// string on success, else what is wrong.
-std::string parse_numbers(std::string_view text, std::vector<double>& out) {
-  out.clear();
-  for (const std::string_view f : split(text, ',')) {
-    double value = 0.0;
-    const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
-    if (!f.empty() && ec == std::errc::result_out_of_range && end == f.data() + f.size()) {
-      return "'" + std::string(f) + "' is out of range";
-    }
-    if (f.empty() || ec != std::errc() || end != f.data() + f.size()) {
-      return "'" + std::string(f) + "' is not a number";
-    }
-    if (!std::isfinite(value)) return "'" + std::string(f) + "' is not finite";
-    if (!geometry::within_workspace(value)) {
-      return geometry::workspace_problem("'" + std::string(f) + "'");
-    }
-    out.push_back(value);
-  }
-  return {};
-}
-
+// Returns an empty string on success, else what is wrong.
 std::string parse_xyz(std::string_view text, Eigen::Vector3d& out) {
-  const auto fields = split(text, ',');
-  if (fields.size() != 3) {
-    return "expected three comma-separated numbers x,y,z, found " + std::to_string(fields.size()) +
-           " field" + (fields.size() == 1 ? "" : "s");
+  const auto fields = static_cast<std::size_t>(std::ranges::count(text, ',')) + 1;
+  if (fields != 3) {
+    return "expected three comma-separated numbers x,y,z, found " + std::to_string(fields) +
+           " field" + (fields == 1 ? "" : "s");
   }
-  std::vector<double> values;
-  if (std::string problem = parse_numbers(text, values); !problem.empty()) return problem;
-  out = Eigen::Vector3d(values[0], values[1], values[2]);
+  const perception::NumberList list = perception::parse_number_list(text);
+  if (list.problem) return list.message();
+  out = Eigen::Vector3d(list.values[0], list.values[1], list.values[2]);
   return {};
 }
 
@@ -73,11 +41,32 @@ Eigen::Vector3d parse_point(std::string_view text, std::string_view what) {
 }
 
 Eigen::VectorXd parse_vector(std::string_view text, std::string_view what) {
-  std::vector<double> values;
-  if (const std::string problem = parse_numbers(text, values); !problem.empty()) {
-    throw InputError(std::string(what) + " '" + std::string(text) + "': " + problem);
+  const perception::NumberList list = perception::parse_number_list(text);
+  if (list.problem) {
+    throw InputError(std::string(what) + " '" + std::string(text) + "': " + list.message());
   }
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  return Eigen::Map<const Eigen::VectorXd>(list.values.data(),
+                                           static_cast<Eigen::Index>(list.values.size()));
+}
+
+Eigen::Isometry3d parse_pose(std::string_view text, std::string_view what) {
+  try {
+    return perception::parse_pose(text);
+  } catch (const InputError& e) {
+    throw InputError(std::string(what) + ": " + e.what());
+  }
+}
+
+perception::ScanArgument parse_scan_argument(std::string_view text, std::string_view what) {
+  try {
+    return perception::parse_scan_argument(text);
+  } catch (const InputError& e) {
+    // A problem of the pose names the file too: "--scan view.pcd: 'x' in ... is not a number".
+    const auto parts = perception::split_scan_argument(text);
+    const std::string file =
+        parts.pose && !parts.file.empty() ? " " + std::string(parts.file) : std::string();
+    throw InputError(std::string(what) + file + ": " + e.what());
+  }
 }
 
 std::vector<Eigen::Vector3d> read_points_csv(std::istream& in, std::string_view source) {

@@ -1,5 +1,6 @@
 #include "yaml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sightline/geometry/error.hpp"
@@ -73,19 +74,14 @@ YAML::Node YamlReader::child(const YAML::Node& parent, const std::string& key,
 }
 
 void YamlReader::allow_only(const YAML::Node& node, const std::string& field,
-                            std::initializer_list<const char*> keys) const {
+                            const std::vector<std::string>& keys) const {
   if (!node.IsMap()) fail(field, "expected a mapping", &node);
   for (const auto& entry : node) {
     const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
-    bool known = false;
-    for (const char* k : keys) known = known || key == k;
-    if (known) continue;
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
     std::string expected;
-    std::size_t i = 0;
-    for (const char* k : keys) {
-      expected += (i == 0 ? "" : i + 1 == keys.size() ? " or " : ", ") + std::string(k);
-      ++i;
-    }
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      expected += (i == 0 ? "" : i + 1 == keys.size() ? " or " : ", ") + keys[i];
     fail(field.empty() ? key : field + "." + key, "unknown key (expected " + expected + ")",
          &entry.first);
   }
@@ -117,18 +113,6 @@ double YamlReader::number(const YAML::Node& node, const std::string& field) cons
   const double value = finite_number(node, field);
   if (!geometry::within_workspace(value))
     fail(field, geometry::workspace_problem("'" + node.Scalar() + "'"), &node);
-  return value;
-}
-
-double YamlReader::positive(const YAML::Node& node, const std::string& field) const {
-  const double value = number(node, field);
-  if (!(value > 0.0)) fail(field, "must be positive", &node);
-  return value;
-}
-
-double YamlReader::non_negative(const YAML::Node& node, const std::string& field) const {
-  const double value = number(node, field);
-  if (value < 0.0) fail(field, "must not be negative", &node);
   return value;
 }
 

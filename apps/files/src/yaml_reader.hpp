@@ -1,12 +1,12 @@
 #pragma once
 // Internal: reading our YAML files (mount, experiment, scene folder, scene build options) with
-// errors that name the file, the field and the line.
+// errors that name the file, the field and the line; the archives of yaml_archive.hpp read
+// through it.
 
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
 #include <filesystem>
-#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -35,7 +35,7 @@ class YamlReader {
   /// Fails on a key of the mapping `node` that is not in `keys` (a misspelt option would
   /// otherwise be ignored silently). `field` is the mapping's dotted name, empty for the root.
   void allow_only(const YAML::Node& node, const std::string& field,
-                  std::initializer_list<const char*> keys) const;
+                  const std::vector<std::string>& keys) const;
   /// `node` itself when it is a list, else an error.
   [[nodiscard]] YAML::Node sequence(const YAML::Node& node, const std::string& field) const;
 
@@ -46,27 +46,11 @@ class YamlReader {
   /// The entries of the list `node`, each with its field name; not a list -> error.
   [[nodiscard]] std::vector<Item> items(const YAML::Node& node, const std::string& field) const;
 
-  /// Reads the optional field parent[key] with `read` (&YamlReader::number, ::positive, ...) into
-  /// `value`, which keeps its default when the field is absent. `parent_field` is the parent's
-  /// dotted name (empty for the root). Returns whether the field was there.
-  template <typename T, typename Read>
-  bool optional(const YAML::Node& parent, const std::string& parent_field, const std::string& key,
-                T& value, Read read) const {
-    const std::string field = parent_field.empty() ? key : parent_field + "." + key;
-    const YAML::Node node = child(parent, key, field, false);
-    if (node) value = static_cast<T>((this->*read)(node, field));
-    return static_cast<bool>(node);
-  }
-
   /// A finite number within the workspace bound (|value| <= geometry::kMaxAbsCoordinate), as
   /// all numbers of our files that feed a computation.
   [[nodiscard]] double number(const YAML::Node& node, const std::string& field) const;
   /// A finite number of any size (figures that are only reported, such as a thesis's).
   [[nodiscard]] double finite_number(const YAML::Node& node, const std::string& field) const;
-  /// A number() > 0.
-  [[nodiscard]] double positive(const YAML::Node& node, const std::string& field) const;
-  /// A number() >= 0.
-  [[nodiscard]] double non_negative(const YAML::Node& node, const std::string& field) const;
   /// A whole number in [minimum, maximum].
   [[nodiscard]] long long integer(const YAML::Node& node, const std::string& field,
                                   long long minimum, long long maximum) const;

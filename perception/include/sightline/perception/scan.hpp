@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/perception/pose_text.hpp"  // parse_pose, parse_scan_argument (they lived here)
+
 namespace sightline::perception {
 
 /// Coordinates whose magnitude exceeds this are refused as corrupt (a workcell is metres, not
@@ -55,20 +57,5 @@ enum class PcdFormat { ascii, binary, binary_compressed };
 /// atomically: a temporary file in the destination folder renamed into place. Throws FileError.
 void save_pcd(const std::filesystem::path& path, const Scan& scan,
               PcdFormat format = PcdFormat::binary);
-
-/// Parses a sensor pose "x,y,z,qw,qx,qy,qz" (quaternion, normalised; it must not be zero) or
-/// "x,y,z,roll,pitch,yaw" (radians, R = Rz(yaw) Ry(pitch) Rx(roll)). `what` names the input in
-/// the error message. Throws InputError.
-[[nodiscard]] Eigen::Isometry3d parse_pose(std::string_view text, std::string_view what);
-
-/// A scan argument "FILE" or "FILE@POSE" (POSE as for parse_pose). The '@' is the last one in
-/// the text, so file names may contain '@' when a pose follows.
-struct ScanArgument {
-  std::filesystem::path file;
-  std::optional<Eigen::Isometry3d> X_WS;
-};
-/// Splits and parses a scan argument; a text after the last '@' that is not a pose is taken as
-/// part of the file name only if it contains no comma. Throws InputError.
-[[nodiscard]] ScanArgument parse_scan_argument(std::string_view text);
 
 }  // namespace sightline::perception

@@ -56,6 +56,11 @@ std::size_t apply_changes(geometry::OcclusionBoundary& boundary, const OccluderC
     const std::vector<geometry::Occluder>& before, const std::vector<geometry::Occluder>& after,
     const OccluderChanges& changes);
 
+/// The changed occluders as they are now (added and moved), ids "after:ID" as in
+/// changed_occluders(): the new or moved obstacles a scene change brings.
+[[nodiscard]] std::vector<geometry::Occluder> changed_occluders_now(
+    const std::vector<geometry::Occluder>& after, const OccluderChanges& changes);
+
 /// Flags the edges whose sensor motion can enter or touch a shadow of `changed` (a boundary of
 /// changed_occluders() for the target), by the conservative bisection of the file comment
 /// with options.epsilon, options.bound and options.max_depth. In parallel; throws Cancelled
@@ -99,5 +104,39 @@ struct SceneUpdate {
     const Roadmap& roadmap, const EdgeWeights& weights, const RobotModel& robot,
     const std::vector<geometry::Occluder>& after, const geometry::OcclusionBoundary& boundary,
     const CollisionChecker* obstacles, const WeighOptions& options);
+
+struct ReplanOptions {
+  /// The weighing of the changed edges; its motion options must be the weights' options.
+  WeighOptions weigh;
+  /// For the boundary of the scene before, built from the weights' occluders and target.
+  geometry::OcclusionBoundary::Options boundary;
+  /// The robot's allowed pairs (self_collision is turned off: only obstacles changed).
+  CollisionChecker::Options collision;
+  std::string source = "roadmap";  ///< names the roadmap in check_scene's messages
+};
+
+struct ReplanResult {
+  /// The roadmap without the edges that collide now, recording every obstacle of the scene
+  /// now as checked (rechecked), and its edge weights in the scene now.
+  SceneUpdate update;
+  OccluderChanges changes;
+  /// The boundary of the occluders now for the weights' target, updated from the scene before.
+  geometry::OcclusionBoundary boundary;
+  std::size_t components_rebuilt = 0;  ///< of boundary.components()
+  double boundary_s = 0.0;
+};
+
+/// A roadmap and its edge weights brought to a changed scene, redoing only what the change can
+/// reach: the boundary of the weights' occluders updated to `occluders_now` (apply_changes);
+/// the edges removed that collide with an obstacle the change brought: the obstacles of
+/// `obstacles_now` that the roadmap was not checked against (unchecked_obstacles), the changed
+/// occluders now (changed_occluders_now) and `changed_obstacles`; the edges re-weighed whose
+/// sensor can reach a changed shadow (update_for_scene_change). Throws InputError when the
+/// weights are not the roadmap's or were computed with other options than options.weigh, or
+/// when the updated roadmap is still not valid in `obstacles_now` (check_scene).
+[[nodiscard]] ReplanResult replan_after_change(
+    const Roadmap& roadmap, const EdgeWeights& weights, const RobotModel& robot,
+    const Environment& obstacles_now, const std::vector<geometry::Occluder>& occluders_now,
+    const std::vector<geometry::Occluder>& changed_obstacles, const ReplanOptions& options);
 
 }  // namespace sightline::planning

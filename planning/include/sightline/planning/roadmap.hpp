@@ -73,6 +73,26 @@ using NodeScreen = std::function<bool(const Eigen::VectorXd& q, const Eigen::Iso
                                      const geometry::OcclusionBoundary& boundary,
                                      std::size_t target);
 
+/// The node screens a roadmap can be built with.
+enum class ScreenKind {
+  none,           ///< every collision-free sample is a node
+  field_of_view,  ///< target_in_view
+  visible,        ///< target_seen: in view and in line of sight
+};
+
+/// "none", "fov" or "visible".
+[[nodiscard]] std::string_view to_string(ScreenKind kind);
+/// Parses "none", "fov" or "visible"; throws InputError.
+[[nodiscard]] ScreenKind parse_screen_kind(std::string_view text);
+
+/// The screen of that kind for the target: empty for none, target_in_view for field_of_view,
+/// target_seen for visible against a boundary of `occluders` built here with `boundary` (and
+/// owned by the screen: copies of the screen share it; `occluders` are used only for visible).
+[[nodiscard]] NodeScreen node_screen(ScreenKind kind, const RobotModel& robot,
+                                     const std::vector<geometry::Occluder>& occluders,
+                                     const Eigen::Vector3d& target_W,
+                                     const geometry::OcclusionBoundary::Options& boundary = {});
+
 struct RoadmapBuildOptions {
   RoadmapParameters parameters;
   std::vector<Eigen::VectorXd> required;      ///< nodes added first (home, drop-off), in order

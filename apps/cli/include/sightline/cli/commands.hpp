@@ -11,11 +11,16 @@
 #include <string>
 #include <vector>
 
+#include "sightline/eval/evaluation.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
+#include "sightline/perception/scan.hpp"
+#include "sightline/perception/simulator.hpp"
 #include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/query.hpp"
+#include "sightline/planning/roadmap.hpp"
 
 namespace sightline::apps {
 
@@ -61,15 +66,12 @@ struct RoadmapBuildArguments {
   std::vector<std::filesystem::path> environment;
   std::filesystem::path scene;  ///< a scene folder: its objects and octree join the environment
   bool unknown_occupied = false;
-  std::size_t nodes = 1000;
-  std::size_t k = 20;
-  std::string neighbours = "task";    ///< task, pose or joint
-  double orientation_weight = 0.1;    ///< [m/rad] for pose
-  std::string screen = "none";        ///< fov, visible or none
+  /// Nodes, k, neighbour metric, orientation weight, seed and threads; the screen's record, the
+  /// required nodes and the progress and cancel hooks are filled in by run_roadmap_build.
+  planning::RoadmapBuildOptions build;
+  planning::ScreenKind screen = planning::ScreenKind::none;
   std::string target;                 ///< "X,Y,Z", needed by fov and visible
   std::vector<std::string> required;  ///< "Q1,Q2,..." nodes added first
-  std::uint64_t seed = 1;
-  std::size_t threads = 0;
   std::filesystem::path out;
   bool json = false;
   bool progress = false;  ///< show progress on `diagnostics`
@@ -91,11 +93,8 @@ struct MotionArguments {
   std::vector<std::filesystem::path> meshes;  ///< occluders
   std::string target;                         ///< "X,Y,Z"
   std::string from, to;                       ///< "Q1,Q2,..."
-  bool field_of_view = true;
-  std::string evaluator = "adaptive";                            ///< adaptive or dense
-  std::string bound = "pose";                                    ///< pose or worst
-  double epsilon = planning::MotionVisibilityOptions{}.epsilon;  ///< [m]
-  double lambda = 0.99;
+  /// Evaluator, bound, field of view, epsilon and lambda.
+  planning::MotionVisibilityOptions visibility;
   bool json = false;
 };
 
@@ -112,15 +111,11 @@ struct PlanArguments {
   std::filesystem::path scene;
   std::string target;
   std::optional<std::uint32_t> start_node, goal_node;
-  std::string start, goal;         ///< configurations, when no node is given
-  std::string planner = "static";  ///< static, dynamic or shortest
-  double psi_max = 0.05;
-  std::size_t iterations = 25;
-  double lambda = 0.99;
-  /// The motion-visibility sampling parameter [m]; part of the weights-cache key.
-  double epsilon = planning::MotionVisibilityOptions{}.epsilon;
-  bool field_of_view = true;
-  std::size_t threads = 0;
+  std::string start, goal;  ///< configurations, when no node is given
+  /// The planner, psi_max and the iteration limit (dynamic), the visibility options (lambda,
+  /// epsilon and field of view: part of the weights-cache key) and the weighing's threads; the
+  /// progress and cancel hooks are filled in by run_plan.
+  planning::PlanQueryOptions query;
   /// The static planner's edge weights: reused when they match the roadmap, occluders, target
   /// and options, else computed and written here. Empty: the roadmap's path + ".weights".
   std::filesystem::path weights;
@@ -153,13 +148,11 @@ struct EvalArguments {
   std::vector<std::filesystem::path> datasets;  ///< dataset folders (or experiment.yaml files)
   bool all = false;                             ///< every exp* folder under datasets_root
   std::filesystem::path datasets_root = "datasets";
-  std::filesystem::path out;    ///< one dataset: its report folder; several: their parent
-  std::filesystem::path cache;  ///< empty: OUT/cache
-  std::optional<std::size_t> queries;
-  bool quick = false;
-  bool ground_truth = false;
-  bool pictures = true;
-  std::size_t threads = 0;
+  std::filesystem::path out;  ///< one dataset: its report folder; several: their parent
+  /// The run's options (cache_dir empty: OUT/cache), defaults from the library; run_eval sets
+  /// out_dir per dataset from `out`, the progress callback from `progress`, and the
+  /// cancellation hook to the CLI's interrupt flag.
+  EvaluationOptions evaluation;
   bool json = false;
   bool progress = false;
 };
@@ -204,14 +197,12 @@ struct SceneUpdateArguments {
 /// `sightline scan simulate` arguments.
 struct ScanSimulateArguments {
   std::vector<std::filesystem::path> scene;  ///< mesh files or one scene folder
-  std::string camera;                        ///< pose
-  std::string intrinsics;                    ///< fx,fy,cx,cy,WIDTH,HEIGHT
-  std::string range;                         ///< MIN,MAX
-  double noise = 0.0;
-  double noise_quadratic = 0.0;
-  double dropout = 0.0;
-  std::uint64_t seed = 1;
-  std::string format = "binary";
+  std::string pose;                          ///< the camera pose X_WC (perception::parse_pose)
+  std::string intrinsics;                    ///< fx,fy,cx,cy,WIDTH,HEIGHT, into `camera`
+  std::string range;                         ///< MIN,MAX into `camera`; empty: its default
+  /// The camera: noise, dropout and seed as given; intrinsics and range from the texts above.
+  perception::DepthCamera camera;
+  perception::PcdFormat format = perception::PcdFormat::binary;
   std::filesystem::path out;
   bool json = false;
 };

@@ -14,7 +14,8 @@
 /// compared by a paired t-test (statistics.hpp).
 ///
 /// Outputs in the output folder: report.md (tables laid out like the thesis's, its numbers
-/// beside ours), results.json (every query), pictures/ (PNG).
+/// beside ours), results.json (every query), pictures/ (per drawn query the top-down plot as
+/// SVG, `<stem>_top.svg`, and the frames seen from the sensor as PNG, `<stem>_frames.png`).
 
 #include <cstddef>
 #include <filesystem>
@@ -27,6 +28,7 @@
 #include "sightline/eval/statistics.hpp"
 #include "sightline/files/experiment.hpp"
 #include "sightline/geometry/cancellation.hpp"
+#include "sightline/planning/planners.hpp"
 
 namespace sightline::apps {
 
@@ -48,7 +50,7 @@ struct EvaluationOptions {
 
 /// One planner's answer to one query.
 struct PathRecord {
-  std::string status;
+  planning::PlanStatus status = planning::PlanStatus::no_path;
   std::vector<std::uint32_t> nodes;
   double w_occ = 0.0;   ///< the penalty: sensor distance travelled without the target in sight [m]
   double w_dist = 0.0;  ///< joint-space length [rad]

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/perception/scene_build.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 
 namespace sightline::apps {
@@ -56,7 +57,8 @@ struct Experiment {
   struct Visibility {
     bool field_of_view = true;
     double epsilon = planning::MotionVisibilityOptions{}.epsilon;  ///< [m]
-    double merge = 0.01, lambda = 0.99;
+    double merge = planning::MotionVisibilityOptions{}.merge;
+    double lambda = planning::MotionVisibilityOptions{}.lambda;
   } visibility;
 
   enum class Planner { static_planner, dynamic_planner } planner = Planner::static_planner;
@@ -64,14 +66,11 @@ struct Experiment {
 
   std::vector<ExperimentTrial> trials;
 
-  /// How the occluders are built from the scans (perception's SceneBuildOptions).
-  struct Perception {
-    double voxel = 0.01;              ///< [m]
-    double cluster_tolerance = 0.03;  ///< [m]
-    std::size_t min_cluster_size = 30;
-    bool remove_planes = true;           ///< large support planes are obstacles, not occluders
-    bool split_planar_clusters = false;  ///< split connected walls (a car body) into planar parts
-  } perception;
+  /// How the occluders are built from the scans: every build option, in the build options
+  /// file's keys (plus the older flat keys voxel, cluster_tolerance, min_cluster_size,
+  /// remove_planes and split_planar_clusters).
+  using Perception = sightline::perception::SceneBuildOptions;
+  Perception perception;
 
   struct Quick {
     std::size_t nodes = 200, k = 8, queries = 3;
@@ -81,6 +80,14 @@ struct Experiment {
 /// Reads an experiment file (or the experiment.yaml inside a dataset folder). Throws
 /// InputError / FileError naming the file, the field and the line.
 [[nodiscard]] Experiment read_experiment(const std::filesystem::path& path);
+
+/// The experiment as the YAML text read_experiment reads back, paths relative to `folder`
+/// where that names the same path (the folder the text is written to).
+[[nodiscard]] std::string experiment_yaml(const Experiment& experiment,
+                                          const std::filesystem::path& folder);
+
+/// Writes experiment_yaml(experiment, file's folder) to `file` (atomically).
+void write_experiment(const std::filesystem::path& file, const Experiment& experiment);
 
 /// Checks that every file the experiment names (robot, meshes, scans) exists, so that a run
 /// stops before any work. Throws FileError naming the experiment file and the field.

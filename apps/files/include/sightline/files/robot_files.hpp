@@ -57,6 +57,14 @@ struct LoadedRobot {
 /// line.
 [[nodiscard]] MountFile read_mount_file(const std::filesystem::path& path);
 
+/// The mount file as the YAML text read_mount_file reads back; package folders relative to
+/// `folder` where that names the same path (the folder the text is written to).
+[[nodiscard]] std::string mount_file_yaml(const MountFile& mount,
+                                          const std::filesystem::path& folder);
+
+/// Writes mount_file_yaml(mount, file's folder) to `file` (atomically).
+void write_mount_file(const std::filesystem::path& file, const MountFile& mount);
+
 /// Parses NAME=DIR (the --package option).
 [[nodiscard]] std::pair<std::string, std::filesystem::path> parse_package(const std::string& text);
 

@@ -1,0 +1,150 @@
+// What plan and replan share.
+
+#include "plan_support.hpp"
+
+#include <ostream>
+
+#include "command_support.hpp"
+#include "progress.hpp"
+#include "sightline/cli/interrupt.hpp"
+#include "sightline/geometry/error.hpp"
+
+namespace sightline::apps::internal {
+namespace {
+
+// A start or goal given by node index or configuration.
+planning::QueryEndpoint endpoint(const planning::Roadmap& roadmap, const LoadedRobot& robot,
+                                 const std::optional<std::uint32_t>& node,
+                                 const std::string& q_text, const std::string& what) {
+  if (node) {
+    if (*node >= roadmap.nodes().size()) {
+      throw InputError("--" + what + "-node " + std::to_string(*node) + ": the roadmap has " +
+                       std::to_string(roadmap.nodes().size()) + " nodes");
+    }
+    return *node;
+  }
+  if (q_text.empty()) throw InputError("give --" + what + "-node I or --" + what + " Q");
+  return configuration(robot.model, q_text, "--" + what);
+}
+
+}  // namespace
+
+std::filesystem::path weights_file(const PlanArguments& args) {
+  return args.weights.empty() ? std::filesystem::path(args.roadmap.string() + ".weights")
+                              : args.weights;
+}
+
+std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args,
+                                               const LoadedRobot& robot) {
+  auto inputs = robot_inputs(args.robot, robot);
+  inputs.push_back(args.roadmap);
+  inputs.push_back(args.scene);
+  for (const auto* list : {&args.meshes, &args.environment})
+    inputs.insert(inputs.end(), list->begin(), list->end());
+  return inputs;
+}
+
+planning::PlanQuery plan_query(const PlanArguments& args, const planning::Roadmap& roadmap,
+                               const LoadedRobot& robot) {
+  planning::PlanQuery query;
+  query.start = endpoint(roadmap, robot, args.start_node, args.start, "start");
+  query.goal = endpoint(roadmap, robot, args.goal_node, args.goal, "goal");
+  return query;
+}
+
+planning::PlanQueryOptions query_options(const PlanArguments& args, std::ostream& diagnostics) {
+  planning::PlanQueryOptions options = args.query;
+  options.weigh.progress = [show = args.progress, line = ProgressLine(diagnostics)](
+                               std::size_t done, std::size_t total) mutable {
+    throw_if_interrupted();
+    if (show) line.update("weighting edges", done, total);
+  };
+  options.weigh.cancelled = interrupted;
+  return options;
+}
+
+void check_connected(const PlanArguments& args, const planning::ConnectedQuery& connected) {
+  if (!connected.problem) return;
+  const auto& p = *connected.problem;
+  const bool start = p.end == planning::QueryEnd::start;
+  const std::string what = start ? "start" : "goal";
+  const auto& node = start ? args.start_node : args.goal_node;
+  const std::string& q_text = start ? args.start : args.goal;
+  if (p.kind == planning::EndpointProblem::Kind::unconnected)
+    throw InputError("--" + what + " '" + q_text + "': no collision-free motion into the roadmap");
+  const std::string given = node ? "-node " + std::to_string(*node) : " '" + q_text + "'";
+  throw InputError("--" + what + given + " is in collision: " + p.contact.first + " touches " +
+                   p.contact.second);
+}
+
+int write_answer(const PlanArguments& args, const LoadedRobot& robot,
+                 const Eigen::Vector3d& target_W, const planning::QueryAnswer& answer,
+                 double seconds, const nlohmann::json& extra, OutputTransaction& outputs,
+                 std::ostream& out, std::ostream& diagnostics) {
+  const auto& roadmap = answer.connected.roadmap;
+  const auto& path = answer.path;
+  const std::string planner(planning::to_string(args.query.planner));
+  nlohmann::json joint_names = nlohmann::json::array();
+  for (const auto& j : robot.model.joints()) joint_names.push_back(j.name);
+  nlohmann::json waypoints = nlohmann::json::array(), edges = nlohmann::json::array(),
+                 samples = nlohmann::json::array();
+  for (std::uint32_t n : path.nodes) {
+    const auto& q = roadmap.nodes()[n].q;
+    waypoints.push_back(std::vector<double>(q.data(), q.data() + q.size()));
+  }
+  for (std::size_t i = 0; i < path.motions.size(); ++i) {
+    const auto& m = path.motions[i];
+    edges.push_back({{"from", path.nodes[i]},
+                     {"to", path.nodes[i + 1]},
+                     {"w_occ", m.w_occ},
+                     {"w_dist", m.w_dist},
+                     {"longest_loss", m.longest_loss},
+                     {"segments", segments_json(m)}});
+  }
+  constexpr double kStep = 0.01;  // [rad or m] largest joint change between trajectory samples
+  for (const auto& s : planning::densify(roadmap, robot.model, path, kStep)) {
+    samples.push_back({{"edge", s.edge},
+                       {"tau", s.tau},
+                       {"positions", std::vector<double>(s.q.data(), s.q.data() + s.q.size())},
+                       {"label", planning::to_string(s.label)}});
+  }
+  nlohmann::json result{
+      {"status", std::string(planning::to_string(path.status))},
+      {"planner", planner},
+      {"roadmap", args.roadmap.string()},
+      {"target", to_json(target_W)},
+      {"nodes", path.nodes},
+      {"waypoints", waypoints},
+      {"w_occ", path.w_occ},
+      {"w_dist", path.w_dist},
+      {"weight", path.weight},
+      {"psi", path.psi},
+      {"iterations", path.iterations},
+      {"evaluated_edges", path.evaluated_edges},
+      {"query_s", seconds},
+      {"edges", edges},
+      {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
+  for (const auto& [key, value] : extra.items()) result[key] = value;
+  outputs.write(args.out, [&](std::ostream& os) {
+    os << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  });
+  outputs.commit();
+  if (args.json) {
+    result.erase("trajectory");
+    result.erase("edges");
+    out << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  } else {
+    out << planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size()
+        << " nodes, w_occ " << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi
+        << " m, " << path.evaluated_edges << " edges evaluated, " << seconds << " s\nwrote "
+        << args.out.string() << '\n';
+  }
+  if (path.status != planning::PlanStatus::no_path) return 0;
+  // An answer, not an error: the path file says so too; one line for whoever reads the terminal.
+  diagnostics
+      << "sightline: no path: start and goal are in different components of the roadmap (wrote "
+      << args.out.string() << ")\n";
+  return 1;
+}
+
+}  // namespace sightline::apps::internal

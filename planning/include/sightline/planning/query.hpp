@@ -1,0 +1,118 @@
+#pragma once
+/// @file
+/// One planning query on a roadmap: start and goal (roadmap nodes or configurations connected
+/// into the roadmap, thesis section 3.6), answered by one of the planners of planners.hpp, and
+/// the answer sampled densely for a controller.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "sightline/planning/collision.hpp"
+#include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/planners.hpp"
+#include "sightline/planning/roadmap.hpp"
+#include "sightline/planning/robot_model.hpp"
+
+namespace sightline::planning {
+
+/// A start or goal: a roadmap node index, or a configuration to connect into the roadmap.
+using QueryEndpoint = std::variant<std::uint32_t, Eigen::VectorXd>;
+
+struct PlanQuery {
+  QueryEndpoint start = std::uint32_t{0};
+  QueryEndpoint goal = std::uint32_t{0};
+};
+
+/// Which end of a query.
+enum class QueryEnd { start, goal };
+
+/// Why an endpoint cannot be used (an answer, not an error: the caller words it).
+struct EndpointProblem {
+  enum class Kind {
+    in_collision,  ///< the node or configuration collides in the scene now
+    unconnected,   ///< a configuration with no collision-free motion to any of its neighbours
+  };
+  QueryEnd end = QueryEnd::start;
+  Kind kind = Kind::in_collision;
+  CollisionChecker::Contact contact;  ///< in_collision: who touches whom
+};
+
+struct ConnectedQuery {
+  /// The roadmap with each configuration endpoint added as a node (start first), joined by its
+  /// collision-free motions to its k nearest nodes (k of the roadmap, at least 1); the new
+  /// edges follow the roadmap's own, so edge weights of the roadmap stay valid for them.
+  Roadmap roadmap;
+  std::uint32_t start = 0, goal = 0;  ///< node indices in `roadmap`
+  /// The first endpoint that cannot be used (the start before the goal; the goal is then not
+  /// looked at); the other fields are meaningless when set.
+  std::optional<EndpointProblem> problem;
+};
+
+/// Checks both endpoints in the scene of `checker` (a node too: after a scene change it may
+/// collide) and connects configuration endpoints into the roadmap, the start first (so the
+/// goal may connect to it). Throws InputError for a node index beyond the roadmap or a
+/// configuration with the wrong number of joints.
+[[nodiscard]] ConnectedQuery connect_query(const Roadmap& roadmap, const RobotModel& robot,
+                                           const CollisionChecker& checker, const PlanQuery& query);
+
+/// The planners a query can be answered with.
+enum class Planner {
+  static_visibility,   ///< Dijkstra on the precomputed mixed weight (static_plan)
+  dynamic_visibility,  ///< Algorithm 7, visibility evaluated lazily (dynamic_plan)
+  shortest_path,       ///< the joint-length baseline
+};
+
+/// "static", "dynamic" or "shortest".
+[[nodiscard]] std::string_view to_string(Planner planner);
+
+struct PlanQueryOptions {
+  Planner planner = Planner::static_visibility;
+  /// The visibility options of every planner (the weights' options for the static planner),
+  /// and the threads, progress and cancel hook of the weighing (the dynamic planner polls the
+  /// hook too).
+  WeighOptions weigh;
+  double psi_max = DynamicOptions{}.psi_max;             ///< dynamic planner [m]
+  std::size_t iterations = DynamicOptions{}.iterations;  ///< dynamic planner
+};
+
+struct QueryAnswer {
+  ConnectedQuery connected;  ///< the roadmap the path's node indices refer to
+  /// The path; when connected.problem is set, empty with status no_path. evaluated_edges counts
+  /// the edges whose visibility this call evaluated.
+  PlannedPath path;
+};
+
+/// Connects the query (connect_query) and answers it with options.planner. `weights` are the
+/// roadmap's edge weights (weigh_edges, in edge order) or null: the static planner needs them
+/// (InputError otherwise); the shortest-path baseline uses them when given (Dijkstra on joint
+/// length), else evaluates only its own path's edges; the dynamic planner does not use them.
+/// When they are used, the edges that connect configuration endpoints are weighed here
+/// (without progress calls).
+[[nodiscard]] QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
+                                       const CollisionChecker& checker,
+                                       const VisibilityTarget& target, const PlanQuery& query,
+                                       const std::vector<MotionVisibility>* weights,
+                                       const PlanQueryOptions& options);
+
+/// One sample of a dense trajectory.
+struct TrajectorySample {
+  std::size_t edge = 0;  ///< which step of the path
+  double tau = 0.0;      ///< along that step, in [0, 1]
+  Eigen::VectorXd q;
+  SegmentLabel label = SegmentLabel::visible;  ///< of the step's segment holding tau
+};
+
+/// A path sampled along each step qa -> qb (qb the nearest equivalent of qa for continuous
+/// joints) at ceil(max |qb - qa| / max_step) equal steps in tau (at least one), so no joint
+/// changes by more than max_step between samples; the path's first node is the first sample,
+/// its last node the last, and each node in between appears once. Throws InputError unless
+/// max_step > 0 and `path` is a path of `roadmap` (one motion per step).
+[[nodiscard]] std::vector<TrajectorySample> densify(const Roadmap& roadmap, const RobotModel& robot,
+                                                    const PlannedPath& path, double max_step);
+
+}  // namespace sightline::planning

@@ -1,0 +1,154 @@
+// A planning query: endpoints connected into the roadmap, one planner, a dense trajectory.
+
+#include "sightline/planning/query.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "sightline/geometry/error.hpp"
+
+namespace sightline::planning {
+namespace {
+
+const char* name_of(QueryEnd end) { return end == QueryEnd::start ? "start" : "goal"; }
+
+// Checks one endpoint and, for a configuration, adds it to `roadmap`; sets `node`.
+std::optional<EndpointProblem> connect(Roadmap& roadmap, const RobotModel& robot,
+                                       const CollisionChecker& checker,
+                                       const QueryEndpoint& endpoint, QueryEnd end,
+                                       std::uint32_t& node) {
+  const auto* index = std::get_if<std::uint32_t>(&endpoint);
+  if (index && *index >= roadmap.nodes().size()) {
+    throw InputError(std::string("plan query: ") + name_of(end) + " node " +
+                     std::to_string(*index) + ": the roadmap has " +
+                     std::to_string(roadmap.nodes().size()) + " nodes");
+  }
+  const Eigen::VectorXd q = index ? roadmap.nodes()[*index].q : std::get<Eigen::VectorXd>(endpoint);
+  if (!index) robot.check_configuration(q, std::string(name_of(end)) + " configuration");
+  auto contact = checker.check(q);
+  if (contact.collision)
+    return EndpointProblem{end, EndpointProblem::Kind::in_collision, std::move(contact)};
+  if (index) {
+    node = *index;
+    return std::nullopt;
+  }
+  const auto connections = connect_configuration(roadmap, robot, checker, q,
+                                                 std::max<std::size_t>(roadmap.parameters().k, 1));
+  if (connections.empty()) return EndpointProblem{end, EndpointProblem::Kind::unconnected, {}};
+  roadmap = with_node(roadmap, robot, q, connections);
+  node = static_cast<std::uint32_t>(roadmap.nodes().size() - 1);
+  return std::nullopt;
+}
+
+SegmentLabel label_at(const MotionVisibility& motion, double tau) {
+  for (const auto& s : motion.segments) {
+    if (tau <= s.tau_end) return s.label;
+  }
+  return motion.segments.empty() ? SegmentLabel::visible : motion.segments.back().label;
+}
+
+}  // namespace
+
+ConnectedQuery connect_query(const Roadmap& roadmap, const RobotModel& robot,
+                             const CollisionChecker& checker, const PlanQuery& query) {
+  ConnectedQuery c;
+  c.roadmap = roadmap;
+  c.problem = connect(c.roadmap, robot, checker, query.start, QueryEnd::start, c.start);
+  if (!c.problem)
+    c.problem = connect(c.roadmap, robot, checker, query.goal, QueryEnd::goal, c.goal);
+  return c;
+}
+
+std::string_view to_string(Planner planner) {
+  switch (planner) {
+    case Planner::static_visibility:
+      return "static";
+    case Planner::dynamic_visibility:
+      return "dynamic";
+    case Planner::shortest_path:
+      return "shortest";
+  }
+  return "?";
+}
+
+QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
+                         const CollisionChecker& checker, const VisibilityTarget& target,
+                         const PlanQuery& query, const std::vector<MotionVisibility>* weights,
+                         const PlanQueryOptions& options) {
+  if (options.planner == Planner::static_visibility && !weights)
+    throw InputError("plan query: the static planner needs the roadmap's edge weights");
+  if (weights && weights->size() > roadmap.edges().size())
+    throw InputError("plan query: the edge weights belong to another roadmap");
+  QueryAnswer a;
+  a.connected = connect_query(roadmap, robot, checker, query);
+  if (a.connected.problem) return a;
+  const Roadmap& connected = a.connected.roadmap;
+  const std::uint32_t start = a.connected.start, goal = a.connected.goal;
+
+  // The weights extended to the edges that connect the endpoints.
+  const bool use_weights = weights && options.planner != Planner::dynamic_visibility;
+  const std::vector<MotionVisibility>* edges = weights;
+  std::vector<MotionVisibility> extended;
+  std::size_t evaluated = 0;
+  if (use_weights && weights->size() < connected.edges().size()) {
+    std::vector<std::uint32_t> added;
+    for (auto e = static_cast<std::uint32_t>(weights->size()); e < connected.edges().size(); ++e)
+      added.push_back(e);
+    WeighOptions quiet = options.weigh;
+    quiet.progress = nullptr;
+    extended = *weights;
+    for (auto& m : weigh_edges(connected, robot, target, quiet, added))
+      extended.push_back(std::move(m));
+    edges = &extended;
+    evaluated = added.size();
+  }
+
+  switch (options.planner) {
+    case Planner::dynamic_visibility:
+      a.path = dynamic_plan(connected, robot, target, start, goal,
+                            {.motion = options.weigh.motion,
+                             .psi_max = options.psi_max,
+                             .iterations = options.iterations,
+                             .cancelled = options.weigh.cancelled});
+      break;
+    case Planner::static_visibility:
+      a.path = static_plan(connected, *edges, start, goal, PathCriterion::weight);
+      a.path.evaluated_edges = evaluated;
+      break;
+    case Planner::shortest_path:
+      if (use_weights) {
+        a.path = static_plan(connected, *edges, start, goal, PathCriterion::joint_length);
+        a.path.evaluated_edges = evaluated;
+      } else {
+        a.path = shortest_plan(connected, robot, target, start, goal, options.weigh);
+      }
+      break;
+  }
+  return a;
+}
+
+std::vector<TrajectorySample> densify(const Roadmap& roadmap, const RobotModel& robot,
+                                      const PlannedPath& path, double max_step) {
+  if (!(max_step > 0.0) || !std::isfinite(max_step))
+    throw InputError("densify: max_step must be a positive number");
+  if (!path.nodes.empty() && path.nodes.size() != path.motions.size() + 1)
+    throw InputError("densify: the path needs one motion per step");
+  for (std::uint32_t n : path.nodes) {
+    if (n >= roadmap.nodes().size()) throw InputError("densify: the path is not of this roadmap");
+  }
+  std::vector<TrajectorySample> samples;
+  for (std::size_t i = 0; i < path.motions.size(); ++i) {
+    const Eigen::VectorXd& qa = roadmap.nodes()[path.nodes[i]].q;
+    const Eigen::VectorXd qb = robot.nearest_equivalent(qa, roadmap.nodes()[path.nodes[i + 1]].q);
+    const auto steps =
+        std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / max_step)));
+    for (long k = i == 0 ? 0 : 1; k <= steps; ++k) {
+      const double tau = static_cast<double>(k) / static_cast<double>(steps);
+      samples.push_back({i, tau, (1 - tau) * qa + tau * qb, label_at(path.motions[i], tau)});
+    }
+  }
+  return samples;
+}
+
+}  // namespace sightline::planning

@@ -1,0 +1,220 @@
+// A dataset's experiment.yaml: read and written from one definition (experiment.cpp).
+
+#include "sightline/files/experiment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "compare.hpp"
+#include "expect_throws.hpp"
+#include "sightline/geometry/error.hpp"
+#include "temp_dir.hpp"
+
+namespace sightline::apps {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kDatasets = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets";
+
+void expect_same(const std::vector<SceneMesh>& a, const std::vector<SceneMesh>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].id, b[i].id);
+    EXPECT_EQ(a[i].mesh, b[i].mesh);
+  }
+}
+
+// Every field but `file` (where it was read from).
+void expect_same(const Experiment& a, const Experiment& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.title, b.title);
+  EXPECT_EQ(a.urdf, b.urdf);
+  EXPECT_EQ(a.mount, b.mount);
+  EXPECT_EQ(a.target_W, b.target_W);
+  expect_same(a.obstacles, b.obstacles);
+  EXPECT_EQ(a.roadmap.nodes, b.roadmap.nodes);
+  EXPECT_EQ(a.roadmap.k, b.roadmap.k);
+  EXPECT_EQ(a.roadmap.neighbours, b.roadmap.neighbours);
+  EXPECT_EQ(a.roadmap.screen, b.roadmap.screen);
+  EXPECT_EQ(a.roadmap.seed, b.roadmap.seed);
+  EXPECT_EQ(a.visibility.field_of_view, b.visibility.field_of_view);
+  EXPECT_EQ(a.visibility.epsilon, b.visibility.epsilon);
+  EXPECT_EQ(a.visibility.merge, b.visibility.merge);
+  EXPECT_EQ(a.visibility.lambda, b.visibility.lambda);
+  EXPECT_EQ(a.planner, b.planner);
+  EXPECT_EQ(a.psi_max, b.psi_max);
+  ASSERT_EQ(a.trials.size(), b.trials.size());
+  for (std::size_t i = 0; i < a.trials.size(); ++i) {
+    SCOPED_TRACE("trial " + std::to_string(i));
+    const auto &s = a.trials[i], &t = b.trials[i];
+    EXPECT_EQ(s.name, t.name);
+    expect_same(s.occluders, t.occluders);
+    EXPECT_EQ(s.scans, t.scans);
+    EXPECT_EQ(s.queries, t.queries);
+    EXPECT_EQ(s.iterations, t.iterations);
+    EXPECT_EQ(s.seed, t.seed);
+    EXPECT_EQ(s.endpoints, t.endpoints);
+    EXPECT_EQ(s.thesis.table, t.thesis.table);
+    EXPECT_EQ(s.thesis.values, t.thesis.values);
+  }
+  test::expect_same(a.perception, b.perception);
+  EXPECT_EQ(a.quick.nodes, b.quick.nodes);
+  EXPECT_EQ(a.quick.k, b.quick.k);
+  EXPECT_EQ(a.quick.queries, b.quick.queries);
+}
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(ExperimentFile, ReadOfWriteIsIdentityWithEveryFieldSet) {
+  sightline::test::TempDir dir;
+  Experiment x;
+  x.name = "every_field";
+  x.title = "Every field: set";
+  x.urdf = dir.path() / "robot" / "r.urdf";
+  x.mount = "/opt/robot/mount.yaml";
+  x.target_W = {0.1 + 0.2, -1.0 / 3.0, 1.8};
+  x.obstacles = {{"pillar", dir.path() / "pillar.ply"}, {"floor", dir.path() / "f.stl"}};
+  x.roadmap = {300, 7, "pose", "visible", 9};
+  x.visibility = {false, 0.02, 0.03, 0.5};
+  x.planner = Experiment::Planner::dynamic_planner;
+  x.psi_max = 0.07;
+  ExperimentTrial t;
+  t.name = "first";
+  t.occluders = {{"panel", dir.path() / "panel.ply"}};
+  t.scans = {dir.path() / "scans" / "a.pcd", dir.path() / "b.pcd"};
+  t.queries = 12;
+  t.iterations = 40;
+  t.seed = 2009;
+  t.endpoints = ExperimentTrial::Endpoints::visible;
+  t.thesis.table = "6.6";
+  t.thesis.values = {{"n", 100},
+                     {"aware.penalty_mean", 0.713},
+                     {"aware.penalty_sd", 1.024},
+                     {"outcomes.success", 46},
+                     {"p", 9.356e-26},
+                     {"precompute_s", 93960}};
+  x.trials = {t, t};
+  x.trials[1].name = "second";
+  x.trials[1].thesis = {};
+  x.perception = test::every_build_option_set();
+  x.quick = {50, 4, 2};
+  write_experiment(dir.file("experiment.yaml"), x);
+  const Experiment back = read_experiment(dir.file("experiment.yaml"));
+  expect_same(back, x);
+  EXPECT_EQ(back.file, dir.file("experiment.yaml"));
+  // Paths inside the file's folder are written relative to it.
+  EXPECT_NE(slurp(dir.file("experiment.yaml")).find("urdf: robot/r.urdf\n"), std::string::npos);
+}
+
+TEST(ExperimentFile, WriteOfReadIsIdentityOnTheBundledExperiments) {
+  for (const char* name :
+       {"exp1_car_body", "exp2_wall_gap", "exp3_s_channel", "exp4_moving_panels"}) {
+    SCOPED_TRACE(name);
+    const Experiment bundled = read_experiment(kDatasets / name);
+    // Beside the original, relative paths stay relative; elsewhere they are written as read.
+    EXPECT_NE(experiment_yaml(bundled, kDatasets / name).find("urdf: ../robots/"),
+              std::string::npos);
+    sightline::test::TempDir dir;
+    write_experiment(dir.file("experiment.yaml"), bundled);
+    const Experiment again = read_experiment(dir.file("experiment.yaml"));
+    expect_same(again, bundled);
+    EXPECT_EQ(experiment_yaml(again, dir.path()), slurp(dir.file("experiment.yaml")));
+  }
+}
+
+const std::string kMinimal =
+    std::string("name: x\ntitle: t\nrobot: {urdf: r.urdf, mount: m.yaml}\ntarget: [0, 0, 1]\n") +
+    "roadmap: {nodes: 10, k: 3, neighbours: task, screen: none}\n" +
+    "visibility: {field_of_view: true, epsilon: 0.01, merge: 0.01, lambda: 0.99}\n" +
+    "planner: {kind: static}\n" + "trials:\n  - name: a\n    occluders: [{id: p, mesh: p.ply}]\n";
+
+TEST(ExperimentFile, AMissingKeyKeepsTheDefault) {
+  sightline::test::TempDir dir;
+  const Experiment x = read_experiment(dir.write("x.yaml", kMinimal));
+  const Experiment defaults;
+  const ExperimentTrial trial;
+  EXPECT_EQ(x.roadmap.seed, defaults.roadmap.seed);
+  EXPECT_EQ(x.psi_max, defaults.psi_max);
+  ASSERT_EQ(x.trials.size(), 1u);
+  EXPECT_EQ(x.trials[0].queries, trial.queries);
+  EXPECT_EQ(x.trials[0].iterations, trial.iterations);
+  EXPECT_EQ(x.trials[0].seed, trial.seed);
+  EXPECT_EQ(x.trials[0].endpoints, trial.endpoints);
+  EXPECT_TRUE(x.trials[0].scans.empty());
+  EXPECT_TRUE(x.obstacles.empty());
+  test::expect_same(x.perception, perception::SceneBuildOptions{});
+  EXPECT_EQ(x.quick.nodes, defaults.quick.nodes);
+  EXPECT_EQ(x.quick.k, defaults.quick.k);
+  EXPECT_EQ(x.quick.queries, defaults.quick.queries);
+}
+
+TEST(ExperimentFile, VisibilityDefaultsAreThePlannersOwn) {
+  const Experiment x;
+  const planning::MotionVisibilityOptions planner;
+  EXPECT_EQ(x.visibility.epsilon, planner.epsilon);
+  EXPECT_EQ(x.visibility.merge, planner.merge);
+  EXPECT_EQ(x.visibility.lambda, planner.lambda);
+}
+
+TEST(ExperimentFile, PerceptionTakesEveryBuildOptionAndTheOlderFlatKeys) {
+  sightline::test::TempDir dir;
+  const Experiment flat = read_experiment(
+      dir.write("flat.yaml", kMinimal + "perception:\n  voxel: 0.03\n  cluster_tolerance: 0.05\n"
+                                        "  min_cluster_size: 100\n  remove_planes: false\n"
+                                        "  split_planar_clusters: true\n"));
+  perception::SceneBuildOptions expected;
+  expected.voxel = 0.03;
+  expected.cluster_tolerance = 0.05;
+  expected.min_cluster_size = 100;
+  expected.remove_planes = false;
+  expected.split_planar_clusters = true;
+  test::expect_same(flat.perception, expected);
+  const Experiment nested = read_experiment(dir.write(
+      "nested.yaml", kMinimal +
+                         "perception:\n  octree: {resolution: 0.1}\n  clusters: {min_size: 5}\n"
+                         "  split: {enabled: true, distance: 0.04}\n  method: hull\n"));
+  expected = {};
+  expected.octree_resolution = 0.1;
+  expected.min_cluster_size = 5;
+  expected.split_planar_clusters = true;
+  expected.split_plane_distance = 0.04;
+  expected.method = perception::ReconstructionMethod::hull;
+  test::expect_same(nested.perception, expected);
+}
+
+TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheLineAndField) {
+  sightline::test::TempDir dir;
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string s = kMinimal;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write("k.yaml", kMinimal + "quik: {}\n")),
+                        InputError, "k.yaml:11: field 'quik': unknown key");
+  EXPECT_THROWS_MESSAGE(
+      (void)read_experiment(dir.write("p.yaml", kMinimal + "perception:\n  voxl: 0.1\n")),
+      InputError, "p.yaml:12: field 'perception.voxl': unknown key");
+  EXPECT_THROWS_MESSAGE(
+      (void)read_experiment(dir.write("n.yaml", replaced("name: x", "name: a/b"))), InputError,
+      "n.yaml:1: field 'name': 'a/b' holds a path separator");
+  EXPECT_THROWS_MESSAGE(
+      (void)read_experiment(dir.write("e.yaml", replaced("name: a\n",
+                                                         "name: a\n    endpoints: "
+                                                         "all\n"))),
+      InputError, "e.yaml:10: field 'trials[0].endpoints': 'all': expected any or visible");
+  EXPECT_THROWS_MESSAGE(
+      (void)read_experiment(dir.write("s.yaml", replaced("screen: none", "screen: some"))),
+      InputError, "s.yaml:5: field 'roadmap.screen': 'some': expected fov, visible or none");
+  EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write("t.yaml", replaced("title: t\n", ""))),
+                        InputError, "t.yaml:1: field 'title': missing");
+}
+
+}  // namespace
+}  // namespace sightline::apps

@@ -1,0 +1,267 @@
+#include "sightline/planning/query.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../support/expect_throws.hpp"
+#include "../support/robots.hpp"
+#include "sightline/geometry/error.hpp"
+#include "sightline/geometry/mesh_builders.hpp"
+
+namespace sightline::planning {
+namespace {
+
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+// A gantry camera (a 5 cm ball) on a 60-node roadmap at z in [-0.5, 0.8], under two slabs
+// that shadow parts of it from the target at (0, 0, 2.2); a post stands in the workspace,
+// and a hollow cage around (1.5, 1.5, 0) holds configurations that are free but reach no node.
+class QueryTest : public ::testing::Test {
+ protected:
+  QueryTest()
+      : robot_(test::gantry_robot(
+            {.xy_range = 2.0, .z_lower = -0.5, .z_upper = 0.8, .camera_ball = 0.05})),
+        occluders_{{"a", geometry::make_box({-1.0, -0.2, 1.15}, {-0.6, 0.2, 1.25})},
+                   {"b", geometry::make_box({0.6, 0.3, 1.15}, {1.0, 0.7, 1.25})}},
+        boundary_(occluders_, {target_}, {}),
+        oracle_(occluders_) {
+    environment_.meshes = {{"post", geometry::make_box({-0.1, -1.1, -0.5}, {0.1, -0.9, 0.8})},
+                           {"cage", geometry::make_box({1.3, 1.3, -0.2}, {1.7, 1.7, 0.2})}};
+    checker_.emplace(robot_, environment_, CollisionChecker::Options{});
+    RoadmapBuildOptions options;
+    options.parameters.nodes = 60;
+    options.parameters.k = 5;
+    options.parameters.metric = NeighbourMetric::joint_space;
+    options.parameters.seed = 11;
+    roadmap_ = build_roadmap(robot_, *checker_, environment_, {}, options).roadmap;
+    weights_ = weigh_edges(roadmap_, robot_, target(), {});
+  }
+  VisibilityTarget target() const { return {&boundary_, &oracle_, 0, target_}; }
+
+  // A collision-free configuration outside the cage, drawn from `rng`.
+  VectorXd free_configuration(std::mt19937& rng) const {
+    std::uniform_real_distribution<double> xy(-2.0, 2.0), z(-0.5, 0.8);
+    for (;;) {
+      const VectorXd q = Vector3d(xy(rng), xy(rng), z(rng));
+      if (!checker_->check(q).collision && !in_cage(q)) return q;
+    }
+  }
+  static bool in_cage(const VectorXd& q) {
+    return q[0] > 1.2 && q[0] < 1.8 && q[1] > 1.2 && q[1] < 1.8 && std::abs(q[2]) < 0.3;
+  }
+
+  // The simple way: check, connect to the k nearest, add as a node (plan_command's old code).
+  std::uint32_t connect_simply(Roadmap& roadmap, const QueryEndpoint& e) const {
+    if (const auto* node = std::get_if<std::uint32_t>(&e)) return *node;
+    const VectorXd& q = std::get<VectorXd>(e);
+    const auto connections =
+        connect_configuration(roadmap, robot_, *checker_, q, roadmap.parameters().k);
+    roadmap = with_node(roadmap, robot_, q, connections);
+    return static_cast<std::uint32_t>(roadmap.nodes().size() - 1);
+  }
+
+  const Vector3d target_{0.0, 0.0, 2.2};
+  RobotModel robot_;
+  std::vector<geometry::Occluder> occluders_;
+  geometry::OcclusionBoundary boundary_;
+  geometry::LineOfSightOracle oracle_;
+  Environment environment_;
+  std::optional<CollisionChecker> checker_;
+  Roadmap roadmap_;
+  std::vector<MotionVisibility> weights_;
+};
+
+void expect_same_path(const PlannedPath& a, const PlannedPath& b) {
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.nodes, b.nodes);
+  ASSERT_EQ(a.motions.size(), b.motions.size());
+  EXPECT_EQ(a.w_occ, b.w_occ);
+  EXPECT_EQ(a.w_dist, b.w_dist);
+  EXPECT_EQ(a.weight, b.weight);
+  EXPECT_EQ(a.psi, b.psi);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.evaluated_edges, b.evaluated_edges);
+}
+
+TEST_F(QueryTest, NodeEndpointsGiveEachPlannersOwnAnswer) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::uint32_t> node(
+      0, static_cast<std::uint32_t>(roadmap_.nodes().size() - 1));
+  for (int i = 0; i < 12; ++i) {
+    const std::uint32_t s = node(rng), g = node(rng);
+    SCOPED_TRACE(std::to_string(s) + " -> " + std::to_string(g));
+    const PlanQuery query{s, g};
+    PlanQueryOptions options;
+    options.planner = Planner::static_visibility;
+    auto a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, options);
+    EXPECT_FALSE(a.connected.problem);
+    EXPECT_TRUE(a.connected.roadmap == roadmap_);
+    EXPECT_EQ(a.connected.start, s);
+    EXPECT_EQ(a.connected.goal, g);
+    expect_same_path(a.path, static_plan(roadmap_, weights_, s, g, PathCriterion::weight));
+
+    options.planner = Planner::shortest_path;
+    a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, options);
+    expect_same_path(a.path, static_plan(roadmap_, weights_, s, g, PathCriterion::joint_length));
+    a = answer_query(roadmap_, robot_, *checker_, target(), query, nullptr, options);
+    expect_same_path(a.path, shortest_plan(roadmap_, robot_, target(), s, g, {}));
+
+    options.planner = Planner::dynamic_visibility;
+    options.psi_max = 0.02;
+    options.iterations = 6;
+    a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, options);
+    expect_same_path(a.path, dynamic_plan(roadmap_, robot_, target(), s, g,
+                                          {.motion = {}, .psi_max = 0.02, .iterations = 6}));
+  }
+}
+
+// Configurations are connected as the simple way connects them, and the static planner's
+// answer on the connected roadmap equals Dijkstra over weights computed from scratch.
+TEST_F(QueryTest, ConfigurationEndpointsConnectAsTheSimpleWayDoes) {
+  std::mt19937 rng(17);
+  std::size_t configurations = 0, paths = 0;
+  for (int i = 0; i < 16; ++i) {
+    SCOPED_TRACE("case " + std::to_string(i));
+    PlanQuery query;
+    // Both, one or neither endpoint a configuration.
+    if (i % 4 != 3)
+      query.start = free_configuration(rng);
+    else
+      query.start = std::uint32_t{3};
+    if (i % 4 != 2)
+      query.goal = free_configuration(rng);
+    else
+      query.goal = std::uint32_t{40};
+    const auto connected = connect_query(roadmap_, robot_, *checker_, query);
+    ASSERT_FALSE(connected.problem);
+    Roadmap simple = roadmap_;
+    const std::uint32_t s = connect_simply(simple, query.start);
+    const std::uint32_t g = connect_simply(simple, query.goal);
+    EXPECT_TRUE(connected.roadmap == simple);
+    EXPECT_EQ(connected.start, s);
+    EXPECT_EQ(connected.goal, g);
+    configurations += simple.nodes().size() - roadmap_.nodes().size();
+
+    const auto a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, {});
+    const auto all = weigh_edges(simple, robot_, target(), {});
+    const auto expected = static_plan(simple, all, s, g, PathCriterion::weight);
+    EXPECT_EQ(a.path.nodes, expected.nodes);
+    EXPECT_EQ(a.path.w_occ, expected.w_occ);
+    EXPECT_EQ(a.path.weight, expected.weight);
+    EXPECT_EQ(a.path.evaluated_edges, simple.edges().size() - roadmap_.edges().size());
+    if (a.path.status == PlanStatus::success) ++paths;
+  }
+  EXPECT_GT(configurations, 16u);
+  EXPECT_GT(paths, 8u);
+}
+
+TEST_F(QueryTest, UnusableEndpointsAreAnswersNamingTheEnd) {
+  const VectorXd in_post = Vector3d(0.12, -1.0, 0.0);  // the ball touches a wall
+  const VectorXd caged = Vector3d(1.5, 1.5, 0.0);
+  for (const auto& n : roadmap_.nodes()) ASSERT_FALSE(in_cage(n.q));
+  ASSERT_TRUE(checker_->check(in_post).collision);
+  ASSERT_FALSE(checker_->check(caged).collision);
+  std::mt19937 rng(2);
+  const VectorXd free = free_configuration(rng);
+
+  auto c = connect_query(roadmap_, robot_, *checker_, {in_post, free});
+  ASSERT_TRUE(c.problem);
+  EXPECT_EQ(c.problem->end, QueryEnd::start);
+  EXPECT_EQ(c.problem->kind, EndpointProblem::Kind::in_collision);
+  EXPECT_TRUE(c.problem->contact.collision);
+  EXPECT_EQ(c.problem->contact.second, "env:post");
+
+  c = connect_query(roadmap_, robot_, *checker_, {std::uint32_t{0}, caged});
+  ASSERT_TRUE(c.problem);
+  EXPECT_EQ(c.problem->end, QueryEnd::goal);
+  EXPECT_EQ(c.problem->kind, EndpointProblem::Kind::unconnected);
+
+  // A node that collides in the scene now (the post moved onto it).
+  Environment moved = environment_;
+  const Vector3d p = roadmap_.nodes()[7].q;
+  moved.meshes[0].mesh =
+      geometry::make_box(p - Vector3d(0.02, 0.1, 0.1), p + Vector3d(0.2, 0.1, 0.1));
+  const CollisionChecker now(robot_, moved, {});
+  const auto a = answer_query(roadmap_, robot_, now, target(), {std::uint32_t{2}, std::uint32_t{7}},
+                              &weights_, {});
+  ASSERT_TRUE(a.connected.problem);
+  EXPECT_EQ(a.connected.problem->end, QueryEnd::goal);
+  EXPECT_EQ(a.connected.problem->kind, EndpointProblem::Kind::in_collision);
+  EXPECT_EQ(a.path.status, PlanStatus::no_path);
+  EXPECT_TRUE(a.path.nodes.empty());
+
+  // Broken preconditions throw.
+  EXPECT_THROWS_MESSAGE(
+      (void)connect_query(roadmap_, robot_, *checker_, {std::uint32_t{60}, std::uint32_t{0}}),
+      InputError, "start node 60: the roadmap has 60 nodes");
+  EXPECT_THROWS_MESSAGE(
+      (void)connect_query(roadmap_, robot_, *checker_, {std::uint32_t{0}, VectorXd::Zero(2)}),
+      InputError, "goal configuration");
+  EXPECT_THROWS_MESSAGE((void)answer_query(roadmap_, robot_, *checker_, target(),
+                                           {std::uint32_t{0}, std::uint32_t{1}}, nullptr, {}),
+                        InputError, "needs the roadmap's edge weights");
+}
+
+// densify against the simple way: every sample on its step's line, no joint moving more than
+// max_step between samples and the fewest samples that allow it, the path's nodes hit exactly,
+// each label the one of the segment holding the sample.
+TEST_F(QueryTest, DensifyKeepsTheMaxStepAndHitsTheNodes) {
+  std::mt19937 rng(23);
+  std::uniform_int_distribution<std::uint32_t> node(
+      0, static_cast<std::uint32_t>(roadmap_.nodes().size() - 1));
+  std::size_t checked = 0;
+  for (int i = 0; i < 20; ++i) {
+    const double max_step = std::vector<double>{0.01, 0.05, 0.3, 5.0}[i % 4];
+    const auto path = static_plan(roadmap_, weights_, node(rng), node(rng), PathCriterion::weight);
+    if (path.nodes.size() < 2) continue;
+    SCOPED_TRACE("case " + std::to_string(i));
+    const auto samples = densify(roadmap_, robot_, path, max_step);
+    std::size_t expected = 1;
+    for (std::size_t e = 0; e < path.motions.size(); ++e) {
+      const VectorXd d = roadmap_.nodes()[path.nodes[e + 1]].q - roadmap_.nodes()[path.nodes[e]].q;
+      expected +=
+          static_cast<std::size_t>(std::max(1.0, std::ceil(d.cwiseAbs().maxCoeff() / max_step)));
+    }
+    ASSERT_EQ(samples.size(), expected);
+    EXPECT_EQ(samples.front().q, roadmap_.nodes()[path.nodes.front()].q);
+    EXPECT_EQ(samples.back().q, roadmap_.nodes()[path.nodes.back()].q);
+    std::size_t hits = 0;
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const auto& s = samples[k];
+      if (s.tau == 1.0) {
+        EXPECT_EQ(s.q, roadmap_.nodes()[path.nodes[s.edge + 1]].q);
+        ++hits;
+      }
+      if (k > 0) {
+        EXPECT_LE((s.q - samples[k - 1].q).cwiseAbs().maxCoeff(), max_step + 1e-12);
+        EXPECT_GE(s.edge, samples[k - 1].edge);
+      }
+      const auto& segments = path.motions[s.edge].segments;
+      auto holding = std::find_if(segments.begin(), segments.end(),
+                                  [&](const LabelledSegment& g) { return s.tau <= g.tau_end; });
+      ASSERT_NE(holding, segments.end());
+      EXPECT_EQ(s.label, holding->label);
+    }
+    EXPECT_EQ(hits, path.motions.size());
+    ++checked;
+  }
+  EXPECT_GT(checked, 10u);
+  PlannedPath broken;
+  broken.nodes = {0, 1};
+  EXPECT_THROWS_MESSAGE((void)densify(roadmap_, robot_, broken, 0.01), InputError,
+                        "one motion per step");
+  EXPECT_THROWS_MESSAGE((void)densify(roadmap_, robot_, {}, 0.0), InputError, "max_step");
+  EXPECT_TRUE(densify(roadmap_, robot_, {}, 0.01).empty());
+}
+
+TEST(PlannerNames, AreTheCliWords) {
+  EXPECT_EQ(to_string(Planner::static_visibility), "static");
+  EXPECT_EQ(to_string(Planner::dynamic_visibility), "dynamic");
+  EXPECT_EQ(to_string(Planner::shortest_path), "shortest");
+}
+
+}  // namespace
+}  // namespace sightline::planning
