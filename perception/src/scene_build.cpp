@@ -29,26 +29,10 @@
 namespace sightline::perception {
 
 ReconstructionMethod parse_reconstruction_method(std::string_view text, std::string_view what) {
-  if (text == "auto" || text == "automatic") return ReconstructionMethod::automatic;
-  if (text == "hull") return ReconstructionMethod::hull;
-  if (text == "slab") return ReconstructionMethod::slab;
-  if (text == "voxels") return ReconstructionMethod::voxels;
+  if (text == "automatic") return ReconstructionMethod::automatic;  // the enum's own spelling
+  if (const auto method = enum_value<ReconstructionMethod>(text)) return *method;
   throw InputError(std::string(what) + ": unknown reconstruction method '" + std::string(text) +
                    "' (auto, hull, slab or voxels)");
-}
-
-std::string to_string(ReconstructionMethod method) {
-  switch (method) {
-    case ReconstructionMethod::automatic:
-      return "auto";
-    case ReconstructionMethod::hull:
-      return "hull";
-    case ReconstructionMethod::slab:
-      return "slab";
-    case ReconstructionMethod::voxels:
-      return "voxels";
-  }
-  return "auto";
 }
 
 namespace internal {

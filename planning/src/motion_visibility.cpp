@@ -211,20 +211,6 @@ std::vector<VisibilityCrossing> merge(std::vector<VisibilityCrossing> crossings,
 
 bool is_visible(SegmentLabel label) { return label == SegmentLabel::visible; }
 
-const char* to_string(SegmentLabel label) {
-  switch (label) {
-    case SegmentLabel::visible:
-      return "visible";
-    case SegmentLabel::occluded:
-      return "occluded";
-    case SegmentLabel::out_of_view:
-      return "out_of_view";
-    case SegmentLabel::occluded_and_out_of_view:
-      return "occluded_and_out_of_view";
-  }
-  return "?";
-}
-
 MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget& target,
                                  const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
                                  const MotionVisibilityOptions& options) {

@@ -56,20 +56,6 @@ void summarise(PlannedPath& path, const Roadmap& roadmap,
 
 }  // namespace
 
-std::string_view to_string(PlanStatus status) {
-  switch (status) {
-    case PlanStatus::success:
-      return "success";
-    case PlanStatus::iteration_limit:
-      return "iteration_limit";
-    case PlanStatus::no_candidates:
-      return "no_candidates";
-    case PlanStatus::no_path:
-      return "no_path";
-  }
-  return "?";
-}
-
 std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
                                           const VisibilityTarget& target,
                                           const WeighOptions& options,

@@ -60,18 +60,6 @@ ConnectedQuery connect_query(const Roadmap& roadmap, const RobotModel& robot,
   return c;
 }
 
-std::string_view to_string(Planner planner) {
-  switch (planner) {
-    case Planner::static_visibility:
-      return "static";
-    case Planner::dynamic_visibility:
-      return "dynamic";
-    case Planner::shortest_path:
-      return "shortest";
-  }
-  return "?";
-}
-
 QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
                          const CollisionChecker& checker, const VisibilityTarget& target,
                          const PlanQuery& query, const std::vector<MotionVisibility>* weights,

@@ -127,22 +127,8 @@ bool recorded(const RoadmapProvenance& p, std::uint64_t digest) {
 }  // namespace
 
 NeighbourMetric parse_neighbour_metric(std::string_view text) {
-  if (text == "task") return NeighbourMetric::task_space;
-  if (text == "pose") return NeighbourMetric::sensor_pose;
-  if (text == "joint") return NeighbourMetric::joint_space;
+  if (const auto metric = enum_value<NeighbourMetric>(text)) return *metric;
   throw InputError("neighbour metric '" + std::string(text) + "': expected task, pose or joint");
-}
-
-std::string_view to_string(NeighbourMetric metric) {
-  switch (metric) {
-    case NeighbourMetric::task_space:
-      return "task";
-    case NeighbourMetric::sensor_pose:
-      return "pose";
-    case NeighbourMetric::joint_space:
-      return "joint";
-  }
-  return "?";
 }
 
 NodeScreen target_in_view(const RobotModel& robot, const Eigen::Vector3d& target_W) {
@@ -161,22 +147,8 @@ NodeScreen target_seen(const RobotModel& robot, const geometry::OcclusionBoundar
   };
 }
 
-std::string_view to_string(ScreenKind kind) {
-  switch (kind) {
-    case ScreenKind::none:
-      return "none";
-    case ScreenKind::field_of_view:
-      return "fov";
-    case ScreenKind::visible:
-      return "visible";
-  }
-  return "?";
-}
-
 ScreenKind parse_screen_kind(std::string_view text) {
-  for (const ScreenKind kind : {ScreenKind::none, ScreenKind::field_of_view, ScreenKind::visible}) {
-    if (text == to_string(kind)) return kind;
-  }
+  if (const auto kind = enum_value<ScreenKind>(text)) return *kind;
   throw InputError("node screen '" + std::string(text) + "': expected fov, visible or none");
 }
 

@@ -69,11 +69,7 @@ void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
       .add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
       ->excludes(x.start_option);
   command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
-  add_choice(command, "--planner", a.query.planner,
-             {{"static", planning::Planner::static_visibility},
-              {"dynamic", planning::Planner::dynamic_visibility},
-              {"shortest", planning::Planner::shortest_path}},
-             "static, dynamic or shortest");
+  add_choice(command, "--planner", a.query.planner, "static, dynamic or shortest");
   command.add_option("--psi-max", a.query.psi_max, "Dynamic: longest acceptable loss of sight [m]")
       ->check(kNonNegative)
       ->capture_default_str();

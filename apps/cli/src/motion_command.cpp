@@ -101,11 +101,8 @@ void add_motion_command(CLI::App& app, Commands& commands) {
   add_choice<bool>(*command, "--fov", visibility.field_of_view, {{"on", true}, {"off", false}},
                    "Field of view segmentation: on or off");
   add_choice(*command, "--evaluator", visibility.evaluator,
-             {{"adaptive", Options::Evaluator::adaptive}, {"dense", Options::Evaluator::dense}},
              "adaptive (bisection) or dense (ray casts)");
-  add_choice(*command, "--bound", visibility.bound,
-             {{"pose", Options::Bound::pose_aware}, {"worst", Options::Bound::worst_case}},
-             "Displacement bound: pose or worst");
+  add_choice(*command, "--bound", visibility.bound, "Displacement bound: pose or worst");
   command->add_option("--epsilon", visibility.epsilon, "Sampling parameter [m]")
       ->check(kPositive)
       ->capture_default_str();

@@ -1,13 +1,18 @@
 #pragma once
-// Internal: checks of CLI option text, shared by main.cpp and perception_commands.cpp.
+// Internal: checks of CLI option text and choice options (text to enum at the edge), shared by
+// the subcommands.
 
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/geometry/limits.hpp"
 
 namespace sightline::apps::internal {
@@ -64,5 +69,42 @@ inline CLI::Validator whole_number(unsigned long long minimum, unsigned long lon
 // geometry::kMaxCount, as those of the experiment files; threads to this.
 inline constexpr unsigned long long kMaxThreads = 1024;
 inline constexpr unsigned long long kMaxSeed = std::numeric_limits<std::uint64_t>::max();
+
+/// An option whose text is one of `choices` (listed in this order in the help and in the
+/// message that refuses other text), stored as the mapped value; the help shows the text of
+/// the value `value` holds now (the default). A callback sets `value`, not add_option on the
+/// variable: CLI11's default-string code would find our to_string(enum) by ADL.
+template <typename T>
+CLI::Option* add_choice(CLI::App& command, const std::string& name, T& value,
+                        const std::vector<std::pair<std::string, T>>& choices,
+                        const std::string& description) {
+  std::vector<std::string> texts;
+  for (const auto& [text, choice] : choices) texts.push_back(text);
+  auto* option =
+      command
+          .add_option_function<T>(
+              name, [&value](const T& chosen) { value = chosen; }, description)
+          // Transforms run in the reverse order of adding: IsMember refuses other text (with
+          // CLI11's usual "X not in {...}"), then the transformer maps the text to the value.
+          ->transform(
+              CLI::CheckedTransformer(std::map<std::string, T>(choices.begin(), choices.end()))
+                  .description(""))
+          ->transform(CLI::IsMember(texts))
+          ->type_name("TEXT");
+  for (const auto& [text, choice] : choices) {
+    if (choice == value) option->default_str(text);
+  }
+  return option;
+}
+
+/// A choice among an enum's named values (sightline/geometry/enum_names.hpp), in the table's
+/// order.
+template <typename E>
+CLI::Option* add_choice(CLI::App& command, const std::string& name, E& value,
+                        const std::string& description) {
+  std::vector<std::pair<std::string, E>> choices;
+  for (const auto& [v, text] : enum_names(E{})) choices.emplace_back(text, v);
+  return add_choice(command, name, value, choices, description);
+}
 
 }  // namespace sightline::apps::internal

@@ -171,21 +171,13 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   build->add_option("--k", parameters.k, "Neighbours per node")
       ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
-  add_choice(*build, "--neighbours", parameters.metric,
-             {{"task", planning::NeighbourMetric::task_space},
-              {"pose", planning::NeighbourMetric::sensor_pose},
-              {"joint", planning::NeighbourMetric::joint_space}},
-             "Neighbour metric: task, pose or joint");
+  add_choice(*build, "--neighbours", parameters.metric, "Neighbour metric: task, pose or joint");
   build
       ->add_option("--orientation-weight", parameters.orientation_weight,
                    "Pose metric weight [m/rad]")
       ->check(kNonNegative)
       ->capture_default_str();
-  add_choice(*build, "--screen", build_args->screen,
-             {{"fov", planning::ScreenKind::field_of_view},
-              {"visible", planning::ScreenKind::visible},
-              {"none", planning::ScreenKind::none}},
-             "Node screen: fov, visible or none");
+  add_choice(*build, "--screen", build_args->screen, "Node screen: fov, visible or none");
   build->add_option("--target", build_args->target, "Target X,Y,Z for the screen [m]");
   build->add_option("--require", build_args->required,
                     "A node to add first, Q1,Q2,...; repeat for several");

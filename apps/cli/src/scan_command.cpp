@@ -141,18 +141,7 @@ void add_scan_command(CLI::App& app, Commands& commands) {
   simulate->add_option("--seed", a->camera.seed, "Random seed")
       ->check(internal::whole_number(0, internal::kMaxSeed))
       ->capture_default_str();
-  static const std::map<std::string, perception::PcdFormat> kFormats{
-      {"ascii", perception::PcdFormat::ascii},
-      {"binary", perception::PcdFormat::binary},
-      {"binary_compressed", perception::PcdFormat::binary_compressed}};
-  // CheckedTransformer maps the name onto the enum; IsMember, which runs first (transform()
-  // puts a validator in front), keeps the numbers CheckedTransformer would also take out and
-  // gives CLI11's usual "X not in {...}" message and help text.
-  simulate->add_option("--format", a->format, "ascii, binary or binary_compressed")
-      ->transform(CLI::CheckedTransformer(kFormats).description(""))
-      ->transform(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
-      ->type_name("TEXT")
-      ->default_str("binary");
+  internal::add_choice(*simulate, "--format", a->format, "ascii, binary or binary_compressed");
   simulate->add_option("-o,--out", a->out, "PCD file to write")->required();
   simulate->add_flag("--json", a->json, "Print JSON");
   commands.push_back({simulate, [a](std::ostream& out, std::ostream& diagnostics) {

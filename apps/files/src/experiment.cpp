@@ -56,17 +56,18 @@ auto one_of(std::vector<std::string> names) {
 
 namespace internal {
 
-template <>
-struct EnumNames<ExperimentTrial::Endpoints> {
-  static constexpr std::pair<ExperimentTrial::Endpoints, const char*> names[] = {
-      {ExperimentTrial::Endpoints::any, "any"}, {ExperimentTrial::Endpoints::visible, "visible"}};
-};
-template <>
-struct EnumNames<Experiment::Planner> {
-  static constexpr std::pair<Experiment::Planner, const char*> names[] = {
-      {Experiment::Planner::static_planner, "static"},
-      {Experiment::Planner::dynamic_planner, "dynamic"}};
-};
+constexpr std::pair<ExperimentTrial::Endpoints, const char*> kEndpointsNames[] = {
+    {ExperimentTrial::Endpoints::any, "any"}, {ExperimentTrial::Endpoints::visible, "visible"}};
+constexpr std::pair<Experiment::Planner, const char*> kPlannerNames[] = {
+    {Experiment::Planner::static_planner, "static"},
+    {Experiment::Planner::dynamic_planner, "dynamic"}};
+
+}  // namespace internal
+
+constexpr const auto& enum_names(ExperimentTrial::Endpoints) { return internal::kEndpointsNames; }
+constexpr const auto& enum_names(Experiment::Planner) { return internal::kPlannerNames; }
+
+namespace internal {
 
 // A mapping of numbers nested one level, flattened into "key" / "parent.key"; "table" is text.
 template <>

@@ -191,16 +191,13 @@ struct Codec<std::filesystem::path> {
   }
 };
 
-/// An enum read and written by name: specialise EnumNames<E> with
-/// `static constexpr std::pair<E, const char*> names[] = {...};`.
-template <typename E>
-struct EnumNames;
+/// An enum read and written by name, from its table (sightline/geometry/enum_names.hpp).
 template <typename E>
 struct Codec<E, std::enable_if_t<std::is_enum_v<E>>> {
   static void read(const YamlReader& r, const YAML::Node& n, const std::string& f, E& v) {
     const std::string text = r.text(n, f);
     std::string expected;
-    const auto& names = EnumNames<E>::names;
+    const auto& names = enum_names(E{});
     const std::size_t count = std::size(names);
     for (std::size_t i = 0; i < count; ++i) {
       if (text == names[i].second) {
@@ -212,7 +209,7 @@ struct Codec<E, std::enable_if_t<std::is_enum_v<E>>> {
     r.fail(f, "'" + text + "': expected " + expected, &n);
   }
   static void write(YAML::Emitter& e, const WriteContext&, E v) {
-    for (const auto& [value, name] : EnumNames<E>::names) {
+    for (const auto& [value, name] : enum_names(E{})) {
       if (value == v) e << name;
     }
   }

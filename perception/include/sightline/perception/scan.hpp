@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/perception/pose_text.hpp"  // parse_pose, parse_scan_argument (they lived here)
 
 namespace sightline::perception {
@@ -51,6 +52,11 @@ struct Scan {
                             const std::optional<Eigen::Isometry3d>& X_WS = std::nullopt);
 
 enum class PcdFormat { ascii, binary, binary_compressed };
+inline constexpr std::pair<PcdFormat, const char*> kPcdFormatNames[] = {
+    {PcdFormat::ascii, "ascii"},
+    {PcdFormat::binary, "binary"},
+    {PcdFormat::binary_compressed, "binary_compressed"}};
+constexpr const auto& enum_names(PcdFormat) { return kPcdFormatNames; }
 
 /// Writes the scan as PCD (fields x y z, F4, in the sensor frame; WIDTH x HEIGHT as in the scan
 /// when width * height matches the point count, else unorganized; VIEWPOINT = X_WS),

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "sightline/geometry/cancellation.hpp"
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/geometry/scene.hpp"
 #include "sightline/perception/scan.hpp"
 
@@ -48,7 +49,15 @@ enum class ReconstructionMethod {
 /// "auto", "hull", "slab", "voxels"; throws InputError naming `what` otherwise.
 [[nodiscard]] ReconstructionMethod parse_reconstruction_method(std::string_view text,
                                                                std::string_view what);
-[[nodiscard]] std::string to_string(ReconstructionMethod method);
+inline constexpr std::pair<ReconstructionMethod, const char*> kReconstructionMethodNames[] = {
+    {ReconstructionMethod::automatic, "auto"},
+    {ReconstructionMethod::hull, "hull"},
+    {ReconstructionMethod::slab, "slab"},
+    {ReconstructionMethod::voxels, "voxels"}};
+constexpr const auto& enum_names(ReconstructionMethod) { return kReconstructionMethodNames; }
+[[nodiscard]] inline std::string to_string(ReconstructionMethod method) {
+  return enum_name(method);
+}
 
 /// An axis-aligned box in the world frame.
 struct Box {

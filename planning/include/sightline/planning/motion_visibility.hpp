@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/geometry/frustum.hpp"
 #include "sightline/geometry/line_of_sight.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
@@ -105,6 +106,20 @@ struct MotionVisibility {
 [[nodiscard]] double longest_loss(const std::vector<MotionVisibility>& path);
 
 [[nodiscard]] bool is_visible(SegmentLabel label);
-[[nodiscard]] const char* to_string(SegmentLabel label);
+inline constexpr std::pair<MotionVisibilityOptions::Evaluator, const char*> kEvaluatorNames[] = {
+    {MotionVisibilityOptions::Evaluator::adaptive, "adaptive"},
+    {MotionVisibilityOptions::Evaluator::dense, "dense"}};
+constexpr const auto& enum_names(MotionVisibilityOptions::Evaluator) { return kEvaluatorNames; }
+inline constexpr std::pair<MotionVisibilityOptions::Bound, const char*> kBoundNames[] = {
+    {MotionVisibilityOptions::Bound::pose_aware, "pose"},
+    {MotionVisibilityOptions::Bound::worst_case, "worst"}};
+constexpr const auto& enum_names(MotionVisibilityOptions::Bound) { return kBoundNames; }
+inline constexpr std::pair<SegmentLabel, const char*> kSegmentLabelNames[] = {
+    {SegmentLabel::visible, "visible"},
+    {SegmentLabel::occluded, "occluded"},
+    {SegmentLabel::out_of_view, "out_of_view"},
+    {SegmentLabel::occluded_and_out_of_view, "occluded_and_out_of_view"}};
+constexpr const auto& enum_names(SegmentLabel) { return kSegmentLabelNames; }
+[[nodiscard]] inline const char* to_string(SegmentLabel label) { return enum_name(label); }
 
 }  // namespace sightline::planning

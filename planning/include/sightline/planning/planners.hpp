@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sightline/geometry/cancellation.hpp"
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/roadmap.hpp"
 
@@ -51,7 +52,13 @@ enum class PlanStatus {
   no_path,          ///< start and goal are not connected in the roadmap
 };
 
-[[nodiscard]] std::string_view to_string(PlanStatus status);
+inline constexpr std::pair<PlanStatus, const char*> kPlanStatusNames[] = {
+    {PlanStatus::success, "success"},
+    {PlanStatus::iteration_limit, "iteration_limit"},
+    {PlanStatus::no_candidates, "no_candidates"},
+    {PlanStatus::no_path, "no_path"}};
+constexpr const auto& enum_names(PlanStatus) { return kPlanStatusNames; }
+[[nodiscard]] inline std::string_view to_string(PlanStatus status) { return enum_name(status); }
 
 struct PlannedPath {
   PlanStatus status = PlanStatus::no_path;

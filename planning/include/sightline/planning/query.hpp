@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/planning/collision.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/planners.hpp"
@@ -67,8 +68,12 @@ enum class Planner {
   shortest_path,       ///< the joint-length baseline
 };
 
-/// "static", "dynamic" or "shortest".
-[[nodiscard]] std::string_view to_string(Planner planner);
+inline constexpr std::pair<Planner, const char*> kPlannerNames[] = {
+    {Planner::static_visibility, "static"},
+    {Planner::dynamic_visibility, "dynamic"},
+    {Planner::shortest_path, "shortest"}};
+constexpr const auto& enum_names(Planner) { return kPlannerNames; }
+[[nodiscard]] inline std::string_view to_string(Planner planner) { return enum_name(planner); }
 
 struct PlanQueryOptions {
   Planner planner = Planner::static_visibility;

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "sightline/geometry/cancellation.hpp"
+#include "sightline/geometry/enum_names.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/planning/collision.hpp"
 #include "sightline/planning/robot_model.hpp"
@@ -40,7 +41,14 @@ enum class NeighbourMetric : std::uint32_t {
 
 /// Parses "task", "pose" or "joint"; throws InputError.
 [[nodiscard]] NeighbourMetric parse_neighbour_metric(std::string_view text);
-[[nodiscard]] std::string_view to_string(NeighbourMetric metric);
+inline constexpr std::pair<NeighbourMetric, const char*> kNeighbourMetricNames[] = {
+    {NeighbourMetric::task_space, "task"},
+    {NeighbourMetric::sensor_pose, "pose"},
+    {NeighbourMetric::joint_space, "joint"}};
+constexpr const auto& enum_names(NeighbourMetric) { return kNeighbourMetricNames; }
+[[nodiscard]] inline std::string_view to_string(NeighbourMetric metric) {
+  return enum_name(metric);
+}
 
 struct RoadmapNode {
   Eigen::VectorXd q;
@@ -80,8 +88,12 @@ enum class ScreenKind {
   visible,        ///< target_seen: in view and in line of sight
 };
 
-/// "none", "fov" or "visible".
-[[nodiscard]] std::string_view to_string(ScreenKind kind);
+inline constexpr std::pair<ScreenKind, const char*> kScreenKindNames[] = {
+    {ScreenKind::field_of_view, "fov"},
+    {ScreenKind::visible, "visible"},
+    {ScreenKind::none, "none"}};
+constexpr const auto& enum_names(ScreenKind) { return kScreenKindNames; }
+[[nodiscard]] inline std::string_view to_string(ScreenKind kind) { return enum_name(kind); }
 /// Parses "none", "fov" or "visible"; throws InputError.
 [[nodiscard]] ScreenKind parse_screen_kind(std::string_view text);
 
