@@ -71,7 +71,7 @@ int run_boundary(const BoundaryArguments& args, std::ostream& out, std::ostream&
                      {"triangles", stats.triangles},
                      {"build_ms", scene.build_ms}};
     j["output"] = args.out ? nlohmann::json(args.out->string()) : nlohmann::json(nullptr);
-    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, j);
     return 0;
   }
   std::size_t occluder_triangles = 0;

@@ -1,9 +1,5 @@
 // `sightline check`: whether a configuration collides, and with what.
 
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <iomanip>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -12,17 +8,9 @@
 #include "command_registry.hpp"
 #include "command_support.hpp"
 #include "option_checks.hpp"
-#include "plan_support.hpp"
-#include "progress.hpp"
 #include "sightline/cli/commands.hpp"
-#include "sightline/cli/interrupt.hpp"
 #include "sightline/files/robot_files.hpp"
-#include "sightline/files/text_input.hpp"
-#include "sightline/geometry/atomic_file.hpp"
-#include "sightline/geometry/error.hpp"
-#include "sightline/planning/motion_visibility.hpp"
-#include "sightline/planning/planners.hpp"
-#include "sightline/planning/roadmap.hpp"
+#include "sightline/planning/collision.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -45,7 +33,7 @@ int run_check(const CheckArguments& args, std::ostream& out, std::ostream& diagn
     nlohmann::json j{{"collision", contact.collision}, {"clearance", clearance}};
     j["pair"] =
         contact.collision ? nlohmann::json{contact.first, contact.second} : nlohmann::json(nullptr);
-    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, j);
   } else if (contact.collision) {
     out << "collision: " << contact.first << " touches " << contact.second << '\n';
   } else {

@@ -95,7 +95,7 @@ int run_classify(const ClassifyArguments& args, std::ostream& out, std::ostream&
     } else {
       j["rows"] = rows;
     }
-    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, j);
   } else if (args.out) {
     out << "classified " << points.size() << " points: " << visible_count << " visible, "
         << points.size() - visible_count << " occluded (" << classify_ms << " ms)\nwrote "

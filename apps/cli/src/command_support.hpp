@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,11 @@ struct BuiltBoundary {
 
 /// The occluders as JSON: id, file, triangles, closed, diagnostics.
 [[nodiscard]] nlohmann::json occluders_json(const std::vector<LoadedOccluder>& loaded);
+
+/// Prints `j` as the commands print JSON: indented by two, invalid UTF-8 (in paths) replaced.
+inline void print_json(std::ostream& os, const nlohmann::json& j) {
+  os << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+}
 
 /// A motion's labelled segments as JSON.
 nlohmann::json segments_json(const planning::MotionVisibility& motion);

@@ -11,6 +11,7 @@
 
 #include "cli_options.hpp"
 #include "command_registry.hpp"
+#include "command_support.hpp"
 #include "option_checks.hpp"
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
@@ -182,8 +183,7 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
                        {"seconds", r.total_s},
                        {"trials", trials}});
   }
-  if (args.json)
-    out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  if (args.json) internal::print_json(out, summary);
   return 0;
 }
 

@@ -1,9 +1,5 @@
 // `sightline fk`: the sensor pose and every link pose at a configuration.
 
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <iomanip>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -11,17 +7,8 @@
 #include "cli_options.hpp"
 #include "command_registry.hpp"
 #include "command_support.hpp"
-#include "option_checks.hpp"
-#include "progress.hpp"
 #include "sightline/cli/commands.hpp"
-#include "sightline/cli/interrupt.hpp"
 #include "sightline/files/robot_files.hpp"
-#include "sightline/files/text_input.hpp"
-#include "sightline/geometry/atomic_file.hpp"
-#include "sightline/geometry/error.hpp"
-#include "sightline/planning/motion_visibility.hpp"
-#include "sightline/planning/planners.hpp"
-#include "sightline/planning/roadmap.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -49,14 +36,13 @@ int run_fk(const FkArguments& args, std::ostream& out, std::ostream& diagnostics
       links[robot.model.links()[k].name] = pose_json(X_WL[k]);
     nlohmann::json joints = nlohmann::json::array();
     for (const auto& j : robot.model.joints()) joints.push_back(j.name);
-    out << nlohmann::json{{"robot", robot.model.name()},
-                          {"base_link", robot.model.mount().base_link},
-                          {"joints", joints},
-                          {"q", std::vector<double>(q.data(), q.data() + q.size())},
-                          {"sensor", pose_json(X_WS)},
-                          {"links", links}}
-               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
-        << '\n';
+    internal::print_json(out,
+                         nlohmann::json{{"robot", robot.model.name()},
+                                        {"base_link", robot.model.mount().base_link},
+                                        {"joints", joints},
+                                        {"q", std::vector<double>(q.data(), q.data() + q.size())},
+                                        {"sensor", pose_json(X_WS)},
+                                        {"links", links}});
     return 0;
   }
   auto line = [&](const std::string& name, const Eigen::Isometry3d& X) {

@@ -1,9 +1,5 @@
 // `sightline motion`: where one motion loses the target, and its penalties.
 
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <iomanip>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -12,17 +8,12 @@
 #include "command_registry.hpp"
 #include "command_support.hpp"
 #include "option_checks.hpp"
-#include "plan_support.hpp"
-#include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
-#include "sightline/files/robot_files.hpp"
+#include "sightline/files/scene_inputs.hpp"
 #include "sightline/files/text_input.hpp"
-#include "sightline/geometry/atomic_file.hpp"
-#include "sightline/geometry/error.hpp"
+#include "sightline/geometry/line_of_sight.hpp"
 #include "sightline/planning/motion_visibility.hpp"
-#include "sightline/planning/planners.hpp"
-#include "sightline/planning/roadmap.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -50,21 +41,19 @@ int run_motion(const MotionArguments& args, std::ostream& out, std::ostream& dia
     nlohmann::json crossings = nlohmann::json::array();
     for (const auto& c : mv.crossings)
       crossings.push_back({{"tau", c.tau}, {"position", to_json(c.p_W)}, {"kind", kind(c.kind)}});
-    out << nlohmann::json{{"crossings", crossings},
-                          {"segments", internal::segments_json(mv)},
-                          {"w_occ", mv.w_occ},
-                          {"w_dist", mv.w_dist},
-                          {"weight", mv.weight},
-                          {"longest_loss", mv.longest_loss},
-                          {"time_out_of_sight", mv.time_out_of_sight},
-                          {"sensor_arc", mv.sensor_arc},
-                          {"evaluations",
-                           {{"distance", mv.distance_evaluations},
-                            {"visibility", mv.visibility_evaluations},
-                            {"frustum", mv.frustum_evaluations},
-                            {"fk", mv.fk_evaluations}}}}
-               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
-        << '\n';
+    internal::print_json(out, nlohmann::json{{"crossings", crossings},
+                                             {"segments", internal::segments_json(mv)},
+                                             {"w_occ", mv.w_occ},
+                                             {"w_dist", mv.w_dist},
+                                             {"weight", mv.weight},
+                                             {"longest_loss", mv.longest_loss},
+                                             {"time_out_of_sight", mv.time_out_of_sight},
+                                             {"sensor_arc", mv.sensor_arc},
+                                             {"evaluations",
+                                              {{"distance", mv.distance_evaluations},
+                                               {"visibility", mv.visibility_evaluations},
+                                               {"frustum", mv.frustum_evaluations},
+                                               {"fk", mv.fk_evaluations}}}});
     return 0;
   }
   out << "crossings: " << mv.crossings.size() << '\n';

@@ -125,14 +125,12 @@ int write_answer(const PlanArguments& args, const LoadedRobot& robot,
       {"edges", edges},
       {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
   for (const auto& [key, value] : extra.items()) result[key] = value;
-  outputs.write(args.out, [&](std::ostream& os) {
-    os << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
-  });
+  outputs.write(args.out, [&](std::ostream& os) { internal::print_json(os, result); });
   outputs.commit();
   if (args.json) {
     result.erase("trajectory");
     result.erase("edges");
-    out << result.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, result);
   } else {
     out << planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size()
         << " nodes, w_occ " << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi

@@ -115,7 +115,7 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
                    {"neighbours", s.neighbours_s},
                    {"collision", s.collision_s},
                    {"total", s.total_s}};
-    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, j);
     return 0;
   }
   print_structure(out, s);
@@ -140,7 +140,7 @@ int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out) {
                   static_cast<unsigned long long>(roadmap.fingerprint()));
     j["fingerprint"] = fingerprint;
     j["dof"] = roadmap.nodes().empty() ? 0 : roadmap.nodes()[0].q.size();
-    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, j);
     return 0;
   }
   out << args.file.string() << ": k " << p.k << ", neighbours " << planning::to_string(p.metric)

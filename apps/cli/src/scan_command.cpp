@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "command_registry.hpp"
+#include "command_support.hpp"
 #include "option_checks.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/files/scene_folder.hpp"
@@ -100,12 +101,10 @@ int run_scan_simulate(const ScanSimulateArguments& args, std::ostream& out,
   }
   perception::save_pcd(args.out, scan, args.format);
   if (args.json) {
-    out << nlohmann::json{{"file", args.out.string()},
-                          {"width", scan.width},
-                          {"height", scan.height},
-                          {"returns", scan.finite_points()}}
-               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
-        << '\n';
+    internal::print_json(out, nlohmann::json{{"file", args.out.string()},
+                                             {"width", scan.width},
+                                             {"height", scan.height},
+                                             {"returns", scan.finite_points()}});
   } else {
     out << "wrote " << args.out.string() << ": " << scan.width << " x " << scan.height << ", "
         << scan.finite_points() << " returns\n";

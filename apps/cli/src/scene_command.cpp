@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "command_registry.hpp"
+#include "command_support.hpp"
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
@@ -257,7 +258,7 @@ int run_scene_build(const SceneBuildArguments& args, std::ostream& out, std::ost
   if (args.json) {
     auto j = report_json(built);
     j["scene"] = args.out.string();
-    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    internal::print_json(out, j);
   } else {
     print_report(out, built, options.octree_resolution);
     out << "wrote " << args.out.string() << '\n';
@@ -297,8 +298,7 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out,
   outputs.commit();
 
   if (args.json) {
-    out << update_json(updated).dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
-        << '\n';
+    internal::print_json(out, update_json(updated));
   } else {
     print_update(out, updated);
     out << "wrote " << out_dir.string() << (args.changes ? " and " + args.changes->string() : "")

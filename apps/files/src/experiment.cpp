@@ -249,15 +249,11 @@ Experiment read_experiment(const std::filesystem::path& path) {
 }
 
 std::string experiment_yaml(const Experiment& experiment, const std::filesystem::path& folder) {
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  internal::YamlWriteArchive(e, {folder, true}).write_mapping(experiment);
-  return std::string(e.c_str()) + "\n";
+  return internal::yaml_document(experiment, folder);
 }
 
 void write_experiment(const std::filesystem::path& file, const Experiment& experiment) {
-  const std::string text = experiment_yaml(experiment, file.parent_path());
-  write_file_atomically(file, [&](std::ostream& out) { out << text; });
+  internal::write_yaml_document(file, experiment);
 }
 
 }  // namespace sightline::apps

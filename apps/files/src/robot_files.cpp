@@ -99,15 +99,11 @@ MountFile read_mount_file(const std::filesystem::path& path) {
 }
 
 std::string mount_file_yaml(const MountFile& mount, const std::filesystem::path& folder) {
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  internal::YamlWriteArchive(e, {folder, true}).write_mapping(mount);
-  return std::string(e.c_str()) + "\n";
+  return internal::yaml_document(mount, folder);
 }
 
 void write_mount_file(const std::filesystem::path& file, const MountFile& mount) {
-  const std::string text = mount_file_yaml(mount, file.parent_path());
-  write_file_atomically(file, [&](std::ostream& out) { out << text; });
+  internal::write_yaml_document(file, mount);
 }
 
 std::pair<std::string, std::filesystem::path> parse_package(const std::string& text) {

@@ -41,6 +41,7 @@
 #include <utility>
 #include <vector>
 
+#include "sightline/geometry/atomic_file.hpp"
 #include "yaml_reader.hpp"
 
 namespace sightline::apps::internal {
@@ -434,5 +435,22 @@ class YamlWriteArchive {
   YAML::Emitter& e_;
   WriteContext context_;
 };
+
+/// `value` as a YAML document (its Serialize, block style, numbers with 17 digits), file paths
+/// relative to `folder`.
+template <typename T>
+std::string yaml_document(const T& value, const std::filesystem::path& folder) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  YamlWriteArchive(e, {folder, true}).write_mapping(value);
+  return std::string(e.c_str()) + "\n";
+}
+
+/// Writes yaml_document(value, file's folder) to `file`, atomically.
+template <typename T>
+void write_yaml_document(const std::filesystem::path& file, const T& value) {
+  const std::string text = yaml_document(value, file.parent_path());
+  write_file_atomically(file, [&](std::ostream& out) { out << text; });
+}
 
 }  // namespace sightline::apps::internal
