@@ -14,6 +14,13 @@ function(sightline_add_test_program name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# A test program of one library that reads datasets/ through SIGHTLINE_SOURCE_DIR.
+function(sightline_add_library_tests name library)
+  sightline_add_test_program(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ${library})
+  target_compile_definitions(${name} PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
 sightline_add_test_program(geometry_tests
   geometry/frustum_test.cpp
   geometry/line_of_sight_test.cpp
@@ -29,19 +36,17 @@ sightline_configure_target(make_examples)
 
 find_package(nlohmann_json 3 REQUIRED)
 # The commands, run as functions and as the executable.
-sightline_add_test_program(cli_tests cli/bad_input_test.cpp cli/cli_test.cpp cli/determinism_test.cpp
-  cli/hostile_outputs_test.cpp cli/hostile_values_test.cpp cli/interrupt_test.cpp
-  cli/robot_safety_test.cpp cli/scene_command_test.cpp)
-target_link_libraries(cli_tests PRIVATE sightline_cli nlohmann_json::nlohmann_json yaml-cpp)
+sightline_add_library_tests(cli_tests sightline_cli cli/bad_input_test.cpp cli/cli_test.cpp
+  cli/determinism_test.cpp cli/hostile_outputs_test.cpp cli/hostile_values_test.cpp
+  cli/interrupt_test.cpp cli/robot_safety_test.cpp cli/scene_command_test.cpp)
+target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_include_directories(cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli/src)
-target_compile_definitions(cli_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>"
-  SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(cli_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>")
 add_dependencies(cli_tests sightline)
 
-sightline_add_test_program(eval_tests eval/evaluation_test.cpp eval/experiment_test.cpp
-  eval/statistics_test.cpp)
-target_link_libraries(eval_tests PRIVATE sightline::eval nlohmann_json::nlohmann_json)
-target_compile_definitions(eval_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+sightline_add_library_tests(eval_tests sightline::eval eval/evaluation_test.cpp
+  eval/experiment_test.cpp eval/statistics_test.cpp)
+target_link_libraries(eval_tests PRIVATE nlohmann_json::nlohmann_json)
 
 sightline_add_test_program(pictures_tests pictures/contact_sheet_test.cpp pictures/image_test.cpp
   pictures/top_down_test.cpp pictures/view_test.cpp)
@@ -55,7 +60,7 @@ add_test(NAME cmake_export
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.cmake)
 set_tests_properties(cmake_export PROPERTIES TIMEOUT 600)
 
-sightline_add_test_program(planning_tests
+sightline_add_library_tests(planning_tests sightline::planning
   planning/collision_test.cpp
   planning/motion_visibility_test.cpp
   planning/planners_test.cpp
@@ -64,13 +69,11 @@ sightline_add_test_program(planning_tests
   planning/roadmap_test.cpp
   planning/robot_model_test.cpp
 )
-target_link_libraries(planning_tests PRIVATE sightline::planning)
-target_compile_definitions(planning_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
 find_package(yaml-cpp REQUIRED)
-sightline_add_test_program(perception_tests
+sightline_add_library_tests(perception_tests sightline::perception
   perception/pcd_io_test.cpp
   perception/pose_text_test.cpp
   perception/scene_build_test.cpp
@@ -78,11 +81,8 @@ sightline_add_test_program(perception_tests
   perception/scene_update_test.cpp
   perception/simulator_test.cpp
 )
-target_link_libraries(perception_tests PRIVATE sightline::perception)
-target_compile_definitions(perception_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The file formats of sightline::files: read and write, every field.
-sightline_add_test_program(files_tests files/build_options_test.cpp files/experiment_test.cpp
-  files/mount_file_test.cpp files/points_csv_test.cpp files/scene_folder_test.cpp)
-target_link_libraries(files_tests PRIVATE sightline::files)
-target_compile_definitions(files_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+sightline_add_library_tests(files_tests sightline::files files/build_options_test.cpp
+  files/experiment_test.cpp files/mount_file_test.cpp files/points_csv_test.cpp
+  files/scene_folder_test.cpp)

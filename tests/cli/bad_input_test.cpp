@@ -18,21 +18,10 @@
 namespace sightline {
 namespace {
 
-namespace fs = std::filesystem;
-using test::kCrs;
-using test::kExample;
-using test::RunResult;
-using test::slurp;
-
-const fs::path kDatasets = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets";
-const fs::path kExp3 = kDatasets / "exp3_s_channel";
-
 struct Case {
   std::string args;     // after `sightline`
   std::string message;  // a fragment of the one-line error
 };
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 std::string first_half(const std::string& bytes) { return bytes.substr(0, bytes.size() / 2); }
 
@@ -41,13 +30,6 @@ std::string flipped(std::string bytes) {
   for (std::size_t i = bytes.size() / 3; i < bytes.size(); i += 7)
     bytes[i] = static_cast<char>(bytes[i] ^ 0x5a);
   return bytes;
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
 }
 
 // Every occurrence (no <regex>: GCC 12 gives false -Wmaybe-uninitialized in it under ASan).

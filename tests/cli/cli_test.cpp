@@ -20,13 +20,6 @@
 namespace sightline {
 namespace {
 
-using test::Cli;
-using test::kCrs;
-using test::kExample;
-using test::RobotCli;
-using test::RunResult;
-using test::slurp;
-
 TEST_F(Cli, BoundaryWritesAColouredMeshAndJsonCounts) {
   const RunResult r = run("boundary --mesh " + panel() + " --target 0.02,0.01,1.8 --out " +
                           out("b.ply") + " --json");
@@ -266,14 +259,11 @@ TEST_F(RobotCli, MotionPrintsCrossingsSegmentsAndPenaltiesOfTheLibrary) {
 }
 
 TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
-  const std::string env = "--env " + panel() + " ";
-  RunResult r = run("roadmap build " + robot() + env +
-                    "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " + out("cell.slr"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " +
-                           panel() + " " + env +
-                           "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 ";
+  const std::string env = panel_env();
+  ASSERT_NO_FATAL_FAILURE(build_cell_roadmap(60, 6));
+  const std::string base = plan_on_cell() + "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 ";
   std::map<std::string, nlohmann::json> paths;
+  RunResult r;
   for (const char* planner : {"static", "shortest", "dynamic"}) {
     r = run(base + "--planner " + planner + " -o " + out(std::string(planner) + ".json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -290,7 +280,7 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   EXPECT_LE(paths["static"]["weight"].get<double>(),
             paths["shortest"]["weight"].get<double>() + 1e-9);
   // From an arbitrary configuration, connected into the roadmap.
-  r = run("plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env +
+  r = run(plan_on_cell() +
           "--target 0.02,0.01,1.8 --start 0,0,0,0,0,0 --goal-node 40 --planner dynamic -o " +
           out("q.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -319,14 +309,10 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
 // Weights are cached beside the roadmap and reused; after the panel moves, replan re-weighs
 // only what the move can reach and answers as planning from scratch would.
 TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
-  const std::string env = "--env " + panel() + " ";
-  RunResult r = run("roadmap build " + robot() + env +
-                    "--nodes 60 --k 6 --screen fov --target 0.02,0.01,1.8 -o " + out("cell.slr"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_NO_FATAL_FAILURE(build_cell_roadmap(60, 6));
   const std::string query = "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 --json ";
-  const std::string base =
-      "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " + panel() + " " + env + query;
-  r = run(base + "-o " + out("first.json"));
+  const std::string base = plan_on_cell() + query;
+  RunResult r = run(base + "-o " + out("first.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto first = nlohmann::json::parse(r.out);
   EXPECT_FALSE(first["weights"]["reused"].get<bool>());
@@ -525,13 +511,10 @@ TEST_F(Cli, NegativeCoordinatesAreValues) {
 // the weights for the same one (the default is MotionVisibilityOptions'); replan takes it too
 // and refuses weights computed with another.
 TEST_F(RobotCli, PlanAndReplanTakeEpsilonAndTheWeightsCacheKeysOnIt) {
-  const std::string env = "--env " + panel() + " ";
-  RunResult r = run("roadmap build " + robot() + env +
-                    "--nodes 40 --k 5 --screen fov --target 0.02,0.01,1.8 -o " + out("cell.slr"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string base = "plan " + robot() + "--roadmap " + out("cell.slr") + " --mesh " +
-                           panel() + " " + env +
-                           "--target 0.02,0.01,1.8 --start-node 0 --goal-node 30 --json ";
+  const std::string env = panel_env();
+  ASSERT_NO_FATAL_FAILURE(build_cell_roadmap(40, 5));
+  const std::string base =
+      plan_on_cell() + "--target 0.02,0.01,1.8 --start-node 0 --goal-node 30 --json ";
   const double default_epsilon = planning::MotionVisibilityOptions{}.epsilon;
   std::ostringstream same_as_default;
   same_as_default << default_epsilon;
@@ -544,6 +527,7 @@ TEST_F(RobotCli, PlanAndReplanTakeEpsilonAndTheWeightsCacheKeysOnIt) {
       {"", false},
   };
   std::map<std::string, nlohmann::json> paths;
+  RunResult r;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto& [flags, reused] = runs[i];
     r = run(base + flags + "-o " + out("p" + std::to_string(i) + ".json"));

@@ -13,10 +13,6 @@
 namespace sightline {
 namespace {
 
-using test::RobotCli;
-using test::RunResult;
-using test::slurp;
-
 // Timings are the only thing allowed to differ: JSON members named "seconds", "*_seconds" or "*_s",
 // and durations printed as "<number> µs|ms|s|h" in the report.
 nlohmann::json without_timings(nlohmann::json j) {

@@ -17,15 +17,6 @@
 namespace sightline {
 namespace {
 
-namespace fs = std::filesystem;
-using test::kExample;
-using test::RunResult;
-using test::slurp;
-
-const fs::path kExp3 = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "exp3_s_channel";
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
 // Every file and folder below `dir` with its content (folders: "/"), to compare before/after.
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
   std::map<std::string, std::string> s;

@@ -15,23 +15,6 @@
 namespace sightline {
 namespace {
 
-namespace fs = std::filesystem;
-using test::kCrs;
-using test::kExample;
-using test::RunResult;
-using test::slurp;
-
-const fs::path kExp3 = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets" / "exp3_s_channel";
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
 // A closed tetrahedron as OFF, with `far` as the x of its second vertex.
 std::string tetrahedron_off(const std::string& far) {
   return "OFF\n4 4 0\n0 0 0\n" + far + " 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";

@@ -36,10 +36,10 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-const fs::path kData = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets";
 constexpr double kHangGuard_s = 10.0;  // the process must be gone this long after the signal
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "' "; }
+// `p` quoted, and the space after it.
+std::string quoted_arg(const fs::path& p) { return test::quoted(p) + " "; }
 
 // Every entry under a folder (hidden ones too) with the content of its files.
 std::map<std::string, std::string> snapshot(const fs::path& root) {
@@ -143,8 +143,8 @@ class InterruptCli : public RobotCli {
   }
 
   [[nodiscard]] std::string wall() const {
-    return "--env " + quoted(kData / "exp2_wall_gap/scene/wall.ply") + "--env " +
-           quoted(kData / "exp2_wall_gap/scene/floor.ply");
+    return "--env " + quoted_arg(kDatasets / "exp2_wall_gap/scene/wall.ply") + "--env " +
+           quoted_arg(kDatasets / "exp2_wall_gap/scene/floor.ply");
   }
 };
 
@@ -166,7 +166,7 @@ TEST_F(InterruptCli, PlanStopsDuringEdgeWeighting) {
   ASSERT_EQ(run("roadmap build " + robot() + "--nodes 400 --k 20 -o '" + roadmap + "'").exit_code,
             0);
   const std::string query = "plan " + robot() + "--roadmap '" + roadmap + "' --mesh " +
-                            quoted(kData / "exp3_s_channel/scene/panel.ply") +
+                            quoted_arg(kDatasets / "exp3_s_channel/scene/panel.ply") +
                             "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 --weights " +
                             out("r.weights") + " -o " + out("path.json");
   ASSERT_EQ(run(query + " --lambda 0.5").exit_code, 0);
@@ -223,16 +223,17 @@ TEST_F(InterruptCli, EvalStopsDuringPictures) {
   // Experiment 3 with a finely meshed obstacle out of the robot's reach: each frame of the
   // pictures is ray cast against its 77k triangles, so the picture stage takes seconds.
   const fs::path dataset = inputs_.path() / "exp3";
-  fs::copy(kData / "exp3_s_channel", dataset, fs::copy_options::recursive);
+  fs::copy(kDatasets / "exp3_s_channel", dataset, fs::copy_options::recursive);
   std::string yaml = slurp(dataset / "experiment.yaml");
   for (std::size_t at; (at = yaml.find("../robots/")) != std::string::npos;) {
-    yaml.replace(at, 10, (kData / "robots").string() + "/");
+    yaml.replace(at, 10, (kDatasets / "robots").string() + "/");
   }
   yaml.replace(yaml.find("obstacles:"), 10,
                "obstacles:\n  - {id: dense, mesh: scene/dense.ply}\n  #");
   inputs_.write("exp3/experiment.yaml", yaml);
   inputs_.write("exp3/scene/dense.ply", dense_cube(80, 2.0, 1.5, 0.5));
-  const std::string eval = "eval " + quoted(dataset) + "--quick --ground-truth -o " + out("report");
+  const std::string eval =
+      "eval " + quoted_arg(dataset) + "--quick --ground-truth -o " + out("report");
   ASSERT_EQ(run(eval + " --queries 4").exit_code, 0);
   const auto before = snapshot(dir_.path());
   ASSERT_TRUE(before.count("report/report.md") && before.count("report/pictures"));
@@ -244,15 +245,16 @@ TEST_F(InterruptCli, EvalStopsDuringPictures) {
 TEST_F(InterruptCli, SceneBuildStopsDuringOctree) {
   std::string scans;
   for (int i = 1; i <= 3; ++i)
-    scans +=
-        "--scan " + quoted(kData / ("exp3_s_channel/scans/view_" + std::to_string(i) + ".pcd"));
+    scans += "--scan " +
+             quoted_arg(kDatasets / ("exp3_s_channel/scans/view_" + std::to_string(i) + ".pcd"));
   ASSERT_EQ(run("scene build " + scans + "--target 0.02,0.01,1.8 -o " + out("cell")).exit_code, 0);
   const auto before = snapshot(dir_.path());
   // A 1280 x 960 scan inserted eight times into a 1 cm octree: the octree is most of the run.
   const fs::path big = inputs_.file("big.pcd");
   std::string meshes;
   for (const char* m : {"panel", "floor", "pillar"})
-    meshes += "--mesh " + quoted(kData / "exp3_s_channel/scene" / (std::string(m) + ".ply"));
+    meshes +=
+        "--mesh " + quoted_arg(kDatasets / "exp3_s_channel/scene" / (std::string(m) + ".ply"));
   ASSERT_EQ(run("scan simulate " + meshes +
                 "--camera 0.7,-0.7,0.4,0.83368,-0.398159,-0.164923,0.345322 "
                 "--intrinsics 1050,1050,639.5,479.5,1280,960 --noise 0.002 -o '" +

@@ -30,10 +30,6 @@
 namespace sightline {
 namespace {
 
-namespace fs = std::filesystem;
-using test::RunResult;
-using test::slurp;
-
 constexpr const char* kMount = R"(base_link: base
 sensor_link: camera
 camera_origin:

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "expect_fields.hpp"
 #include "sightline/files/experiment.hpp"
 #include "sightline/perception/scene_build.hpp"
 
@@ -15,50 +16,33 @@ inline void expect_same(const perception::Box& a, const perception::Box& b) {
 
 inline void expect_same(const std::vector<perception::Box>& a,
                         const std::vector<perception::Box>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) expect_same(a[i], b[i]);
+  sightline::test::expect_each(a, b, [](const auto& s, const auto& t) { expect_same(s, t); });
 }
 
 /// Every build parameter of SceneBuildOptions (the callbacks are not parameters).
 inline void expect_same(const perception::SceneBuildOptions& a,
                         const perception::SceneBuildOptions& b) {
+  using O = perception::SceneBuildOptions;
   ASSERT_EQ(a.crop.has_value(), b.crop.has_value());
   if (a.crop) expect_same(*a.crop, *b.crop);
-  EXPECT_EQ(a.voxel, b.voxel);
-  EXPECT_EQ(a.outlier_mean_k, b.outlier_mean_k);
-  EXPECT_EQ(a.outlier_stddev, b.outlier_stddev);
-  EXPECT_EQ(a.remove_planes, b.remove_planes);
-  EXPECT_EQ(a.plane_distance, b.plane_distance);
-  EXPECT_EQ(a.plane_min_inliers, b.plane_min_inliers);
-  EXPECT_EQ(a.plane_min_area, b.plane_min_area);
-  EXPECT_EQ(a.max_planes, b.max_planes);
-  EXPECT_EQ(a.cluster_tolerance, b.cluster_tolerance);
-  EXPECT_EQ(a.min_cluster_size, b.min_cluster_size);
-  EXPECT_EQ(a.max_cluster_size, b.max_cluster_size);
-  EXPECT_EQ(a.split_planar_clusters, b.split_planar_clusters);
-  EXPECT_EQ(a.split_plane_distance, b.split_plane_distance);
-  EXPECT_EQ(a.split_min_fraction, b.split_min_fraction);
-  EXPECT_EQ(a.method, b.method);
-  EXPECT_EQ(a.method_by_index, b.method_by_index);
-  ASSERT_EQ(a.method_by_region.size(), b.method_by_region.size());
-  for (std::size_t i = 0; i < a.method_by_region.size(); ++i) {
-    expect_same(a.method_by_region[i].region, b.method_by_region[i].region);
-    EXPECT_EQ(a.method_by_region[i].method, b.method_by_region[i].method);
-  }
-  EXPECT_EQ(a.thin_ratio, b.thin_ratio);
-  EXPECT_EQ(a.max_slab_thickness, b.max_slab_thickness);
-  EXPECT_EQ(a.min_slab_thickness, b.min_slab_thickness);
-  EXPECT_EQ(a.slab_cell_factor, b.slab_cell_factor);
-  EXPECT_EQ(a.octree_resolution, b.octree_resolution);
-  EXPECT_EQ(a.octree_max_range, b.octree_max_range);
+  sightline::test::expect_fields_eq(
+      a, b, &O::voxel, &O::outlier_mean_k, &O::outlier_stddev, &O::remove_planes,
+      &O::plane_distance, &O::plane_min_inliers, &O::plane_min_area, &O::max_planes,
+      &O::cluster_tolerance, &O::min_cluster_size, &O::max_cluster_size, &O::split_planar_clusters,
+      &O::split_plane_distance, &O::split_min_fraction, &O::method, &O::method_by_index,
+      &O::thin_ratio, &O::max_slab_thickness, &O::min_slab_thickness, &O::slab_cell_factor,
+      &O::octree_resolution, &O::octree_max_range, &O::id_prefix);
+  sightline::test::expect_each(a.method_by_region, b.method_by_region,
+                               [](const auto& s, const auto& t) {
+                                 expect_same(s.region, t.region);
+                                 EXPECT_EQ(s.method, t.method);
+                               });
   expect_same(a.non_occluding, b.non_occluding);
   expect_same(a.drop_boxes, b.drop_boxes);
-  ASSERT_EQ(a.drop_spheres.size(), b.drop_spheres.size());
-  for (std::size_t i = 0; i < a.drop_spheres.size(); ++i) {
-    EXPECT_EQ(a.drop_spheres[i].centre_W, b.drop_spheres[i].centre_W);
-    EXPECT_EQ(a.drop_spheres[i].radius, b.drop_spheres[i].radius);
-  }
-  EXPECT_EQ(a.id_prefix, b.id_prefix);
+  sightline::test::expect_each(a.drop_spheres, b.drop_spheres, [](const auto& s, const auto& t) {
+    EXPECT_EQ(s.centre_W, t.centre_W);
+    EXPECT_EQ(s.radius, t.radius);
+  });
 }
 
 /// Build options with every parameter away from its default (and awkward doubles).

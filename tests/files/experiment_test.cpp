@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <sstream>
 
 #include "compare.hpp"
+#include "expect_fields.hpp"
 #include "expect_throws.hpp"
 #include "sightline/geometry/error.hpp"
 #include "temp_dir.hpp"
@@ -19,58 +19,36 @@ namespace fs = std::filesystem;
 const fs::path kDatasets = fs::path(SIGHTLINE_SOURCE_DIR) / "datasets";
 
 void expect_same(const std::vector<SceneMesh>& a, const std::vector<SceneMesh>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].id, b[i].id);
-    EXPECT_EQ(a[i].mesh, b[i].mesh);
-  }
+  sightline::test::expect_each(a, b, [](const SceneMesh& s, const SceneMesh& t) {
+    sightline::test::expect_fields_eq(s, t, &SceneMesh::id, &SceneMesh::mesh);
+  });
 }
 
 // Every field but `file` (where it was read from).
 void expect_same(const Experiment& a, const Experiment& b) {
-  EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.title, b.title);
-  EXPECT_EQ(a.urdf, b.urdf);
-  EXPECT_EQ(a.mount, b.mount);
-  EXPECT_EQ(a.target_W, b.target_W);
+  using sightline::test::expect_fields_eq;
+  using E = Experiment;
+  expect_fields_eq(a, b, &E::name, &E::title, &E::urdf, &E::mount, &E::target_W, &E::planner,
+                   &E::psi_max);
   expect_same(a.obstacles, b.obstacles);
-  EXPECT_EQ(a.roadmap.nodes, b.roadmap.nodes);
-  EXPECT_EQ(a.roadmap.k, b.roadmap.k);
-  EXPECT_EQ(a.roadmap.neighbours, b.roadmap.neighbours);
-  EXPECT_EQ(a.roadmap.screen, b.roadmap.screen);
-  EXPECT_EQ(a.roadmap.seed, b.roadmap.seed);
-  EXPECT_EQ(a.visibility.field_of_view, b.visibility.field_of_view);
-  EXPECT_EQ(a.visibility.epsilon, b.visibility.epsilon);
-  EXPECT_EQ(a.visibility.merge, b.visibility.merge);
-  EXPECT_EQ(a.visibility.lambda, b.visibility.lambda);
-  EXPECT_EQ(a.planner, b.planner);
-  EXPECT_EQ(a.psi_max, b.psi_max);
-  ASSERT_EQ(a.trials.size(), b.trials.size());
-  for (std::size_t i = 0; i < a.trials.size(); ++i) {
-    SCOPED_TRACE("trial " + std::to_string(i));
-    const auto &s = a.trials[i], &t = b.trials[i];
-    EXPECT_EQ(s.name, t.name);
+  using R = E::Roadmap;
+  expect_fields_eq(a.roadmap, b.roadmap, &R::nodes, &R::k, &R::neighbours, &R::screen, &R::seed);
+  using V = E::Visibility;
+  expect_fields_eq(a.visibility, b.visibility, &V::field_of_view, &V::epsilon, &V::merge,
+                   &V::lambda);
+  sightline::test::expect_each(a.trials, b.trials, [](const auto& s, const auto& t) {
+    using T = ExperimentTrial;
+    expect_fields_eq(s, t, &T::name, &T::scans, &T::queries, &T::iterations, &T::seed,
+                     &T::endpoints);
     expect_same(s.occluders, t.occluders);
-    EXPECT_EQ(s.scans, t.scans);
-    EXPECT_EQ(s.queries, t.queries);
-    EXPECT_EQ(s.iterations, t.iterations);
-    EXPECT_EQ(s.seed, t.seed);
-    EXPECT_EQ(s.endpoints, t.endpoints);
-    EXPECT_EQ(s.thesis.table, t.thesis.table);
-    EXPECT_EQ(s.thesis.values, t.thesis.values);
-  }
+    expect_fields_eq(s.thesis, t.thesis, &ThesisFigures::table, &ThesisFigures::values);
+  });
   test::expect_same(a.perception, b.perception);
-  EXPECT_EQ(a.quick.nodes, b.quick.nodes);
-  EXPECT_EQ(a.quick.k, b.quick.k);
-  EXPECT_EQ(a.quick.queries, b.quick.queries);
+  using Q = E::Quick;
+  expect_fields_eq(a.quick, b.quick, &Q::nodes, &Q::k, &Q::queries);
 }
 
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using sightline::test::slurp;
 
 TEST(ExperimentFile, ReadOfWriteIsIdentityWithEveryFieldSet) {
   sightline::test::TempDir dir;

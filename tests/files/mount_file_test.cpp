@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <sstream>
 
 #include "expect_throws.hpp"
 #include "sightline/files/robot_files.hpp"
@@ -29,12 +28,7 @@ void expect_same(const MountFile& a, const MountFile& b) {
   EXPECT_EQ(a.packages, b.packages);
 }
 
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using sightline::test::slurp;
 
 TEST(MountFile, ReadOfWriteIsIdentityWithEveryFieldSet) {
   sightline::test::TempDir dir;

@@ -16,22 +16,23 @@ namespace {
 
 std::string message_of(std::string_view text) { return parse_number_list(text).message(); }
 
-std::string pose_error(std::string_view text) {
+// The message `parse` throws as InputError, or "(no error)".
+template <class Parse>
+std::string error_of(Parse parse) {
   try {
-    static_cast<void>(parse_pose(text));
+    parse();
   } catch (const InputError& e) {
     return e.what();
   }
   return "(no error)";
 }
 
+std::string pose_error(std::string_view text) {
+  return error_of([&] { static_cast<void>(parse_pose(text)); });
+}
+
 std::string scan_error(std::string_view text) {
-  try {
-    static_cast<void>(parse_scan_argument(text));
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return error_of([&] { static_cast<void>(parse_scan_argument(text)); });
 }
 
 TEST(ParseNumberList, AcceptsDecimalNumbersTrimmedOfWhiteSpace) {

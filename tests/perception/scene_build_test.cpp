@@ -88,18 +88,25 @@ TEST(SceneBuild, IsDeterministic) {
   EXPECT_EQ(a.report.octree_nodes, b.report.octree_nodes);
 }
 
-TEST(SceneBuild, HullFillsTheCutOutSoTheSlabIsNeeded) {
-  // The oracle is sharp enough to tell: the convex hull closes the S.
+// The S panel rebuilt by `method` alone is one closed object named `name`; the line of sight
+// from beyond `centre` to the target through it is blocked (`occluded`) or not.
+void expect_s_panel_by(ReconstructionMethod method, const std::string& name, const Vector3d& centre,
+                       bool occluded) {
   const auto truth = test::s_panel_scene();
   SceneBuildOptions options;
-  options.method = ReconstructionMethod::hull;
+  options.method = method;
   const BuiltScene built = build_scene(s_panel_scans(truth), options);
   ASSERT_EQ(built.objects.size(), 1u);
-  EXPECT_EQ(built.objects[0].method, "hull");
+  EXPECT_EQ(built.objects[0].method, name);
   expect_closed_outward(built);
   const geometry::LineOfSightOracle oracle(test::occluders_of(built));
-  const Vector3d t = truth.targets[0], centre(0.0, 0.0, 1.205);
-  EXPECT_TRUE(oracle.occluded(centre + 1.5 * (centre - t), t));
+  const Vector3d t = truth.targets[0];
+  EXPECT_EQ(oracle.occluded(centre + 1.5 * (centre - t), t), occluded);
+}
+
+TEST(SceneBuild, HullFillsTheCutOutSoTheSlabIsNeeded) {
+  // The oracle is sharp enough to tell: the convex hull closes the S.
+  expect_s_panel_by(ReconstructionMethod::hull, "hull", {0.0, 0.0, 1.205}, true);
 }
 
 TEST(SceneBuild, ThreePanelsOnAFloor) {
@@ -165,16 +172,7 @@ TEST(SceneBuild, NonOccludingRegionsAndSelfFilter) {
 }
 
 TEST(SceneBuild, VoxelMethodIsClosedAndKeepsOpenings) {
-  const auto truth = test::s_panel_scene();
-  SceneBuildOptions options;
-  options.method = ReconstructionMethod::voxels;
-  const BuiltScene built = build_scene(s_panel_scans(truth), options);
-  ASSERT_EQ(built.objects.size(), 1u);
-  EXPECT_EQ(built.objects[0].method, "voxels");
-  expect_closed_outward(built);
-  const geometry::LineOfSightOracle oracle(test::occluders_of(built));
-  const Vector3d t = truth.targets[0], centre(0.0, -0.175, 1.205);
-  EXPECT_FALSE(oracle.occluded(centre + 1.5 * (centre - t), t));
+  expect_s_panel_by(ReconstructionMethod::voxels, "voxels", {0.0, -0.175, 1.205}, false);
 }
 
 TEST(SceneBuild, BadInput) {

@@ -32,10 +32,23 @@ Rgb centre_pixel(const View& view) {
   return view.image.at(view.image.width / 2, view.image.height / 2);
 }
 
-TEST(RenderView, TargetInFrontWithNothingBetweenIsSeen) {
+// A target 2 m ahead of the identity camera, and nothing else yet.
+ViewScene target_ahead() {
   ViewScene scene;
   scene.target_W = {0, 0, 2};
-  const View view = render_view(scene, identity_camera());
+  return scene;
+}
+
+// The view of that target past a 60 cm square slab halfway to it, the slab one of `list`
+// (ViewScene::occluders or ViewScene::obstacles).
+View view_past_slab(std::vector<geometry::TriangleMesh> ViewScene::*list) {
+  ViewScene scene = target_ahead();
+  (scene.*list).push_back(geometry::make_box({-0.3, -0.3, 0.9}, {0.3, 0.3, 1.1}));
+  return render_view(scene, identity_camera());
+}
+
+TEST(RenderView, TargetInFrontWithNothingBetweenIsSeen) {
+  const View view = render_view(target_ahead(), identity_camera());
   EXPECT_TRUE(view.target_seen);
   EXPECT_EQ(view.image.width, 160);
   EXPECT_EQ(view.image.height, 120);
@@ -47,20 +60,14 @@ TEST(RenderView, TargetInFrontWithNothingBetweenIsSeen) {
 }
 
 TEST(RenderView, BoxBetweenHidesTheTarget) {
-  ViewScene scene;
-  scene.target_W = {0, 0, 2};
-  scene.occluders.push_back(geometry::make_box({-0.3, -0.3, 0.9}, {0.3, 0.3, 1.1}));
-  const View view = render_view(scene, identity_camera());
+  const View view = view_past_slab(&ViewScene::occluders);
   EXPECT_FALSE(view.target_seen);
   EXPECT_TRUE(near(centre_pixel(view), kOccluderColour, 1)) << str(centre_pixel(view));
   EXPECT_EQ(view.image.at(0, 0), kHiddenBorderColour);
 }
 
 TEST(RenderView, ObstaclesAreDrawnButDoNotCountAsOcclusion) {
-  ViewScene scene;
-  scene.target_W = {0, 0, 2};
-  scene.obstacles.push_back(geometry::make_box({-0.3, -0.3, 0.9}, {0.3, 0.3, 1.1}));
-  const View view = render_view(scene, identity_camera());
+  const View view = view_past_slab(&ViewScene::obstacles);
   EXPECT_TRUE(view.target_seen);
   EXPECT_TRUE(near(centre_pixel(view), kObstacleColour, 1)) << str(centre_pixel(view));
 }
@@ -80,8 +87,7 @@ TEST(RenderView, OpenOccluderHidesOnlyFromItsFrontSide) {
   geometry::TriangleMesh square;
   square.vertices = {{-0.3, -0.3, 1}, {0.3, -0.3, 1}, {0.3, 0.3, 1}, {-0.3, 0.3, 1}};
   square.triangles = {{0, 1, 2}, {0, 2, 3}};  // normal +z: its front faces the target
-  ViewScene scene;
-  scene.target_W = {0, 0, 2};
+  ViewScene scene = target_ahead();
   scene.occluders = {square};
   EXPECT_FALSE(render_view(scene, identity_camera()).target_seen);
   scene.occluders[0].triangles = {{0, 2, 1}, {0, 3, 2}};  // normal -z: its back faces the target

@@ -8,6 +8,7 @@
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
 #include "../support/scenes.hpp"
+#include "occluded_target_test.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 
@@ -23,22 +24,16 @@ constexpr double kEpsilon = 0.01;
 
 // A 40 cm square slab at z 0.9..1.1 under a target at (0, 0, 2): its shadow at height z has the
 // half-width 0.2 (2 - z) / 0.9, so 0.4 at z = 0.2.
-class GantryTest : public ::testing::Test {
+class GantryTest : public test::OccludedTargetTest {
  protected:
   GantryTest()
-      : robot_(test::gantry_robot()),
-        occluders_{{"slab", geometry::make_box({-0.2, -0.2, 0.9}, {0.2, 0.2, 1.1})}},
-        boundary_(occluders_, {target_}, {}),
-        oracle_(occluders_) {}
+      : OccludedTargetTest({{"slab", geometry::make_box({-0.2, -0.2, 0.9}, {0.2, 0.2, 1.1})}},
+                           {0.0, 0.0, 2.0}),
+        robot_(test::gantry_robot()) {}
 
-  VisibilityTarget target() const { return {&boundary_, &oracle_, 0, target_}; }
   static VectorXd at(double x, double z = 0.2) { return Vector3d(x, 0.0, z); }
 
-  const Vector3d target_{0.0, 0.0, 2.0};
   RobotModel robot_;
-  std::vector<geometry::Occluder> occluders_;
-  geometry::OcclusionBoundary boundary_;
-  geometry::LineOfSightOracle oracle_;
 };
 
 TEST_F(GantryTest, StraightPathCrossingOneSeparatingFace) {

@@ -6,6 +6,7 @@
 
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
+#include "occluded_target_test.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 
@@ -22,13 +23,12 @@ using Eigen::VectorXd;
 //      o  #  #  o
 //      o  #  #  o
 //      o  o  o  o  x
-class PlannerTest : public ::testing::Test {
+class PlannerTest : public test::OccludedTargetTest {
  protected:
   PlannerTest()
-      : robot_(test::gantry_robot()),
-        occluders_{{"slab", geometry::make_box({-0.2, -0.2, 0.9}, {0.2, 0.2, 1.1})}},
-        boundary_(occluders_, {target_}, {}),
-        oracle_(occluders_),
+      : OccludedTargetTest({{"slab", geometry::make_box({-0.2, -0.2, 0.9}, {0.2, 0.2, 1.1})}},
+                           {0.0, 0.0, 2.0}),
+        robot_(test::gantry_robot()),
         checker_(robot_, {}, {}) {
     RoadmapBuildOptions options;
     for (double x : {-0.9, -0.3, 0.3, 0.9}) {
@@ -38,14 +38,9 @@ class PlannerTest : public ::testing::Test {
     options.parameters.k = 4;
     roadmap_ = build_roadmap(robot_, checker_, {}, {}, options).roadmap;
   }
-  VisibilityTarget target() const { return {&boundary_, &oracle_, 0, target_}; }
   static std::uint32_t node(int i, int j) { return static_cast<std::uint32_t>(4 * i + j); }
 
-  const Vector3d target_{0.0, 0.0, 2.0};
   RobotModel robot_;
-  std::vector<geometry::Occluder> occluders_;
-  geometry::OcclusionBoundary boundary_;
-  geometry::LineOfSightOracle oracle_;
   CollisionChecker checker_;
   Roadmap roadmap_;
 };

@@ -7,6 +7,7 @@
 
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
+#include "occluded_target_test.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
 
@@ -19,15 +20,14 @@ using Eigen::VectorXd;
 // A gantry camera (a 5 cm ball) on a 60-node roadmap at z in [-0.5, 0.8], under two slabs
 // that shadow parts of it from the target at (0, 0, 2.2); a post stands in the workspace,
 // and a hollow cage around (1.5, 1.5, 0) holds configurations that are free but reach no node.
-class QueryTest : public ::testing::Test {
+class QueryTest : public test::OccludedTargetTest {
  protected:
   QueryTest()
-      : robot_(test::gantry_robot(
-            {.xy_range = 2.0, .z_lower = -0.5, .z_upper = 0.8, .camera_ball = 0.05})),
-        occluders_{{"a", geometry::make_box({-1.0, -0.2, 1.15}, {-0.6, 0.2, 1.25})},
-                   {"b", geometry::make_box({0.6, 0.3, 1.15}, {1.0, 0.7, 1.25})}},
-        boundary_(occluders_, {target_}, {}),
-        oracle_(occluders_) {
+      : OccludedTargetTest({{"a", geometry::make_box({-1.0, -0.2, 1.15}, {-0.6, 0.2, 1.25})},
+                            {"b", geometry::make_box({0.6, 0.3, 1.15}, {1.0, 0.7, 1.25})}},
+                           {0.0, 0.0, 2.2}),
+        robot_(test::gantry_robot(
+            {.xy_range = 2.0, .z_lower = -0.5, .z_upper = 0.8, .camera_ball = 0.05})) {
     environment_.meshes = {{"post", geometry::make_box({-0.1, -1.1, -0.5}, {0.1, -0.9, 0.8})},
                            {"cage", geometry::make_box({1.3, 1.3, -0.2}, {1.7, 1.7, 0.2})}};
     checker_.emplace(robot_, environment_, CollisionChecker::Options{});
@@ -39,8 +39,6 @@ class QueryTest : public ::testing::Test {
     roadmap_ = build_roadmap(robot_, *checker_, environment_, {}, options).roadmap;
     weights_ = weigh_edges(roadmap_, robot_, target(), {});
   }
-  VisibilityTarget target() const { return {&boundary_, &oracle_, 0, target_}; }
-
   // A collision-free configuration outside the cage, drawn from `rng`.
   VectorXd free_configuration(std::mt19937& rng) const {
     std::uniform_real_distribution<double> xy(-2.0, 2.0), z(-0.5, 0.8);
@@ -63,11 +61,7 @@ class QueryTest : public ::testing::Test {
     return static_cast<std::uint32_t>(roadmap.nodes().size() - 1);
   }
 
-  const Vector3d target_{0.0, 0.0, 2.2};
   RobotModel robot_;
-  std::vector<geometry::Occluder> occluders_;
-  geometry::OcclusionBoundary boundary_;
-  geometry::LineOfSightOracle oracle_;
   Environment environment_;
   std::optional<CollisionChecker> checker_;
   Roadmap roadmap_;

@@ -6,6 +6,7 @@
 #include <memory>
 #include <random>
 
+#include "../support/expect_fields.hpp"
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
 #include "../support/temp_dir.hpp"
@@ -41,22 +42,16 @@ std::vector<Occluder> without(std::vector<Occluder> occluders, const std::string
 // Equal visibility results (evaluation counts aside).
 void expect_same(const MotionVisibility& a, const MotionVisibility& b, std::size_t edge) {
   SCOPED_TRACE("edge " + std::to_string(edge));
-  ASSERT_EQ(a.crossings.size(), b.crossings.size());
-  for (std::size_t i = 0; i < a.crossings.size(); ++i) {
-    EXPECT_EQ(a.crossings[i].tau, b.crossings[i].tau);
-    EXPECT_EQ(a.crossings[i].kind, b.crossings[i].kind);
-    EXPECT_EQ(a.crossings[i].p_W, b.crossings[i].p_W);
-  }
-  ASSERT_EQ(a.segments.size(), b.segments.size());
-  for (std::size_t i = 0; i < a.segments.size(); ++i) {
-    EXPECT_EQ(a.segments[i].label, b.segments[i].label);
-    EXPECT_EQ(a.segments[i].tau_begin, b.segments[i].tau_begin);
-    EXPECT_EQ(a.segments[i].arc_length, b.segments[i].arc_length);
-  }
-  EXPECT_EQ(a.w_occ, b.w_occ);
-  EXPECT_EQ(a.w_dist, b.w_dist);
-  EXPECT_EQ(a.weight, b.weight);
-  EXPECT_EQ(a.longest_loss, b.longest_loss);
+  using C = VisibilityCrossing;
+  using S = LabelledSegment;
+  test::expect_each(a.crossings, b.crossings, [](const C& s, const C& t) {
+    test::expect_fields_eq(s, t, &C::tau, &C::kind, &C::p_W);
+  });
+  test::expect_each(a.segments, b.segments, [](const S& s, const S& t) {
+    test::expect_fields_eq(s, t, &S::label, &S::tau_begin, &S::arc_length);
+  });
+  using M = MotionVisibility;
+  test::expect_fields_eq(a, b, &M::w_occ, &M::w_dist, &M::weight, &M::longest_loss);
 }
 
 bool same_result(const MotionVisibility& a, const MotionVisibility& b) {
