@@ -82,9 +82,9 @@ std::function<bool(const std::filesystem::path&, bool)> eval_folder_entries(
   };
 }
 
-}  // namespace
-
-int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics) {
+// The dataset folders of `sightline eval`: those given, and with --all every exp* folder with an
+// experiment.yaml under --datasets, sorted.
+std::vector<std::filesystem::path> datasets_of(const EvalArguments& args) {
   std::vector<std::filesystem::path> datasets = args.datasets;
   if (args.all) {
     std::error_code ec;
@@ -100,35 +100,95 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     std::sort(datasets.begin(), datasets.end());
   }
   if (datasets.empty()) throw InputError("give a DATASET folder or --all");
-  // Read every experiment first, so a bad file stops the run before hours of work.
-  std::vector<Experiment> experiments;
-  for (const auto& d : datasets) {
-    experiments.push_back(read_experiment(d));
-    check_experiment_files(experiments.back());
-  }
+  return datasets;
+}
 
-  const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
-  const auto out_dir = [&](const Experiment& x) {
-    return experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
-  };
-  // Every output folder is checked before any work: never a dataset, never a folder of the user's.
-  const std::filesystem::path& cache = args.evaluation.cache_dir;
+// Every output folder is checked before any work: never a dataset, never a folder of the user's.
+void check_eval_outputs(const std::vector<Experiment>& experiments,
+                        const std::vector<std::filesystem::path>& out_dirs,
+                        const std::filesystem::path& cache) {
   std::vector<std::filesystem::path> inputs, outputs{cache};
-  for (const auto& x : experiments) {
-    inputs.push_back(x.file.parent_path());
-    outputs.push_back(out_dir(x));
-  }
+  for (const auto& x : experiments) inputs.push_back(x.file.parent_path());
+  outputs.insert(outputs.end(), out_dirs.begin(), out_dirs.end());
   check_outputs_distinct(inputs, outputs);
   if (std::error_code ec; !cache.empty() && std::filesystem::exists(cache, ec) &&
                           !std::filesystem::is_directory(cache, ec)) {
     throw InputError(cache.string() + ": not a folder (--cache)");
   }
+  for (const auto& dir : out_dirs)
+    check_replaceable_folder(dir, "eval output folder", eval_folder_entries(dir));
+}
+
+// evaluate(), and the folders it created removed again if it fails before writing into them (a
+// roadmap or weights cache it wrote is kept for the next run).
+EvaluationResult evaluate_cleanly(const Experiment& x, const EvaluationOptions& options) {
+  const auto created = first_missing(options.out_dir);
+  const auto created_cache =
+      options.cache_dir.empty() ? std::filesystem::path() : first_missing(options.cache_dir);
+  std::filesystem::create_directories(options.out_dir);
+  try {
+    return evaluate(x, options);
+  } catch (...) {
+    remove_empty_folders(created);
+    remove_empty_folders(created_cache);
+    throw;
+  }
+}
+
+// One experiment's summary: printed as text unless `json`, returned as JSON.
+nlohmann::json print_summary(std::ostream& out, const Experiment& x, const EvaluationResult& r,
+                             const std::filesystem::path& report, bool json) {
+  nlohmann::json trials = nlohmann::json::array();
+  if (!json) {
+    out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s << " s\n";
+  }
+  for (const auto& t : r.trials) {
+    const auto& test = t.test;
+    trials.push_back(
+        {{"name", t.name},
+         {"queries", t.queries.size()},
+         {"tested", t.tested},
+         {"aware_penalty", t.aware_penalty.mean},
+         {"shortest_penalty", t.shortest_penalty.mean},
+         {"t", test.defined ? nlohmann::json(test.t) : nlohmann::json(nullptr)},
+         {"p_one_sided", test.defined ? nlohmann::json(test.p_one_sided) : nlohmann::json(nullptr)},
+         {"success", t.success}});
+    if (json) continue;
+    out << "  " << t.name << ": " << t.queries.size() << " queries";
+    if (r.dynamic)
+      out << " (" << t.success << " success, " << t.iteration_limit << " iteration limit, "
+          << t.no_candidates << " no candidates)";
+    out << "; penalty " << t.aware_penalty.mean << " m (visibility-aware) vs "
+        << t.shortest_penalty.mean << " m (shortest)";
+    if (test.defined)
+      out << ", t(" << test.df << ") = " << test.t << ", one-sided p = " << test.p_one_sided;
+    out << '\n';
+  }
+  if (!json) out << "  report: " << report.string() << '\n';
+  return {
+      {"name", x.name}, {"report", report.string()}, {"seconds", r.total_s}, {"trials", trials}};
+}
+
+}  // namespace
+
+int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  // Read every experiment first, so a bad file stops the run before hours of work.
+  std::vector<Experiment> experiments;
+  for (const auto& d : datasets_of(args)) {
+    experiments.push_back(read_experiment(d));
+    check_experiment_files(experiments.back());
+  }
+  const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
+  std::vector<std::filesystem::path> out_dirs;
   for (const auto& x : experiments)
-    check_replaceable_folder(out_dir(x), "eval output folder", eval_folder_entries(out_dir(x)));
+    out_dirs.push_back(experiments.size() == 1 && !args.out.empty() ? root : root / x.name);
+  check_eval_outputs(experiments, out_dirs, args.evaluation.cache_dir);
+
   nlohmann::json summary = nlohmann::json::array();
-  for (const auto& x : experiments) {
+  for (std::size_t i = 0; i < experiments.size(); ++i) {
+    const Experiment& x = experiments[i];
     EvaluationOptions options = args.evaluation;
-    options.out_dir = out_dir(x);
+    options.out_dir = out_dirs[i];
     options.cancelled = interrupted;
     if (args.progress) {
       options.progress = [&x, line = internal::ProgressLine(diagnostics)](
@@ -136,52 +196,8 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
         line.update(x.name + ": " + std::string(stage), done, total);
       };
     }
-    // Folders this run creates are removed again if it fails before writing into them (a
-    // roadmap or weights cache it wrote is kept for the next run).
-    const auto created = first_missing(options.out_dir);
-    const auto created_cache =
-        options.cache_dir.empty() ? std::filesystem::path() : first_missing(options.cache_dir);
-    std::filesystem::create_directories(options.out_dir);
-    EvaluationResult r;
-    try {
-      r = evaluate(x, options);
-    } catch (...) {
-      remove_empty_folders(created);
-      remove_empty_folders(created_cache);
-      throw;
-    }
-    nlohmann::json trials = nlohmann::json::array();
-    if (!args.json) {
-      out << x.name << ": " << r.nodes << " nodes, " << r.edges << " edges; " << r.total_s
-          << " s\n";
-    }
-    for (const auto& t : r.trials) {
-      const auto& test = t.test;
-      trials.push_back({{"name", t.name},
-                        {"queries", t.queries.size()},
-                        {"tested", t.tested},
-                        {"aware_penalty", t.aware_penalty.mean},
-                        {"shortest_penalty", t.shortest_penalty.mean},
-                        {"t", test.defined ? nlohmann::json(test.t) : nlohmann::json(nullptr)},
-                        {"p_one_sided",
-                         test.defined ? nlohmann::json(test.p_one_sided) : nlohmann::json(nullptr)},
-                        {"success", t.success}});
-      if (args.json) continue;
-      out << "  " << t.name << ": " << t.queries.size() << " queries";
-      if (r.dynamic)
-        out << " (" << t.success << " success, " << t.iteration_limit << " iteration limit, "
-            << t.no_candidates << " no candidates)";
-      out << "; penalty " << t.aware_penalty.mean << " m (visibility-aware) vs "
-          << t.shortest_penalty.mean << " m (shortest)";
-      if (test.defined)
-        out << ", t(" << test.df << ") = " << test.t << ", one-sided p = " << test.p_one_sided;
-      out << '\n';
-    }
-    if (!args.json) out << "  report: " << (options.out_dir / "report.md").string() << '\n';
-    summary.push_back({{"name", x.name},
-                       {"report", (options.out_dir / "report.md").string()},
-                       {"seconds", r.total_s},
-                       {"trials", trials}});
+    const EvaluationResult r = evaluate_cleanly(x, options);
+    summary.push_back(print_summary(out, x, r, options.out_dir / "report.md", args.json));
   }
   if (args.json) internal::print_json(out, summary);
   return 0;
