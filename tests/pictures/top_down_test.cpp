@@ -7,8 +7,8 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -258,6 +258,19 @@ TEST(TopDownSvg, PathIsInItsColourWhereSeenAndInTheWarningColourWhereNot) {
   EXPECT_EQ(dot[0].attributes.at("fill"), hex(plot.paths[0].colour));
 }
 
+// Whether `text` holds a run of characters, one per predicate, in order (no <regex>: GCC 12
+// warns falsely inside it under ASan, and the sanitizer build uses -Werror).
+bool contains_run(const std::string& text, const std::vector<std::function<bool(char)>>& run) {
+  for (std::size_t i = 0; i + run.size() <= text.size(); ++i) {
+    std::size_t k = 0;
+    while (k < run.size() && run[k](text[i + k])) ++k;
+    if (k == run.size()) return true;
+  }
+  return false;
+}
+
+bool digit(char c) { return c >= '0' && c <= '9'; }
+
 TEST(TopDownSvg, SameInputSameBytes) {
   const TopDownPlot plot = square_plot();
   const std::string first = top_down_svg(plot);
@@ -266,9 +279,17 @@ TEST(TopDownSvg, SameInputSameBytes) {
   moved.target_W.x() += 0.1;
   EXPECT_NE(first, top_down_svg(moved));
   // Fixed formatting: no exponents, at most two decimals, no negative zero.
-  EXPECT_FALSE(std::regex_search(first, std::regex("[0-9][eE][-+][0-9]")));
-  EXPECT_FALSE(std::regex_search(first, std::regex("\\.[0-9]{3}")));
-  EXPECT_FALSE(std::regex_search(first, std::regex("[^0-9.]-0[^.0-9]")));
+  auto is = [](char wanted) { return [wanted](char c) { return c == wanted; }; };
+  auto number_part = [](char c) { return digit(c) || c == '.'; };
+  auto not_number_part = [&](char c) { return !number_part(c); };
+  EXPECT_FALSE(contains_run(first, {digit, [](char c) { return c == 'e' || c == 'E'; },
+                                    [](char c) { return c == '-' || c == '+'; }, digit}));
+  EXPECT_FALSE(contains_run(first, {is('.'), digit, digit, digit}));
+  EXPECT_FALSE(contains_run(first, {not_number_part, is('-'), is('0'), not_number_part}));
+  // The checks can fail: each finds its pattern in text made to hold it.
+  EXPECT_TRUE(contains_run("x=1e-5", {digit, is('e'), is('-'), digit}));
+  EXPECT_TRUE(contains_run("x=1.234", {is('.'), digit, digit, digit}));
+  EXPECT_TRUE(contains_run("x=-0 ", {not_number_part, is('-'), is('0'), not_number_part}));
 }
 
 TEST(TopDownSvg, FittedRegionShowsEverything) {
