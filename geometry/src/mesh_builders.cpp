@@ -24,16 +24,6 @@ using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbb>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
 
-double signed_area(const Polygon2& polygon) {
-  double twice = 0.0;
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    const auto& a = polygon[i];
-    const auto& b = polygon[(i + 1) % polygon.size()];
-    twice += a.x() * b.y() - a.y() * b.x();
-  }
-  return twice / 2.0;
-}
-
 // Flood fill from the infinite face, crossing a constraint raises the nesting level (the
 // classic CGAL "polygon with holes" domain marking).
 void mark_nesting(Cdt& cdt) {
@@ -67,6 +57,16 @@ void mark_nesting(Cdt& cdt) {
 }
 
 }  // namespace
+
+double signed_area(const Polygon2& polygon) {
+  double twice = 0.0;
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const auto& a = polygon[i];
+    const auto& b = polygon[(i + 1) % polygon.size()];
+    twice += a.x() * b.y() - a.y() * b.x();
+  }
+  return twice / 2.0;
+}
 
 TriangleMesh make_box(const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
   if (!((max.array() > min.array()).all())) throw InputError("make_box: max must exceed min");

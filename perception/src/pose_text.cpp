@@ -11,12 +11,6 @@
 namespace sightline::perception {
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
 std::optional<NumberProblem> read_number(std::string_view item, double& value) {
   const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
   const bool whole = !item.empty() && end == item.data() + item.size();
@@ -28,6 +22,12 @@ std::optional<NumberProblem> read_number(std::string_view item, double& value) {
 }
 
 }  // namespace
+
+std::string_view trim_whitespace(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
 
 std::string NumberList::message() const {
   if (!problem) return {};
@@ -49,7 +49,7 @@ NumberList parse_number_list(std::string_view text) {
   NumberList list;
   for (;;) {
     const std::size_t comma = text.find(',');
-    const std::string_view item = trim(text.substr(0, comma));
+    const std::string_view item = trim_whitespace(text.substr(0, comma));
     double value = 0.0;
     if (const auto problem = read_number(item, value)) {
       list.values.clear();

@@ -90,7 +90,8 @@ class Raster {
 };
 
 using Corner = std::pair<int, int>;
-using Loop = std::vector<Vector2d>;  // grid-corner coordinates
+using Loop = geometry::Polygon2;  // grid-corner coordinates
+using geometry::signed_area;
 
 // Boundary loops of the set cells, with the set cells on the left: outer contours
 // counter-clockwise, holes clockwise. The raster must be well-composed.
@@ -126,16 +127,6 @@ std::vector<Loop> trace_contours(const Raster& r) {
     }
   }
   return loops;
-}
-
-double signed_area(const Loop& loop) {
-  double a = 0.0;
-  for (std::size_t k = 0; k < loop.size(); ++k) {
-    const Vector2d& p = loop[k];
-    const Vector2d& q = loop[(k + 1) % loop.size()];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * a;
 }
 
 Loop drop_collinear(const Loop& loop) {

@@ -11,12 +11,6 @@
 namespace sightline::apps {
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
 // Returns an empty string on success, else what is wrong.
 std::string parse_xyz(std::string_view text, Eigen::Vector3d& out) {
   const auto fields = static_cast<std::size_t>(std::ranges::count(text, ',')) + 1;
@@ -76,7 +70,7 @@ std::vector<Eigen::Vector3d> read_points_csv(std::istream& in, std::string_view 
   bool first_row = true;
   while (std::getline(in, line)) {
     ++number;
-    const std::string_view row = trim(line);
+    const std::string_view row = perception::trim_whitespace(line);
     if (row.empty() || row.front() == '#') continue;
     if (first_row) {
       first_row = false;

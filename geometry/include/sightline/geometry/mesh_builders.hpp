@@ -14,6 +14,9 @@ namespace sightline::geometry {
 /// A simple polygon in the plane (either orientation; no repeated vertices).
 using Polygon2 = std::vector<Eigen::Vector2d>;
 
+/// The polygon's area, positive when its corners run counter-clockwise (the shoelace formula).
+[[nodiscard]] double signed_area(const Polygon2& polygon);
+
 /// The axis-aligned box [min, max].
 [[nodiscard]] TriangleMesh make_box(const Eigen::Vector3d& min, const Eigen::Vector3d& max);
 

@@ -37,6 +37,9 @@ struct NumberList {
 /// Parses "V1,V2,...": entries are split at every comma and trimmed of white space; each must
 /// be a whole decimal number (std::from_chars), finite and within geometry::kMaxAbsCoordinate
 /// (1e6). An empty text is one empty entry (refused). Never throws: a refusal is a value.
+/// `text` without leading and trailing white space.
+[[nodiscard]] std::string_view trim_whitespace(std::string_view text);
+
 [[nodiscard]] NumberList parse_number_list(std::string_view text);
 
 /// Parses a sensor pose "x,y,z,qw,qx,qy,qz" (quaternion, normalised; it must not be zero) or
