@@ -19,4 +19,9 @@ endfunction()
 
 sightline_add_benchmark(geometry_bench sightline::geometry)
 sightline_add_benchmark(planning_bench sightline::planning)
+# The collision benchmark's scenes read octomap (tests/support/collision_scenes.hpp).
+sightline_add_benchmark(collision_bench sightline::planning)
+find_package(octomap REQUIRED)
+target_include_directories(collision_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(collision_bench PRIVATE ${OCTOMAP_LIBRARIES})
 sightline_add_benchmark(perception_bench sightline::perception)

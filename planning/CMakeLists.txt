@@ -10,6 +10,7 @@ find_package(tinyxml2 REQUIRED)
 sightline_add_library(planning
   src/binary_io.cpp
   src/collision.cpp
+  src/distance_field.cpp
   src/edge_weights.cpp
   src/motion_visibility.cpp
   src/planners.cpp
@@ -17,6 +18,9 @@ sightline_add_library(planning
   src/replanning.cpp
   src/roadmap.cpp
   src/robot_model.cpp
+  src/shortcut.cpp
+  src/sphere_model.cpp
+  src/trajectory.cpp
 )
 # urdfdom's and OMPL's configs give variables, not targets.
 target_include_directories(sightline_planning SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS}

@@ -38,7 +38,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # The commands, run as functions and as the executable.
 sightline_add_library_tests(cli_tests sightline_cli cli/bad_input_test.cpp cli/cli_test.cpp
   cli/determinism_test.cpp cli/hostile_outputs_test.cpp cli/hostile_values_test.cpp
-  cli/interrupt_test.cpp cli/robot_safety_test.cpp cli/scene_command_test.cpp)
+  cli/interrupt_test.cpp cli/robot_safety_test.cpp cli/scene_command_test.cpp
+  cli/trajectory_test.cpp)
 target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_include_directories(cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli/src)
 target_compile_definitions(cli_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightline>")
@@ -62,12 +63,16 @@ set_tests_properties(cmake_export PROPERTIES TIMEOUT 600)
 
 sightline_add_library_tests(planning_tests sightline::planning
   planning/collision_test.cpp
+  planning/distance_field_test.cpp
   planning/motion_visibility_test.cpp
   planning/planners_test.cpp
   planning/query_test.cpp
   planning/replanning_test.cpp
   planning/roadmap_test.cpp
   planning/robot_model_test.cpp
+  planning/sphere_model_test.cpp
+  planning/shortcut_test.cpp
+  planning/trajectory_test.cpp
 )
 
 find_package(CLI11 REQUIRED)
@@ -76,13 +81,20 @@ find_package(yaml-cpp REQUIRED)
 sightline_add_library_tests(perception_tests sightline::perception
   perception/pcd_io_test.cpp
   perception/pose_text_test.cpp
+  perception/scan_checks_test.cpp
+  perception/real_scans_test.cpp
+  perception/rescan_test.cpp
   perception/scene_build_test.cpp
   perception/scene_change_test.cpp
   perception/scene_update_test.cpp
   perception/simulator_test.cpp
 )
+# real_scans_test reads the scans' point labels with PCL, independently of the loader it checks.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io)
+target_link_libraries(perception_tests PRIVATE pcl_common pcl_io)
 
 # The file formats of sightline::files: read and write, every field.
 sightline_add_library_tests(files_tests sightline::files files/build_options_test.cpp
   files/experiment_test.cpp files/mount_file_test.cpp files/points_csv_test.cpp
   files/scene_folder_test.cpp)
+target_link_libraries(files_tests PRIVATE yaml-cpp)

@@ -3,6 +3,7 @@ find_package(octomap REQUIRED)
 
 sightline_add_library(files
   src/experiment.cpp
+  src/field_cache.cpp
   src/robot_files.cpp
   src/scene_build_config.cpp
   src/scene_folder.cpp

@@ -23,8 +23,10 @@
 
 #include "pcl_console_internal.hpp"
 #include "reconstruction_internal.hpp"
+#include "segmentation_internal.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
+#include "sightline/perception/scan_checks.hpp"
 
 namespace sightline::perception {
 
@@ -88,6 +90,17 @@ void check_options(const SceneBuildOptions& o) {
     bad("slab thickness and thin ratio must be positive");
   if (o.crop && !(o.crop->min_W.array() < o.crop->max_W.array()).all())
     bad("crop box needs min < max");
+  if (!(o.plane_min_share > 0.0 && o.plane_min_share <= 1.0))
+    bad("plane min share must be in (0, 1]");
+  if (!(o.plane_angle_deg > 0.0 && o.plane_angle_deg < 90.0) ||
+      !(o.concavity_tolerance_deg >= 0.0 && o.concavity_tolerance_deg <= 180.0))
+    bad("plane angle must be in (0, 90) degrees and the concavity tolerance in [0, 180]");
+  if (!(o.organized_distance > 0.0) || !std::isfinite(o.organized_distance))
+    bad("organized distance must be positive");
+  if (!(o.sensor_min_range >= 0.0) || !std::isfinite(o.sensor_min_range))
+    bad("sensor min range must be finite and >= 0");
+  if (!(o.swell_ratio > 1.0) || !(o.swell_cell > 0.0) || !std::isfinite(o.swell_cell))
+    bad("swell ratio must be above 1 and the swell cell positive");
 }
 
 bool dropped(const SceneBuildOptions& o, std::size_t scan, const Eigen::Vector3f& p) {
@@ -101,15 +114,36 @@ bool dropped(const SceneBuildOptions& o, std::size_t scan, const Eigen::Vector3f
   return o.drop_point && o.drop_point(scan, p);
 }
 
-// The points of one scan that survive the self-filter and the crop.
+// The points of one scan that survive the self-filter and the crop; the others counted by fate.
 std::vector<Eigen::Vector3f> kept_points(const Scan& scan, std::size_t index,
-                                         const SceneBuildOptions& o, std::size_t& finite) {
+                                         const SceneBuildOptions& o, std::size_t& finite,
+                                         PointAccount& fates, std::vector<bool>* mask = nullptr) {
   std::vector<Eigen::Vector3f> kept;
   kept.reserve(scan.points_W.size());
-  for (const auto& p : scan.points_W) {
-    if (!p.allFinite() || dropped(o, index, p)) continue;
+  if (mask) mask->assign(scan.points_W.size(), false);
+  const Eigen::Vector3f origin = scan.X_WS.translation().cast<float>();
+  const bool near_check = o.segmentation == Segmentation::automatic && o.sensor_min_range > 0.0;
+  const auto min_range2 = static_cast<float>(o.sensor_min_range * o.sensor_min_range);
+  for (std::size_t i = 0; i < scan.points_W.size(); ++i) {
+    const Eigen::Vector3f& p = scan.points_W[i];
+    if (!p.allFinite()) {
+      ++fates[PointFate::non_finite];
+      continue;
+    }
+    if (dropped(o, index, p)) {
+      ++fates[PointFate::self_filtered];
+      continue;
+    }
     ++finite;
-    if (o.crop && !o.crop->contains(p.cast<double>())) continue;
+    if (o.crop && !o.crop->contains(p.cast<double>())) {
+      ++fates[PointFate::cropped];
+      continue;
+    }
+    if (near_check && (p - origin).squaredNorm() < min_range2) {
+      ++fates[PointFate::near_sensor];
+      continue;
+    }
+    if (mask) (*mask)[i] = true;
     kept.push_back(p);
   }
   return kept;
@@ -196,6 +230,14 @@ Cloud::Ptr downsample(const Cloud::Ptr& cloud, double leaf) {
   return out;
 }
 
+// The plane of a planar point set as (n, d) with n . p + d = 0.
+Eigen::Vector4d plane_of(const internal::PrincipalFrame& frame) {
+  const Eigen::Vector3d n = frame.axes.col(0).normalized();
+  Eigen::Vector4d plane;
+  plane << n, -n.dot(frame.mean);
+  return plane;
+}
+
 pcl::PointIndices::Ptr fit_plane(const Cloud::Ptr& cloud, double distance) {
   pcl::SACSegmentation<pcl::PointXYZ> seg;  // deterministic: PCL seeds its RANSAC with a constant
   seg.setOptimizeCoefficients(true);
@@ -221,7 +263,8 @@ Cloud::Ptr extract(const Cloud::Ptr& cloud, const pcl::PointIndices::Ptr& indice
 }
 
 std::vector<pcl::PointIndices> euclidean_clusters(const Cloud::Ptr& cloud,
-                                                  const SceneBuildOptions& o) {
+                                                  const SceneBuildOptions& o,
+                                                  PointAccount* fates = nullptr) {
   // pcl::EuclideanClusterExtraction's algorithm and result (connected components of the
   // radius graph in order of their first point, indices sorted, largest first), with `cancelled`
   // polled inside: on a fine voxel grid one call takes seconds.
@@ -248,7 +291,12 @@ std::vector<pcl::PointIndices> euclidean_clusters(const Cloud::Ptr& cloud,
         queue.push_back(j);
       }
     }
-    if (queue.size() < min_size || queue.size() > max_size) continue;
+    if (queue.size() < min_size || queue.size() > max_size) {
+      if (fates)
+        (*fates)[queue.size() < min_size ? PointFate::small_cluster : PointFate::large_cluster] +=
+            queue.size();
+      continue;
+    }
     pcl::PointIndices cluster;
     cluster.indices = std::move(queue);
     std::sort(cluster.indices.begin(), cluster.indices.end());
@@ -303,7 +351,8 @@ struct Split {
   std::vector<std::vector<Eigen::Vector3d>> rest;
 };
 
-Split split_planar(const std::vector<Eigen::Vector3d>& points, const SceneBuildOptions& o) {
+Split split_planar(const std::vector<Eigen::Vector3d>& points, const SceneBuildOptions& o,
+                   PointAccount& fates) {
   Cloud::Ptr cloud(new Cloud);
   for (const auto& p : points) {
     cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
@@ -323,7 +372,7 @@ Split split_planar(const std::vector<Eigen::Vector3d>& points, const SceneBuildO
     cloud = extract(cloud, inliers, true);
   }
   merge_parallel_parts(split.planar, o);
-  for (const auto& piece : euclidean_clusters(cloud, o)) {
+  for (const auto& piece : euclidean_clusters(cloud, o, &fates)) {
     auto rest = to_points(*cloud, piece.indices);
     if (rest.size() >= min_part || split.planar.empty()) {
       split.rest.push_back(std::move(rest));
@@ -389,8 +438,9 @@ std::shared_ptr<octomap::OcTree> build_octree(const std::vector<Scan>& scans,
   for (std::size_t s = 0; s < scans.size(); ++s) {
     throw_if_cancelled(options.cancelled);
     std::size_t finite = 0;
-    insert_scan(*tree, kept_points(scans[s], s, options, finite), scans[s].X_WS.translation(),
-                options.octree_max_range, options.cancelled);
+    PointAccount fates;
+    insert_scan(*tree, kept_points(scans[s], s, options, finite, fates),
+                scans[s].X_WS.translation(), options.octree_max_range, options.cancelled);
   }
   tree->updateInnerOccupancy();
   return tree;
@@ -415,17 +465,24 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   // Merge, self-filter, crop; the octree from each scan with its own origin.
   Cloud::Ptr merged(new Cloud);
   std::vector<std::vector<Eigen::Vector3f>> per_scan;
+  // One organized scan goes through PCL's organized pipeline; it needs each pixel's validity.
+  const bool organized = options.segmentation == Segmentation::automatic && scans.size() == 1 &&
+                         scans[0].height > 1 &&
+                         scans[0].width * scans[0].height == scans[0].points_W.size();
+  std::vector<bool> valid;
   std::vector<Eigen::Vector3d> origins;
   for (std::size_t s = 0; s < scans.size(); ++s) {
     throw_if_cancelled(options.cancelled);
     report.points_in += scans[s].points_W.size();
-    per_scan.push_back(kept_points(scans[s], s, options, report.points_finite));
+    per_scan.push_back(kept_points(scans[s], s, options, report.points_finite, report.fates,
+                                   organized ? &valid : nullptr));
     for (const auto& p : per_scan.back()) merged->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
     origins.push_back(scans[s].X_WS.translation());
   }
   report.points_after_crop = merged->size();
   if (merged->empty())
     throw InputError("scene build: no finite point left after the self-filter and the crop");
+  check_scans(scans, per_scan, options);  // units, spans, memory, octree keys: before allocating
   finish_stage("merge+crop", 0.05);
 
   auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
@@ -444,40 +501,77 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   finish_stage("octree", 0.35);
 
   const internal::QuietPcl quiet;
-  Cloud::Ptr cloud = downsample(merged, options.voxel);
-  merged.reset();
-  finish_stage("voxel grid", 0.45);
-  if (options.outlier_mean_k > 0 &&
-      cloud->size() > static_cast<std::size_t>(options.outlier_mean_k)) {
-    Cloud::Ptr out(new Cloud);
-    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(cloud);
-    sor.setMeanK(options.outlier_mean_k);
-    sor.setStddevMulThresh(options.outlier_stddev);
-    sor.filter(*out);
-    cloud = out;
-  }
-  report.points_after_filter = cloud->size();
-  finish_stage("outliers", 0.55);
+  std::vector<std::vector<Eigen::Vector3d>> planes, clusters;  // points of each
+  std::vector<Eigen::Vector4d> plane_normals;                  // (n, d) of each plane
+  if (organized) {
+    merged.reset();
+    auto segments = internal::segment_organized(scans[0], valid, options);
+    valid.clear();
+    // Downsampled as the thesis's pipeline does before clustering: meshes and slabs from one
+    // point a cell.
+    auto thin_out = [&](std::vector<Eigen::Vector3d>& points) {
+      const std::size_t before = points.size();
+      points = internal::voxel_downsample(points, options.voxel);
+      report.fates[PointFate::voxel_merged] += before - points.size();
+    };
+    for (auto& plane : segments.planes) {
+      thin_out(plane.points_W);
+      report.fates[PointFate::support_plane] += plane.points_W.size();
+      planes.push_back(std::move(plane.points_W));
+      plane_normals.push_back(plane.coefficients_W);
+    }
+    report.fates[PointFate::small_cluster] +=
+        segments.points_in_small_segments + segments.points_unsegmented;
+    for (auto& object : segments.objects) {
+      thin_out(object);
+      clusters.push_back(std::move(object));
+    }
+    report.points_after_filter = report.points_after_crop;
+    finish_stage("organized segmentation", 0.75);
+  } else {
+    Cloud::Ptr cloud = downsample(merged, options.voxel);
+    report.fates[PointFate::voxel_merged] += merged->size() - cloud->size();
+    merged.reset();
+    finish_stage("voxel grid", 0.45);
+    if (options.outlier_mean_k > 0 &&
+        cloud->size() > static_cast<std::size_t>(options.outlier_mean_k)) {
+      Cloud::Ptr out(new Cloud);
+      pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+      sor.setInputCloud(cloud);
+      sor.setMeanK(options.outlier_mean_k);
+      sor.setStddevMulThresh(options.outlier_stddev);
+      sor.filter(*out);
+      cloud = out;
+    }
+    report.fates[PointFate::outlier] +=
+        report.points_after_crop - report.fates[PointFate::voxel_merged] - cloud->size();
+    report.points_after_filter = cloud->size();
+    finish_stage("outliers", 0.55);
 
-  // Support planes.
-  std::vector<std::vector<Eigen::Vector3d>> planes;
-  while (options.remove_planes && planes.size() < options.max_planes &&
-         cloud->size() >= options.plane_min_inliers) {
-    throw_if_cancelled(options.cancelled);
-    const auto inliers = fit_plane(cloud, options.plane_distance);
-    if (inliers->indices.size() < options.plane_min_inliers) break;
-    auto points = to_points(*cloud, inliers->indices);
-    const auto frame = internal::principal_frame(points);
-    if (frame.extents[1] * frame.extents[2] < options.plane_min_area) break;
-    planes.push_back(std::move(points));
-    cloud = extract(cloud, inliers, true);
+    // Support planes by area, as in the thesis, also in automatic segmentation: with several
+    // scans or no pixel grid, the share of the points cannot tell a support plane from a large
+    // occluder (the thesis's panels and walls are most of their scans' points).
+    const std::size_t plane_limit = options.max_planes;
+    while (options.remove_planes && planes.size() < plane_limit &&
+           cloud->size() >= options.plane_min_inliers) {
+      throw_if_cancelled(options.cancelled);
+      const auto inliers = fit_plane(cloud, options.plane_distance);
+      if (inliers->indices.size() < options.plane_min_inliers) break;
+      auto points = to_points(*cloud, inliers->indices);
+      const auto frame = internal::principal_frame(points);
+      if (frame.extents[1] * frame.extents[2] < options.plane_min_area) break;
+      report.fates[PointFate::support_plane] += points.size();
+      plane_normals.push_back(plane_of(frame));
+      planes.push_back(std::move(points));
+      cloud = extract(cloud, inliers, true);
+    }
+    finish_stage("planes", 0.65);
+
+    for (const auto& c : euclidean_clusters(cloud, options, &report.fates))
+      clusters.push_back(to_points(*cloud, c.indices));
+    finish_stage("clusters", 0.75);
   }
   report.planes = planes.size();
-  finish_stage("planes", 0.65);
-
-  const std::vector<pcl::PointIndices> clusters = euclidean_clusters(cloud, options);
-  finish_stage("clusters", 0.75);
 
   // Reconstruct; a method that cannot make a closed mesh falls back to the next.
   auto reconstruct = [&](const std::vector<Eigen::Vector3d>& points, ReconstructionMethod method) {
@@ -505,17 +599,44 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
     centroid /= static_cast<double>(points.size());
     throw_if_cancelled(options.cancelled);
     auto r = reconstruct(points, method);
+    // A hull over a concave set (a room's walls and furniture, cars side by side) invents
+    // volume: compare it with the volume the points occupy.
+    const double occupied = internal::occupied_volume(points, options.swell_cell);
+    double volume = geometry::signed_volume(r.mesh);
+    if (options.segmentation == Segmentation::automatic && occludes &&
+        method == ReconstructionMethod::automatic && r.method == ReconstructionMethod::hull &&
+        volume > options.swell_ratio * occupied) {
+      SceneBuildOptions fine = options;
+      // The cell of the occupied volume: no gaps between the points (one a voxel), and a room's
+      // walls and furniture in tens of thousands of triangles, not hundreds.
+      fine.voxel = std::max(2.0 * options.voxel, options.swell_cell);
+      try {
+        r = reconstruct_object(points, ReconstructionMethod::voxels, fine, origins);
+        volume = geometry::signed_volume(r.mesh);
+      } catch (const InputError&) {
+        // keep the hull; the warning below says so
+      }
+    }
+    if (volume > options.swell_ratio * occupied) {
+      report.warnings.push_back(
+          id + ": the " + to_string(r.method) + " mesh holds " + std::to_string(volume) + " m^3, " +
+          std::to_string(volume / occupied) + " times the volume its points occupy (" +
+          std::to_string(occupied) + " m^3 in " + std::to_string(options.swell_cell) +
+          " m cells); it may fill free space (try method voxels)");
+    }
+    if (occludes) report.fates[PointFate::object] += points.size();  // planes: support_plane
     for (const auto& box : options.non_occluding) occludes = occludes && !box.contains(centroid);
     report.triangles += r.mesh.triangles.size();
     scene.objects.push_back({{std::move(id), std::move(r.mesh)},
                              to_string(r.method),
                              occludes,
                              points.size(),
-                             centroid});
+                             centroid,
+                             std::nullopt});
   };
   std::size_t next_id = 0;
   for (std::size_t c = 0; c < clusters.size(); ++c) {
-    const auto points = to_points(*cloud, clusters[c].indices);
+    const auto& points = clusters[c];
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const auto& p : points) centroid += p;
     centroid /= static_cast<double>(points.size());
@@ -527,7 +648,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
              frame.extents[0] < options.max_slab_thickness;
     }
     if (options.split_planar_clusters && method == ReconstructionMethod::automatic && !thin) {
-      const Split split = split_planar(points, options);
+      const Split split = split_planar(points, options, report.fates);
       for (const auto& part : split.planar) {
         add_object(options.id_prefix + std::to_string(next_id++), part, ReconstructionMethod::slab,
                    true);
@@ -545,8 +666,14 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   }
   for (std::size_t p = 0; p < planes.size(); ++p) {
     add_object("plane_" + std::to_string(p), planes[p], ReconstructionMethod::slab, false);
+    scene.objects.back().plane_W = plane_normals[p];
   }
   report.objects = scene.objects.size();
+  if (report.fates.total() != report.points_in) {
+    throw std::logic_error("scene build: the point accounting counts " +
+                           std::to_string(report.fates.total()) + " of " +
+                           std::to_string(report.points_in) + " points");
+  }
   finish_stage("reconstruction", 1.0);
   return scene;
 }

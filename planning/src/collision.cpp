@@ -20,6 +20,8 @@
 
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
+#include "sightline/planning/distance_field.hpp"
+#include "sightline/planning/sphere_model.hpp"
 
 namespace sightline::planning {
 namespace {
@@ -35,6 +37,13 @@ struct LinkGeometry {
   std::size_t link = 0;  // index into RobotModel::links()
   std::vector<Part> parts;
   double radius = 0.0;  // every point of the parts lies within this distance of the link origin
+  // Covering spheres (CollisionMethod::field): [first_sphere, first_sphere + spheres.size())
+  // in a state's sphere arrays; reach: each centre's distance from the link origin.
+  std::vector<Sphere> spheres;
+  std::vector<double> reach;
+  double max_reach = 0.0;
+  double sphere_reach = 0.0;  // every sphere lies within this distance of the link origin
+  std::size_t first_sphere = 0;
 };
 
 struct EnvObject {
@@ -107,6 +116,11 @@ struct CollisionChecker::Impl {
   std::vector<LinkGeometry> links;
   std::vector<EnvObject> env;
   std::vector<std::pair<std::size_t, std::size_t>> self_pairs;  // indices into links
+  std::shared_ptr<const DistanceField> field;                   // null: FCL only
+  bool field_reused = false;
+  std::shared_ptr<const SphereModel> spheres;
+  std::size_t sphere_count = 0;
+  [[nodiscard]] bool use_field() const { return field != nullptr; }
 
   // fcl::collide has no bounding-box test of its own between two objects (only its broad-phase
   // managers do), and fits a bounding volume to a primitive on every call: the box test first.
@@ -123,56 +137,179 @@ struct CollisionChecker::Impl {
     return std::max(fcl::distance(&a, &b, request, result), 0.0);
   }
 
-  // One configuration: the placed collision objects, whether they collide, and the clearances
-  // the motion check asks for, computed lazily: a cheap lower bound first (bounding spheres
-  // against bounding boxes), the exact FCL distance only when the bound does not suffice.
+  // One configuration: the link poses, the sphere centres and their field clearances, the
+  // placed FCL objects (all of them for CollisionMethod::fcl, else made when first needed),
+  // whether it collides, and the clearances the motion check asks for, computed lazily: cheap
+  // lower bounds first, the exact FCL distance only when the bounds do not suffice.
   struct State {
     Contact contact;
-    std::vector<fcl::CollisionObjectd> objects;
+    std::vector<Eigen::Isometry3d> X_WL;                          // per entry of links
+    std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;  // null until made
     std::vector<std::size_t> first;       // objects of links[l]: [first[l], first[l + 1])
     std::vector<Eigen::Vector3d> origin;  // per entry of links: the link frame's origin
+    std::vector<Eigen::Vector3d> centre;  // per sphere: its centre in W
+    std::vector<double> gap;              // per sphere: field lower bound minus radius
     std::vector<double>
         env_exact;  // per (link, environment object): links[l] x env[e]; NaN until computed
     std::vector<double> pair_exact;  // per self pair; NaN until computed
+    std::vector<double> pair_gap;  // per self pair: smallest sphere-sphere gap; NaN until computed
   };
+
+  double cached_pair_gap(State& s, std::size_t p) const {
+    if (std::isnan(s.pair_gap[p])) s.pair_gap[p] = pair_sphere_gap(s, p);
+    return s.pair_gap[p];
+  }
+
+  const fcl::CollisionObjectd& object(State& s, std::size_t l, std::size_t i) const {
+    auto& o = s.objects[i];
+    if (!o) {
+      const auto& part = links[l].parts[i - s.first[l]];
+      o = std::make_unique<fcl::CollisionObjectd>(part.geometry, s.X_WL[l] * part.X_LG);
+    }
+    return *o;
+  }
+
+  // Smallest sphere-sphere gap of self pair p (a lower bound of the pair's distance).
+  double pair_sphere_gap(const State& s, std::size_t p) const {
+    const auto& la = links[self_pairs[p].first];
+    const auto& lb = links[self_pairs[p].second];
+    double gap = std::numeric_limits<double>::infinity();
+    const Eigen::Vector3d& ob = s.origin[self_pairs[p].second];
+    for (std::size_t i = 0; i < la.spheres.size(); ++i) {
+      const Eigen::Vector3d& ca = s.centre[la.first_sphere + i];
+      // All of b's spheres lie within sphere_reach of its origin: one test for them all.
+      const double far = (ca - ob).norm() - la.spheres[i].radius - lb.sphere_reach;
+      if (far > gap) continue;
+      if (far > 0) {
+        gap = std::min(gap, far);
+        continue;
+      }
+      for (std::size_t j = 0; j < lb.spheres.size(); ++j) {
+        gap = std::min(gap, (ca - s.centre[lb.first_sphere + j]).norm() - la.spheres[i].radius -
+                                lb.spheres[j].radius);
+      }
+    }
+    return gap;
+  }
+
+  bool pair_collides(State& s, std::size_t p) const {
+    const auto [a, b] = self_pairs[p];
+    if (use_field() && (pair_lower_bound(s, p) > 0 || cached_pair_gap(s, p) > 0)) return false;
+    for (std::size_t i = s.first[a]; i < s.first[a + 1]; ++i) {
+      for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j) {
+        if (collide(object(s, a, i), object(s, b, j))) return true;
+      }
+    }
+    return false;
+  }
+
+  // The smallest clearance bound of link l's spheres (infinity without spheres).
+  double link_sphere_gap(const State& s, std::size_t l) const {
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < links[l].spheres.size(); ++i)
+      gap = std::min(gap, s.gap[links[l].first_sphere + i]);
+    return gap;
+  }
 
   State evaluate(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     State s;
     std::vector<Eigen::Isometry3d> X_WL(robot.links().size());
     robot.link_poses(q, X_WL);
+    s.centre.reserve(sphere_count);
     for (const auto& link : links) {
+      const Eigen::Isometry3d& X = X_WL[link.link];
       s.first.push_back(s.objects.size());
-      s.origin.push_back(X_WL[link.link].translation());
-      for (const auto& part : link.parts)
-        s.objects.emplace_back(part.geometry, X_WL[link.link] * part.X_LG);
+      s.X_WL.push_back(X);
+      s.origin.push_back(X.translation());
+      s.objects.resize(s.objects.size() + link.parts.size());
+      for (const auto& sphere : link.spheres) {
+        s.centre.push_back(X * sphere.p_LC);
+        s.gap.push_back(field ? field->lower_bound(s.centre.back()) - sphere.radius : 0.0);
+      }
     }
     s.first.push_back(s.objects.size());
+    if (!use_field()) {
+      for (std::size_t l = 0; l < links.size(); ++l) {
+        for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) (void)object(s, l, i);
+      }
+    }
     const double nan = std::numeric_limits<double>::quiet_NaN();
     s.env_exact.assign(links.size() * env.size(), nan);
     s.pair_exact.assign(self_pairs.size(), nan);
-    for (std::size_t p = 0; p < self_pairs.size() && !s.contact.collision; ++p) {
-      const auto [a, b] = self_pairs[p];
-      for (std::size_t i = s.first[a]; i < s.first[a + 1] && !s.contact.collision; ++i) {
-        for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j) {
-          if (collide(s.objects[i], s.objects[j])) {
-            s.contact = {true, robot.links()[links[a].link].name,
-                         robot.links()[links[b].link].name};
-            break;
-          }
-        }
+    s.pair_gap.assign(self_pairs.size(), nan);
+    for (std::size_t p = 0; p < self_pairs.size(); ++p) {
+      if (pair_collides(s, p)) {
+        s.contact = {true, robot.links()[links[self_pairs[p].first].link].name,
+                     robot.links()[links[self_pairs[p].second].link].name};
+        return s;
       }
     }
-    for (std::size_t l = 0; l < links.size() && !s.contact.collision; ++l) {
-      for (std::size_t i = s.first[l]; i < s.first[l + 1] && !s.contact.collision; ++i) {
+    if (env.empty()) return s;
+    for (std::size_t l = 0; l < links.size(); ++l) {
+      if (use_field() && link_sphere_gap(s, l) > 0) continue;
+      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) {
         for (const auto& e : env) {
-          if (collide(s.objects[i], *e.object)) {
+          if (collide(object(s, l, i), *e.object)) {
             s.contact = {true, robot.links()[links[l].link].name, e.name};
-            break;
+            return s;
           }
         }
       }
     }
     return s;
+  }
+
+  // Whether every sphere of link l keeps clear of the environment between states s1 and s2
+  // (a ball's clearance changes by at most its centre's motion): clear; not settled, but every
+  // sphere is clear at both ends, so halving the interval will settle it (split); or a sphere
+  // touches the field's obstacles at an end, a case for the exact test (exact).
+  enum class SphereVerdict { clear, split, exact };
+  SphereVerdict spheres_clear(const State& s1, const State& s2, std::size_t l,
+                              const Eigen::Ref<const Eigen::VectorXd>& q1,
+                              const Eigen::Ref<const Eigen::VectorXd>& q2) const {
+    const auto& link = links[l];
+    if (link.spheres.empty()) return SphereVerdict::exact;
+    double coarse = -1.0;  // the bound at the largest reach, computed once
+    SphereVerdict verdict = SphereVerdict::clear;
+    for (std::size_t i = 0; i < link.spheres.size(); ++i) {
+      const double g1 = s1.gap[link.first_sphere + i], g2 = s2.gap[link.first_sphere + i];
+      if (g1 <= 0 || g2 <= 0) return SphereVerdict::exact;
+      if (coarse < 0) coarse = robot.link_displacement_bound(link.link, link.max_reach, q1, q2);
+      if (g1 + g2 > coarse) continue;
+      if (g1 + g2 <= robot.link_displacement_bound(link.link, link.reach[i], q1, q2))
+        verdict = SphereVerdict::split;
+    }
+    return verdict;
+  }
+
+  // Whether self pair p keeps apart between s1 and s2, by sphere-sphere gaps.
+  // The same verdicts as spheres_clear, for self pair p.
+  SphereVerdict pair_spheres_clear(State& s1, State& s2, std::size_t p,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q2) const {
+    const auto& la = links[self_pairs[p].first];
+    const auto& lb = links[self_pairs[p].second];
+    if (la.spheres.empty() || lb.spheres.empty()) return SphereVerdict::exact;
+    if (cached_pair_gap(s1, p) <= 0 || cached_pair_gap(s2, p) <= 0) return SphereVerdict::exact;
+    const double both =
+        robot.relative_displacement_bound(la.link, la.max_reach, lb.link, lb.max_reach, q1, q2);
+    const Eigen::Vector3d &ob1 = s1.origin[self_pairs[p].second],
+                          &ob2 = s2.origin[self_pairs[p].second];
+    for (std::size_t i = 0; i < la.spheres.size(); ++i) {
+      const Eigen::Vector3d &a1 = s1.centre[la.first_sphere + i],
+                            &a2 = s2.centre[la.first_sphere + i];
+      // Against all of b's spheres at once first (each within sphere_reach of b's origin).
+      if ((a1 - ob1).norm() + (a2 - ob2).norm() - 2 * (la.spheres[i].radius + lb.sphere_reach) >
+          both)
+        continue;
+      for (std::size_t j = 0; j < lb.spheres.size(); ++j) {
+        const double radii = 2 * (la.spheres[i].radius + lb.spheres[j].radius);
+        const double sum = (a1 - s1.centre[lb.first_sphere + j]).norm() +
+                           (a2 - s2.centre[lb.first_sphere + j]).norm() - radii;
+        if (sum <= both) return SphereVerdict::split;
+      }
+    }
+    return SphereVerdict::clear;
   }
 
   // Link l's bounding sphere against environment object e's bounding box.
@@ -188,7 +325,7 @@ struct CollisionChecker::Impl {
     if (std::isnan(d)) {
       d = std::numeric_limits<double>::infinity();
       for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i)
-        d = std::min(d, distance(s.objects[i], *env[e].object));
+        d = std::min(d, distance(object(s, l, i), *env[e].object));
     }
     return d;
   }
@@ -219,7 +356,7 @@ struct CollisionChecker::Impl {
       double d = std::numeric_limits<double>::infinity();
       for (std::size_t i = s.first[a]; i < s.first[a + 1]; ++i) {
         for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j)
-          d = std::min(d, distance(s.objects[i], s.objects[j]));
+          d = std::min(d, distance(object(s, a, i), object(s, b, j)));
       }
       s.pair_exact[p] = d;
     }
@@ -229,7 +366,7 @@ struct CollisionChecker::Impl {
 
 CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environment,
                                    const Options& options)
-    : impl_(std::make_unique<Impl>(Impl{robot, options, {}, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{robot, options, {}, {}, {}, {}, false, {}, 0})) {
   const auto& all = robot.links();
   for (std::size_t k = 0; k < all.size(); ++k) {
     if (all[k].collision.empty()) continue;
@@ -290,6 +427,7 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
                                                   Eigen::Isometry3d::Identity())});
     }
   }
+  std::shared_ptr<const octomap::OcTree> filled;  // the octree as checked (unknown filled)
   if (environment.octree) {
     auto tree = environment.octree;
     if (environment.unknown == Environment::Unknown::occupied) {
@@ -302,8 +440,52 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
     impl_->env.push_back(
         {"env:octree", std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::OcTreed>(tree),
                                                                Eigen::Isometry3d::Identity())});
+    filled = std::move(tree);
+  }
+  if (options.method == CollisionMethod::fcl) return;
+
+  // The spheres: the given model when it is this robot's, else made now.
+  if (options.sphere_model &&
+      options.sphere_model->fingerprint == sphere_model_fingerprint(robot, options.spheres) &&
+      options.sphere_model->links.size() == all.size()) {
+    impl_->spheres = options.sphere_model;
+  } else {
+    impl_->spheres = std::make_shared<const SphereModel>(make_sphere_model(robot, options.spheres));
+  }
+  for (auto& g : impl_->links) {
+    g.spheres = impl_->spheres->links[g.link].spheres;
+    g.first_sphere = impl_->sphere_count;
+    impl_->sphere_count += g.spheres.size();
+    for (const auto& sphere : g.spheres) {
+      g.reach.push_back(sphere.p_LC.norm());
+      g.max_reach = std::max(g.max_reach, g.reach.back());
+      g.sphere_reach = std::max(g.sphere_reach, g.reach.back() + sphere.radius);
+    }
+  }
+
+  // The field: the given one when it is of these obstacles and options, else built now.
+  FieldObstacles obstacles;
+  for (const auto& mesh : environment.meshes) obstacles.meshes.push_back(&mesh.mesh);
+  if (filled) {
+    for (auto it = filled->begin_leafs(), end = filled->end_leafs(); it != end; ++it) {
+      if (!filled->isNodeOccupied(*it)) continue;
+      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+      const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * it.getSize());
+      obstacles.boxes.emplace_back(c - half, c + half);
+    }
+  }
+  if (environment.field &&
+      environment.field->fingerprint() == DistanceField::fingerprint(obstacles, options.field)) {
+    impl_->field = environment.field;
+    impl_->field_reused = true;
+  } else {
+    impl_->field = std::make_shared<const DistanceField>(obstacles, options.field);
   }
 }
+
+std::shared_ptr<const DistanceField> CollisionChecker::field() const { return impl_->field; }
+bool CollisionChecker::field_reused() const { return impl_->field_reused; }
+std::shared_ptr<const SphereModel> CollisionChecker::sphere_model() const { return impl_->spheres; }
 
 CollisionChecker::~CollisionChecker() = default;
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
@@ -366,9 +548,13 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(
     double largest = 0.0;
     if (!m.env.empty()) {
       for (std::size_t l = 0; l < m.links.size(); ++l) {
+        const auto verdict =
+            m.use_field() ? m.spheres_clear(s1, s2, l, q1, q2) : Impl::SphereVerdict::exact;
+        if (verdict == Impl::SphereVerdict::clear) continue;
         const double moved =
             m.robot.link_displacement_bound(m.links[l].link, m.links[l].radius, q1, q2);
-        if (m.env_clear(s1, s2, l, moved)) continue;
+        // Clear spheres at both ends: cheaper to halve the interval than to ask FCL.
+        if (verdict == Impl::SphereVerdict::exact && m.env_clear(s1, s2, l, moved)) continue;
         free = false;
         largest = std::max(largest, moved);
       }
@@ -379,6 +565,11 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(
       const double both =
           m.robot.relative_displacement_bound(la.link, la.radius, lb.link, lb.radius, q1, q2);
       if (m.pair_lower_bound(s1, p) + m.pair_lower_bound(s2, p) > both) continue;
+      const auto verdict =
+          m.use_field() ? m.pair_spheres_clear(s1, s2, p, q1, q2) : Impl::SphereVerdict::exact;
+      if (verdict == Impl::SphereVerdict::clear) continue;
+      // Unlike the environment's, halving here costs more than FCL's distance between the
+      // links' primitives (measured on the experiment 3 roadmap): ask FCL either way.
       if (m.pair_clearance(s1, p) + m.pair_clearance(s2, p) > both) continue;
       free = false;
       largest = std::max(largest, both);

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/planning/trajectory.hpp"
 
 namespace sightline::planning {
 namespace {
@@ -256,13 +258,25 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
   }
 
   // Penalties (section 4.5).
-  double duration = 0.0;  // [s] of the synchronous linear motion under the velocity limits
-  for (std::size_t i = 0; i < robot.dof(); ++i) {
-    const double v = robot.joints()[i].max_velocity;
-    if (v > 0.0)
-      duration = std::max(
-          duration,
-          std::abs(qb[static_cast<Eigen::Index>(i)] - qa[static_cast<Eigen::Index>(i)]) / v);
+  // Time (thesis 4.5's temporal penalty): the motion as a controller runs it, the rest-to-rest
+  // profile of trajectory.hpp under the joints' velocity and acceleration limits, so that an
+  // edge's time out of sight is the time a timed path spends on it. A joint without a velocity
+  // limit: the synchronous constant-velocity motion under the limits that are given (the
+  // behaviour before; a very large mount-file acceleration limit gives it too).
+  double duration = 0.0;  // [s]
+  std::optional<MotionTiming> timing;
+  if (std::all_of(robot.joints().begin(), robot.joints().end(),
+                  [](const Joint& j) { return j.max_velocity > 0.0; })) {
+    timing = time_motion(qb - qa, joint_limits(robot));
+    duration = timing->duration;
+  } else {
+    for (std::size_t i = 0; i < robot.dof(); ++i) {
+      const double v = robot.joints()[i].max_velocity;
+      if (v > 0.0)
+        duration = std::max(
+            duration,
+            std::abs(qb[static_cast<Eigen::Index>(i)] - qa[static_cast<Eigen::Index>(i)]) / v);
+    }
   }
   double run = 0.0, lost_arc = 0.0;
   for (const auto& s : result.segments) {
@@ -272,7 +286,9 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
       continue;
     }
     lost_arc += s.arc_length;
-    result.time_out_of_sight += duration * (s.tau_end - s.tau_begin);
+    result.time_out_of_sight +=
+        duration *
+        (timing ? motion_time_fraction(*timing, s.tau_begin, s.tau_end) : s.tau_end - s.tau_begin);
     run += s.arc_length;
     result.longest_loss = std::max(result.longest_loss, run);
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "sightline/geometry/error.hpp"
@@ -113,6 +114,15 @@ QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
       }
       break;
   }
+  ShortcutOptions shortcut = options.shortcut;
+  shortcut.motion = options.weigh.motion;
+  shortcut.psi_max = options.planner == Planner::dynamic_visibility
+                         ? options.psi_max
+                         : std::numeric_limits<double>::infinity();
+  shortcut.cancelled = options.weigh.cancelled;
+  auto shortened = shortcut_path(connected, robot, checker, target, a.path, shortcut);
+  a.path = std::move(shortened.path);
+  a.shortcut = shortened.stats;
   return a;
 }
 

@@ -81,8 +81,11 @@ class NodeIndex {
 
 constexpr char kMagic[8] = {'S', 'L', 'R', 'O', 'A', 'D', 'M', 'P'};
 // Version 2 records the robot and each obstacle checked against (RoadmapProvenance); version 1
-// held one fingerprint of all of it, which cannot tell which obstacle changed.
-constexpr std::uint32_t kVersion = 2;
+// held one fingerprint of all of it, which cannot tell which obstacle changed. Version 3 adds
+// the LocalEdgeOptions after the screen; it is written only for NeighbourMetric::local, so the
+// other rules' files stay what they were.
+constexpr std::uint32_t kVersion = 3;
+constexpr std::uint32_t kVersionWithoutLocal = 2;
 constexpr std::uint32_t kOldestVersion = 1;
 constexpr std::uint32_t kMaxDof = 1024;  // a sanity bound on the joints of a stored roadmap
 constexpr double kPoseTolerance = 1e-6;  // [m or 1] stored sensor pose vs forward kinematics
@@ -128,7 +131,8 @@ bool recorded(const RoadmapProvenance& p, std::uint64_t digest) {
 
 NeighbourMetric parse_neighbour_metric(std::string_view text) {
   if (const auto metric = enum_value<NeighbourMetric>(text)) return *metric;
-  throw InputError("neighbour metric '" + std::string(text) + "': expected task, pose or joint");
+  throw InputError("neighbour metric '" + std::string(text) +
+                   "': expected local, task, pose or joint");
 }
 
 NodeScreen target_in_view(const RobotModel& robot, const Eigen::Vector3d& target_W) {
@@ -177,6 +181,7 @@ double node_distance(const RobotModel& robot, NeighbourMetric metric, double ori
                      const RoadmapNode& a, const RoadmapNode& b) {
   switch (metric) {
     case NeighbourMetric::task_space:
+    case NeighbourMetric::local:
       return (a.X_WS.translation() - b.X_WS.translation()).norm();
     case NeighbourMetric::sensor_pose: {
       const double angle = Eigen::AngleAxisd(a.X_WS.linear().transpose() * b.X_WS.linear()).angle();
@@ -187,6 +192,84 @@ double node_distance(const RobotModel& robot, NeighbourMetric metric, double ori
       return robot.joint_distance(a.q, b.q);
   }
   return 0.0;
+}
+
+double sensor_arc_length(const RobotModel& robot, const Eigen::Ref<const Eigen::VectorXd>& qa,
+                         const Eigen::Ref<const Eigen::VectorXd>& qb, double max_step) {
+  if (!(max_step > 0.0) || !std::isfinite(max_step))
+    throw InputError("sensor arc length: max_step must be a positive number");
+  const double largest = (qb - qa).cwiseAbs().maxCoeff();
+  const auto steps = std::max<long>(1, static_cast<long>(std::ceil(largest / max_step)));
+  double arc = 0.0;
+  Eigen::Vector3d previous = robot.sensor_pose(qa).translation();
+  Eigen::VectorXd q(qa.size());
+  for (long i = 1; i <= steps; ++i) {
+    const double tau = static_cast<double>(i) / static_cast<double>(steps);
+    q = (1.0 - tau) * qa + tau * qb;
+    const Eigen::Vector3d p = robot.sensor_pose(q).translation();
+    arc += (p - previous).norm();
+    previous = p;
+  }
+  return arc;
+}
+
+EdgeQuality edge_quality(const Roadmap& roadmap, const RobotModel& robot, std::size_t max_edges,
+                         std::size_t threads) {
+  constexpr double kShortChord = 1e-3;  // [m] below it a ratio says nothing
+  const std::size_t total = roadmap.edges().size();
+  const std::size_t count = std::min(total, max_edges);
+  std::vector<double> length(count), arc(count), chord(count);
+  const int workers =
+      threads == 0 ? tbb::this_task_arena::max_concurrency() : static_cast<int>(threads);
+  tbb::task_arena arena(workers);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const auto& e = roadmap.edges()[i * total / count];
+        const auto& a = roadmap.nodes()[e.a];
+        const auto& b = roadmap.nodes()[e.b];
+        length[i] = robot.joint_distance(a.q, b.q);
+        arc[i] = sensor_arc_length(robot, a.q, robot.nearest_equivalent(a.q, b.q), 0.01);
+        chord[i] = (b.X_WS.translation() - a.X_WS.translation()).norm();
+      }
+    });
+  });
+  EdgeQuality q;
+  q.measured = count;
+  std::size_t ratios = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    q.joint_length += length[i];
+    q.sensor_arc += arc[i];
+    q.sensor_chord += chord[i];
+    if (chord[i] < kShortChord) {
+      ++q.short_chords;
+      continue;
+    }
+    ++ratios;
+    q.arc_ratio += arc[i] / chord[i];
+    q.max_arc_ratio = std::max(q.max_arc_ratio, arc[i] / chord[i]);
+  }
+  if (count > 0) {
+    const auto n = static_cast<double>(count);
+    q.joint_length /= n;
+    q.sensor_arc /= n;
+    q.sensor_chord /= n;
+  }
+  if (ratios > 0) q.arc_ratio /= static_cast<double>(ratios);
+  return q;
+}
+
+bool is_local_motion(const RobotModel& robot, const LocalEdgeOptions& options,
+                     const Eigen::Ref<const Eigen::VectorXd>& qa,
+                     const Eigen::Ref<const Eigen::VectorXd>& qb) {
+  // The joint cap first: it is cheap and rejects most of the thesis's branch-switching pairs.
+  if (!((qb - qa).norm() <= options.max_joint_distance)) return false;
+  const double chord =
+      (robot.sensor_pose(qb).translation() - robot.sensor_pose(qa).translation()).norm();
+  // Steps of 0.02 rad keep the sampled arc within a fraction of a millimetre of the true one
+  // for arms of about a metre's reach (the chord error per step is quadratic in the step).
+  return sensor_arc_length(robot, qa, qb, 0.02) <=
+         options.max_arc_ratio * chord + options.arc_slack;
 }
 
 Roadmap::Roadmap(RoadmapParameters parameters, RoadmapProvenance provenance,
@@ -425,6 +508,69 @@ Roadmap rechecked(const Roadmap& roadmap, const Environment& now, const Environm
   return Roadmap(roadmap.parameters(), std::move(provenance), roadmap.nodes(), roadmap.edges());
 }
 
+namespace {
+
+void check_local_options(const LocalEdgeOptions& o) {
+  if (o.candidates == 0) throw InputError("roadmap: local candidates must be at least 1");
+  if (!(o.max_arc_ratio >= 1.0) || !std::isfinite(o.max_arc_ratio))
+    throw InputError("roadmap: local max_arc_ratio must be a number >= 1");
+  if (!(o.max_joint_distance > 0.0) || !std::isfinite(o.max_joint_distance))
+    throw InputError("roadmap: local max_joint_distance must be a positive number");
+  if (!(o.arc_slack >= 0.0) || !std::isfinite(o.arc_slack))
+    throw InputError("roadmap: local arc_slack must be a number >= 0");
+}
+
+// The local rule's candidate edges: per node, of its candidates * k nearest by sensor position,
+// the k nearest whose motion is local. The locality test is the expensive part (dense forward
+// kinematics), so the nodes' neighbour lists are found serially (GNAT is not thread-safe) and
+// tested in parallel, each node into its own slot, so the result is independent of the threads.
+template <typename Report>
+void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
+                      const std::vector<RoadmapNode>& nodes, NodeIndex& index,
+                      const RoadmapBuildOptions& options, Report& report,
+                      std::set<std::pair<std::uint32_t, std::uint32_t>>& candidates,
+                      RoadmapStats& stats) {
+  check_local_options(p.local);
+  const std::size_t wanted = p.k * p.local.candidates;
+  std::vector<std::vector<std::uint32_t>> near(nodes.size());
+  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+    throw_if_cancelled(options.cancelled);
+    if (i % 100 == 0) report("neighbours", i, nodes.size());
+    near[i] = index.nearest(nodes[i], i, wanted, [&](std::uint32_t j) {
+      return node_distance(robot, p.metric, p.orientation_weight, nodes[i], nodes[j]);
+    });
+  }
+  std::vector<std::vector<std::uint32_t>> kept(nodes.size());
+  std::vector<std::size_t> rejected(nodes.size(), 0);
+  const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency()
+                                           : static_cast<int>(options.threads);
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nodes.size(), 16), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        throw_if_cancelled(options.cancelled);
+        for (std::uint32_t j : near[i]) {
+          if (kept[i].size() == p.k) break;
+          // From the lower index, so both ends of a pair reach the same verdict.
+          const auto& qa = nodes[std::min<std::size_t>(i, j)].q;
+          const auto qb = robot.nearest_equivalent(qa, nodes[std::max<std::size_t>(i, j)].q);
+          if (is_local_motion(robot, p.local, qa, qb)) {
+            kept[i].push_back(j);
+          } else {
+            ++rejected[i];
+          }
+        }
+      }
+    });
+  });
+  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+    for (std::uint32_t j : kept[i]) candidates.emplace(std::min(i, j), std::max(i, j));
+    stats.rejected_nonlocal += rejected[i];
+  }
+}
+
+}  // namespace
+
 RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker& checker,
                                  const Environment& environment, const NodeScreen& screen,
                                  const RoadmapBuildOptions& options) {
@@ -493,13 +639,17 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   NodeIndex index(robot, p, nodes);
   index.add_all();
   std::set<std::pair<std::uint32_t, std::uint32_t>> candidates;
-  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
-    throw_if_cancelled(options.cancelled);
-    if (i % 100 == 0) report("neighbours", i, nodes.size());
-    const auto near = index.nearest(nodes[i], i, p.k, [&](std::uint32_t j) {
-      return node_distance(robot, p.metric, p.orientation_weight, nodes[i], nodes[j]);
-    });
-    for (std::uint32_t j : near) candidates.emplace(std::min(i, j), std::max(i, j));
+  if (p.metric == NeighbourMetric::local) {
+    local_neighbours(robot, p, nodes, index, options, report, candidates, stats);
+  } else {
+    for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+      throw_if_cancelled(options.cancelled);
+      if (i % 100 == 0) report("neighbours", i, nodes.size());
+      const auto near = index.nearest(nodes[i], i, p.k, [&](std::uint32_t j) {
+        return node_distance(robot, p.metric, p.orientation_weight, nodes[i], nodes[j]);
+      });
+      for (std::uint32_t j : near) candidates.emplace(std::min(i, j), std::max(i, j));
+    }
   }
   report("neighbours", nodes.size(), nodes.size());
   stats.neighbours_s = seconds_since(neighbours_start);
@@ -563,12 +713,25 @@ std::vector<Connection> connect_configuration(const Roadmap& roadmap, const Robo
   const auto distance = [&](std::uint32_t j) {
     return node_distance(robot, p.metric, p.orientation_weight, query, roadmap.nodes()[j]);
   };
-  std::vector<Connection> out;
-  for (std::uint32_t j :
-       index.nearest(query, std::numeric_limits<std::uint32_t>::max() - 1, k, distance)) {
-    const auto target = robot.nearest_equivalent(q, roadmap.nodes()[j].q);
-    if (!checker.check_motion(q, target).collision)
-      out.push_back({j, robot.joint_distance(q, roadmap.nodes()[j].q)});
+  const bool local = p.metric == NeighbourMetric::local;
+  const std::size_t wanted = local ? k * std::max<std::size_t>(p.local.candidates, 1) : k;
+  const auto near =
+      index.nearest(query, std::numeric_limits<std::uint32_t>::max() - 1, wanted, distance);
+  auto connect = [&](bool local_only) {
+    std::vector<Connection> out;
+    for (std::uint32_t j : near) {
+      if (out.size() == k) break;
+      const auto target = robot.nearest_equivalent(q, roadmap.nodes()[j].q);
+      if (local_only && !is_local_motion(robot, p.local, q, target)) continue;
+      if (!checker.check_motion(q, target).collision)
+        out.push_back({j, robot.joint_distance(q, roadmap.nodes()[j].q)});
+    }
+    return out;
+  };
+  if (!local) return connect(false);
+  auto out = connect(true);
+  if (out.empty()) {
+    out = connect(false);  // no local motion is free: the thesis's rule, so the query connects
   }
   return out;
 }
@@ -589,20 +752,27 @@ namespace {
 Writer serialise(const Roadmap& roadmap) {
   Writer w;
   for (char c : kMagic) w.pod(c);
-  w.pod(kVersion);
+  const auto& p = roadmap.parameters();
+  const bool local = p.metric == NeighbourMetric::local;
+  w.pod(local ? kVersion : kVersionWithoutLocal);
   w.pod(roadmap.provenance().robot);
   w.pod(static_cast<std::uint64_t>(roadmap.provenance().obstacles.size()));
   for (const auto& o : roadmap.provenance().obstacles) {
     w.text(o.id);
     w.pod(o.digest);
   }
-  const auto& p = roadmap.parameters();
   w.pod(static_cast<std::uint64_t>(p.nodes));
   w.pod(static_cast<std::uint64_t>(p.k));
   w.pod(static_cast<std::uint32_t>(p.metric));
   w.pod(p.orientation_weight);
   w.pod(p.seed);
   w.text(p.screen);
+  if (local) {
+    w.pod(static_cast<std::uint64_t>(p.local.candidates));
+    w.pod(p.local.max_arc_ratio);
+    w.pod(p.local.max_joint_distance);
+    w.pod(p.local.arc_slack);
+  }
   const std::uint32_t dof =
       roadmap.nodes().empty() ? 0 : static_cast<std::uint32_t>(roadmap.nodes()[0].q.size());
   w.pod(dof);
@@ -675,13 +845,27 @@ Roadmap load_roadmap(const std::filesystem::path& path) {
   p.nodes = r.pod<std::uint64_t>();
   p.k = r.pod<std::uint64_t>();
   const auto metric = r.pod<std::uint32_t>();
-  if (metric > 2) throw corrupted("metric " + std::to_string(metric));
+  if (metric > 3 || (metric == 3 && version < 3))
+    throw corrupted("metric " + std::to_string(metric));
   p.metric = static_cast<NeighbourMetric>(metric);
   p.orientation_weight = r.pod<double>();
   if (!(std::isfinite(p.orientation_weight) && p.orientation_weight >= 0.0))
     throw corrupted("orientation weight");
   p.seed = r.pod<std::uint64_t>();
   p.screen = r.text();
+  if (version >= 3) {
+    p.local.candidates = r.pod<std::uint64_t>();
+    p.local.max_arc_ratio = r.pod<double>();
+    p.local.max_joint_distance = r.pod<double>();
+    p.local.arc_slack = r.pod<double>();
+    try {
+      check_local_options(p.local);
+    } catch (const InputError& e) {
+      throw corrupted(e.what());
+    }
+  }
+  if (version >= 3 && p.metric != NeighbourMetric::local)
+    throw corrupted("a version-3 file of a rule other than local");
   const auto dof = r.pod<std::uint32_t>();
   const auto node_count = r.pod<std::uint64_t>();
   if (dof == 0 || dof > kMaxDof) throw corrupted(std::to_string(dof) + " joints");

@@ -383,7 +383,17 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, std::string_view
         throw InputError(msg.str());
       }
     }
-    if (joint->limits) j.max_velocity = std::abs(joint->limits->velocity);
+    if (joint->limits) {
+      // A joint's speed limit times the trajectories a controller replays: a sign slip or a
+      // zero placeholder (some exporters write velocity="0") must not become a limit.
+      j.max_velocity = joint->limits->velocity;
+      if (!(j.max_velocity > 0.0) || !std::isfinite(j.max_velocity)) {
+        std::ostringstream msg;
+        msg << where << ": <limit velocity> is " << j.max_velocity
+            << "; it must be a positive number [rad/s or m/s]";
+        throw InputError(msg.str());
+      }
+    }
     dof_of[j.name] = static_cast<int>(robot.joints_.size());
     robot.joints_.push_back(j);
   }
@@ -597,6 +607,20 @@ void RobotModel::build_chain() {
 double RobotModel::joint_value(int dof, double multiplier, double offset,
                                const Eigen::Ref<const Eigen::VectorXd>& q) const {
   return dof < 0 ? offset : multiplier * q[dof] + offset;
+}
+
+void RobotModel::set_max_acceleration(std::size_t joint, double value) {
+  if (joint >= joints_.size()) {
+    throw InputError("acceleration limit for joint " + std::to_string(joint) + " of " +
+                     std::to_string(joints_.size()));
+  }
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    std::ostringstream msg;
+    msg << "joint '" << joints_[joint].name << "': acceleration limit " << value
+        << " must be a positive number [rad/s^2 or m/s^2]";
+    throw InputError(msg.str());
+  }
+  joints_[joint].max_acceleration = value;
 }
 
 void RobotModel::check_configuration(const Eigen::Ref<const Eigen::VectorXd>& q,

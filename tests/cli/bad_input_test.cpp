@@ -330,9 +330,10 @@ TEST_F(BadInput, SceneFolders) {
       {build(scene("s-half", valid.substr(0, valid.find("pose:") + 12))), "s-half/scene.yaml:"},
       {build(scene("s-garbage", kGarbage)), "s-garbage/scene.yaml: "},
       {"plan " + robot() + roadmap() + "--scene " +
-           scene("s-format", "format: sightline-scene 2\n") + " " + target() +
+           scene("s-format", "format: sightline-scene 3\n") + " " + target() +
            "--start-node 0 --goal-node 5 -o " + out("p.json"),
-       "s-format/scene.yaml:1: field 'format': expected 'sightline-scene 1'"},
+       "s-format/scene.yaml:1: field 'format': expected 'sightline-scene 1' or 'sightline-scene "
+       "2'"},
       {"replan " + robot() + roadmap() + "--scene " +
            scene("s-list", head + "occluders: object_0\n") + " " + target() +
            "--start-node 0 --goal-node 5 -o " + out("p.json"),

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -11,6 +13,7 @@
 #include "../support/expect_throws.hpp"
 #include "../support/temp_dir.hpp"
 #include "command_registry.hpp"
+#include "sightline/files/scene_build_config.hpp"
 #include "sightline/files/scene_folder.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
@@ -292,6 +295,183 @@ TEST_F(PerceptionCli, BadScansLeaveNoSceneFolder) {
       run({"scene", "build", "--scan", good, "--config", config.string(), "-o", out.string()}),
       InputError, "bad.yaml:3: field 'planes.distanse': unknown key");
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(SceneBuildHelp, ListsEveryBuildOption) {
+  CLI::App app{"test"};
+  internal::Commands commands;
+  internal::add_scene_command(app, commands);
+  for (const char* name : {"build", "update"}) {
+    const std::string help = app.get_subcommand("scene")->get_subcommand(name)->help();
+    const auto fields = build_option_fields();
+    ASSERT_GT(fields.size(), 30u);
+    for (const auto& f : fields) {
+      EXPECT_NE(help.find(f.flag + " "), std::string::npos) << name << ": " << f.flag;
+    }
+    EXPECT_NE(help.find("--units"), std::string::npos) << help;
+    EXPECT_NE(help.find("the command line overrides the file"), std::string::npos) << help;
+  }
+  // Every key of the options file is an option: the file written with every field set.
+  perception::SceneBuildOptions all;
+  all.crop = perception::Box{{0, 0, 0}, {1, 1, 1}};
+  all.split_planar_clusters = true;
+  all.segmentation = perception::Segmentation::thesis;
+  all.organized_distance = 0.03;
+  all.sensor_min_range = 0.5;
+  all.swell_ratio = 5.0;
+  all.detect_millimetres = false;
+  all.max_memory_gb = 2.0;
+  all.plane_min_share = 0.1;
+  all.plane_angle_deg = 4.0;
+  std::vector<std::string> keys;
+  const std::function<void(const YAML::Node&, const std::string&)> walk =
+      [&](const YAML::Node& node, const std::string& prefix) {
+        for (const auto& entry : node) {
+          const std::string key = prefix + entry.first.as<std::string>();
+          const bool group = entry.second.IsMap() && key != "crop";
+          if (group) {
+            walk(entry.second, key + ".");
+          } else {
+            keys.push_back(key);
+          }
+        }
+      };
+  walk(YAML::Load(build_options_yaml(all)), "");
+  ASSERT_GT(keys.size(), 30u);
+  const auto offered = build_option_fields();
+  for (const auto& key : keys) {
+    EXPECT_TRUE(std::any_of(offered.begin(), offered.end(), [&](const BuildOptionField& f) {
+      return f.key == key;
+    })) << key;
+  }
+}
+
+// The scan written as a file in millimetres would be: points and VIEWPOINT x 1000.
+fs::path write_scaled(const fs::path& from, const fs::path& to, double factor,
+                      const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  auto scan = perception::load_pcd(from);
+  for (auto& p : scan.points_W) p = (factor * p.cast<double>() + offset).cast<float>();
+  scan.X_WS.translation() = factor * scan.X_WS.translation() + offset;
+  perception::save_pcd(to, scan, perception::PcdFormat::binary_compressed);
+  return to;
+}
+
+TEST_F(PerceptionCli, MillimetresAreRefusedAndBuiltWithUnitsMm) {
+  const std::string a =
+      simulate("a.pcd", pose_text(perception::look_at({0.9, 0.1, 0.3}, {0, 0, 1.2})));
+  const auto mm = write_scaled(a, dir_.file("mm.pcd"), 1000.0);
+  const auto out = dir_.path() / "scene";
+  EXPECT_THROWS_MESSAGE(run({"scene", "build", "--scan", mm.string(), "-o", out.string()}),
+                        InputError, "mm.pcd: the points span");
+  EXPECT_THROWS_MESSAGE(run({"scene", "build", "--scan", mm.string(), "-o", out.string()}),
+                        InputError, "pass --units mm");
+  EXPECT_FALSE(fs::exists(out));
+  const auto r =
+      run({"scene", "build", "--scan", mm.string(), "--units", "mm", "-o", out.string(), "--json"});
+  ASSERT_EQ(r.code, 0);
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["objects"].size(), 1u);
+  // The same scene as from the file in metres.
+  const auto m = run({"scene", "build", "--scan", a, "-o", (dir_.path() / "m").string(), "--json"});
+  ASSERT_EQ(m.code, 0);
+  const auto jm = nlohmann::json::parse(m.out);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(j["objects"][0]["centroid"][k].get<double>(),
+                jm["objects"][0]["centroid"][k].get<double>(), 0.01);
+  }
+  // In a config file too.
+  const auto config = dir_.write("mm.yaml", "scans: [mm.pcd]\nunits: mm\n");
+  EXPECT_EQ(
+      run({"scene", "build", "--config", config.string(), "-o", (dir_.path() / "c").string()}).code,
+      0);
+}
+
+TEST_F(PerceptionCli, TheSharedTabletopInMillimetresIsRefused) {
+  const auto dir = test::shared_scans_dir();
+  if (!dir || !fs::exists(*dir / "mosd_learn" / "learn0.pcd"))
+    GTEST_SKIP() << "../shared/data/scans/mosd_learn/learn0.pcd is absent";
+  const auto mm =
+      write_scaled(*dir / "mosd_learn" / "learn0.pcd", dir_.file("learn0_mm.pcd"), 1000.0);
+  const auto out = dir_.path() / "scene";
+  EXPECT_THROWS_MESSAGE(run({"scene", "build", "--scan", mm.string(), "-o", out.string()}),
+                        InputError, "learn0_mm.pcd: the points span");
+  const auto far = write_scaled(*dir / "mosd_learn" / "learn0.pcd", dir_.file("learn0_far.pcd"),
+                                1.0, {5000.0, 0.0, 0.0});
+  EXPECT_THROWS_MESSAGE(run({"scene", "build", "--scan", far.string(), "-o", out.string()}),
+                        InputError, "learn0_far.pcd: the sensor origin (VIEWPOINT) (5000, 0, 0)");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(PerceptionCli, AFarViewpointIsRefused) {
+  const std::string a =
+      simulate("a.pcd", pose_text(perception::look_at({0.9, 0.1, 0.3}, {0, 0, 1.2})));
+  const auto far = write_scaled(a, dir_.file("far.pcd"), 1.0, {5000.0, 0.0, 0.0});
+  const auto out = dir_.path() / "scene";
+  EXPECT_THROWS_MESSAGE(run({"scene", "build", "--scan", far.string(), "-o", out.string()}),
+                        InputError, "far.pcd: the sensor origin (VIEWPOINT) (5000.9, 0.1, 0.3)");
+  EXPECT_FALSE(fs::exists(out));
+  // A coarser octree reaches it.
+  EXPECT_EQ(run({"scene", "build", "--scan", far.string(), "--octree-resolution", "0.2", "-o",
+                 out.string()})
+                .code,
+            0);
+}
+
+TEST_F(PerceptionCli, WarningsAndPointCounts) {
+  const Eigen::Isometry3d X = perception::look_at({0.9, 0.1, 0.3}, {0, 0, 1.2});
+  const std::string a = simulate("a.pcd", pose_text(X));
+  const Eigen::Vector3d behind = X * Eigen::Vector3d(0.0, 0.0, -1.0);
+  const Eigen::Vector3d aside = X * Eigen::Vector3d(3.0, 0.0, 1.0);
+  auto text = [](const Eigen::Vector3d& p) {
+    return std::to_string(p.x()) + "," + std::to_string(p.y()) + "," + std::to_string(p.z());
+  };
+  const auto out = dir_.path() / "scene";
+  const auto r = run({"scene", "build", "--scan", a, "--target", text(behind), "--target",
+                      text(aside), "--target", "0.02,0.01,1.8", "-o", out.string(), "--json"});
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.err.find("warning: target 0 "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("behind every camera"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: target 1 "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("outside every scan's field of view"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("target 2 "), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["warnings"].size(), 2u);
+  std::size_t sum = 0;
+  for (const auto& [fate, count] : j["points"].items()) sum += count.get<std::size_t>();
+  EXPECT_EQ(sum, j["points_in"].get<std::size_t>());
+  EXPECT_EQ(j["points_in"].get<std::size_t>(), 640u * 480u);
+  EXPECT_GT(j["points"]["non_finite"].get<std::size_t>(), 0u);
+  // A target inside the panel's mesh.
+  const auto scene = read_scene_folder(out);
+  const Eigen::Vector3d inside = geometry::bounding_box(scene.occluders.at(0).mesh).center();
+  const auto r2 = run({"scene", "build", "--scan", a, "--target", text(inside), "--method", "hull",
+                       "-o", (dir_.path() / "scene2").string()});
+  ASSERT_EQ(r2.code, 0);
+  EXPECT_NE(r2.err.find("is inside object_0"), std::string::npos) << r2.err;
+  EXPECT_NE(r2.out.find("points by fate: non_finite"), std::string::npos) << r2.out;
+}
+
+TEST_F(PerceptionCli, CommandLineOptionsOverrideTheConfigFile) {
+  simulate("a.pcd", pose_text(perception::look_at({0.9, 0.1, 0.3}, {0, 0, 1.2})));
+  const auto config = dir_.write("build.yaml", "scans: [a.pcd]\nvoxel: 0.015\nmethod: slab\n");
+  const auto out = dir_.path() / "scene";
+  const auto r = run({"scene", "build", "--config", config.string(), "--voxel", "0.02", "--crop",
+                      "{min: [-1, -1, 0.5], max: [1, 1, 1.5]}", "--outliers-mean-k", "10", "-o",
+                      out.string()});
+  ASSERT_EQ(r.code, 0);
+  const auto options = YAML::Load(read_scene_folder(out).provenance.parameters.at("build_options"));
+  EXPECT_DOUBLE_EQ(options["voxel"].as<double>(), 0.02);
+  EXPECT_EQ(options["method"].as<std::string>(), "slab");  // from the file
+  EXPECT_EQ(options["outliers"]["mean_k"].as<int>(), 10);
+  EXPECT_DOUBLE_EQ(options["crop"]["max"][2].as<double>(), 1.5);
+  EXPECT_THROWS_MESSAGE(run({"scene", "build", "--config", config.string(), "--voxel", "-1", "-o",
+                             (dir_.path() / "bad").string()}),
+                        InputError, "--voxel '-1': must be positive");
+  EXPECT_THROWS_MESSAGE(
+      run({"scene", "build", "--config", config.string(), "--crop",
+           "{min: [1, 1, 1], max: [0, 0, 0]}", "-o", (dir_.path() / "bad").string()}),
+      InputError, "--crop '{min: [1, 1, 1], max: [0, 0, 0]}': needs min < max");
+  EXPECT_FALSE(fs::exists(dir_.path() / "bad"));
 }
 
 TEST(PerceptionCliDispatch, OtherSubcommandsAreNotOurs) {

@@ -165,6 +165,29 @@ TEST_F(EvaluateTiny, WrittenFilesAgreeWithTheResult) {
     EXPECT_EQ(q.at("aware").at("nodes").get<std::vector<std::uint32_t>>(),
               t.queries[i].aware.nodes);
     EXPECT_EQ(q.at("shortest").at("w_occ").get<double>(), t.queries[i].shortest.w_occ);
+    // Path quality of both paths: joint length as the planner measured it (w_dist, joint
+    // space), the sensor's path no shorter than its chord, a positive duration.
+    for (const char* who : {"aware", "shortest"}) {
+      const auto& quality = q.at(who).at("quality");
+      const PathRecord& p =
+          std::string(who) == "aware" ? t.queries[i].aware : t.queries[i].shortest;
+      EXPECT_NEAR(quality.at("joint_length").get<double>(), p.w_dist, 1e-9 * (1 + p.w_dist));
+      EXPECT_EQ(quality.at("joint_length").get<double>(), p.quality.joint_length);
+      EXPECT_GE(quality.at("sensor_length").get<double>(),
+                quality.at("sensor_chord").get<double>() - 1e-12);
+      EXPECT_GT(quality.at("duration").get<double>(), 0.0);
+      EXPECT_EQ(quality.at("w_occ").get<double>(), p.w_occ);
+      EXPECT_EQ(quality.at("psi").get<double>(), p.psi);
+      EXPECT_TRUE(quality.contains("sensor_ratio") && quality.contains("time_out_of_sight"));
+    }
+  }
+  for (const char* who : {"aware", "shortest"}) {
+    const auto& means = trial.at(who).at("quality");
+    EXPECT_EQ(means.at("n"), t.tested);
+    double sum = 0.0;
+    for (const auto& q : t.queries)
+      sum += (std::string(who) == "aware" ? q.aware : q.shortest).quality.duration;
+    EXPECT_NEAR(means.at("duration").get<double>(), sum / static_cast<double>(t.tested), 1e-9);
   }
   EXPECT_EQ(trial.at("outcomes").at("success"), t.success);
   EXPECT_EQ(trial.at("pictures"),
@@ -172,6 +195,8 @@ TEST_F(EvaluateTiny, WrittenFilesAgreeWithTheResult) {
   const std::string report = read(out / "report.md");
   EXPECT_NE(report.find("](pictures/tiny_four_queries_query_1_top.svg)"), std::string::npos);
   EXPECT_NE(report.find("| n = 4 |"), std::string::npos);
+  EXPECT_NE(report.find("| Path quality (means, n = 4) |"), std::string::npos);
+  EXPECT_NE(report.find("| Sensor path / straight line |"), std::string::npos);
 }
 
 TEST_F(EvaluateTiny, TwoRunsGiveTheSameResultsAndFiles) {

@@ -31,7 +31,10 @@ inline void expect_same(const perception::SceneBuildOptions& a,
       &O::cluster_tolerance, &O::min_cluster_size, &O::max_cluster_size, &O::split_planar_clusters,
       &O::split_plane_distance, &O::split_min_fraction, &O::method, &O::method_by_index,
       &O::thin_ratio, &O::max_slab_thickness, &O::min_slab_thickness, &O::slab_cell_factor,
-      &O::octree_resolution, &O::octree_max_range, &O::id_prefix);
+      &O::octree_resolution, &O::octree_max_range, &O::id_prefix, &O::plane_min_share,
+      &O::plane_angle_deg, &O::segmentation, &O::organized_distance, &O::concavity_tolerance_deg,
+      &O::sensor_min_range, &O::swell_ratio, &O::swell_cell, &O::detect_millimetres,
+      &O::max_memory_gb);
   sightline::test::expect_each(a.method_by_region, b.method_by_region,
                                [](const auto& s, const auto& t) {
                                  expect_same(s.region, t.region);
@@ -79,6 +82,16 @@ inline perception::SceneBuildOptions every_build_option_set() {
   o.drop_boxes = {Box{{1, 1, 1}, {2, 2, 2}}, Box{{-3, -3, -3}, {-2, -2, -2}}};
   o.drop_spheres = {{{0.1, 0.2, 0.3}, 0.25}};
   o.id_prefix = "thing_";
+  o.plane_min_share = 0.07;
+  o.plane_angle_deg = 4.5;
+  o.segmentation = perception::Segmentation::thesis;
+  o.organized_distance = 0.025;
+  o.concavity_tolerance_deg = 12.5;
+  o.sensor_min_range = 0.45;
+  o.swell_ratio = 3.5;
+  o.swell_cell = 0.04;
+  o.detect_millimetres = false;
+  o.max_memory_gb = 1.5;
   return o;
 }
 

@@ -26,6 +26,8 @@ void expect_same(const MountFile& a, const MountFile& b) {
   EXPECT_EQ(a.mount.field_of_view.far, b.mount.field_of_view.far);
   EXPECT_EQ(a.allowed_collisions, b.allowed_collisions);
   EXPECT_EQ(a.packages, b.packages);
+  EXPECT_EQ(a.max_acceleration, b.max_acceleration);
+  EXPECT_EQ(a.joint_max_acceleration, b.joint_max_acceleration);
 }
 
 using sightline::test::slurp;
@@ -43,6 +45,8 @@ TEST(MountFile, ReadOfWriteIsIdentityWithEveryFieldSet) {
   m.mount.field_of_view = {1.2, 0.9, 0.1, 5.5};
   m.allowed_collisions = {{"link_1", "link_2"}, {"link_3", "base_link"}};
   m.packages = {{"robot_description", dir.path() / "robot"}, {"other", "/opt/other"}};
+  m.max_acceleration = 2.5;
+  m.joint_max_acceleration = {{"joint_1", 0.75}, {"joint_6", 12.0}};
   write_mount_file(dir.file("mount.yaml"), m);
   expect_same(read_mount_file(dir.file("mount.yaml")), m);
   // Package folders are written relative to the file when they are inside its folder.
@@ -97,6 +101,17 @@ TEST(MountFile, UnknownKeysAndMissingFieldsNameTheLine) {
   EXPECT_THROWS_MESSAGE(
       (void)read_mount_file(dir.write("p.yaml", good + "allowed_collisions: [[a]]\n")), InputError,
       "p.yaml:6: field 'allowed_collisions[0]': expected [link, link]");
+  // Acceleration limits: zero, negative and NaN refused, naming the file, line and field.
+  for (const std::string bad : {"0", "-1", ".nan", ".inf"}) {
+    EXPECT_THROWS_MESSAGE(
+        (void)read_mount_file(dir.write("a.yaml", good + "max_acceleration: " + bad + "\n")),
+        InputError, "a.yaml:6: field 'max_acceleration'");
+    EXPECT_THROWS_MESSAGE((void)read_mount_file(dir.write(
+                              "j.yaml", good + "joint_max_acceleration: {j2: " + bad + "}\n")),
+                          InputError, "j.yaml:6: field 'joint_max_acceleration.j2'");
+  }
+  EXPECT_EQ(read_mount_file(dir.write("d.yaml", good)).max_acceleration,
+            planning::kDefaultMaxAcceleration);
 }
 
 }  // namespace

@@ -29,12 +29,12 @@ TEST(SceneChange, AMovedPanelIsMovedAndNothingElseChanges) {
   const BuiltScene before = build(before_truth);
   const BuiltScene after = build(after_truth);
   const auto old_occluders = test::occluders_of(before);
-  ASSERT_EQ(old_occluders.size(), 3u);
+  ASSERT_GE(old_occluders.size(), 3u);  // the three panels (the build may split one in two)
   SceneChange change = compare_objects(old_occluders, test::occluders_of(after));
   EXPECT_TRUE(change.added.empty());
   EXPECT_TRUE(change.removed.empty());
   ASSERT_EQ(change.moved.size(), 1u);
-  EXPECT_EQ(change.unchanged.size(), 2u);
+  EXPECT_EQ(change.unchanged.size(), old_occluders.size() - 1);
   // The moved one is the old object nearest to panel_c.
   const BuiltObject* moved = nullptr;
   for (const auto& o : before.objects) {
@@ -61,7 +61,7 @@ TEST(SceneChange, SameScansChangeNothing) {
   SceneChange change = compare_objects(test::occluders_of(a), test::occluders_of(a));
   compare_octrees(*a.octree, *a.octree, {}, change);
   EXPECT_TRUE(change.empty());
-  EXPECT_EQ(change.unchanged.size(), 3u);
+  EXPECT_EQ(change.unchanged.size(), test::occluders_of(a).size());
 }
 
 TEST(SceneChange, AddedAndRemoved) {

@@ -202,11 +202,18 @@ TEST(UpdateScene, EveryFateAtOnce) {
   c.before.methods = {{"object_0", "slab"}, {"object_4", "hull"}};
   c.fate = {Fate::unchanged, Fate::moved, Fate::removed};
   const auto new_box = geometry::make_box({9, 0, 0}, {9.1, 0.1, 0.1});
+  auto object = [](std::string id, geometry::TriangleMesh mesh, std::string method, bool occludes) {
+    BuiltObject o;
+    o.occluder = {std::move(id), std::move(mesh)};
+    o.method = std::move(method);
+    o.occludes = occludes;
+    return o;
+  };
   c.rebuilt.objects = {
-      {{"object_0", new_box}, "voxels", true, 0, Vector3d::Zero()},
-      {{"object_1", shifted(c.before.occluders[1].mesh, {0.3, 0, 0})}, "hull", true, 0, {}},
-      {{"object_1", geometry::make_box({-5, -5, -1}, {5, 5, -0.9})}, "plane", false, 0, {}},
-      {{"object_2", c.before.occluders[0].mesh}, "hull", true, 0, {}},
+      object("object_0", new_box, "voxels", true),
+      object("object_1", shifted(c.before.occluders[1].mesh, {0.3, 0, 0}), "hull", true),
+      object("object_1", geometry::make_box({-5, -5, -1}, {5, 5, -0.9}), "plane", false),
+      object("object_2", c.before.occluders[0].mesh, "hull", true),
   };
   SceneUpdateOptions options;
   options.change.sample_spacing = 0.05;

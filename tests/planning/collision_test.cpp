@@ -7,6 +7,7 @@
 #include <random>
 #include <thread>
 
+#include "../support/collision_scenes.hpp"
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
 #include "sightline/geometry/error.hpp"
@@ -216,6 +217,98 @@ TEST(CollisionChecker, SharedRobotsLoadAndCheck) {
     EXPECT_TRUE(checker.check_motion(home, q_reach).collision);
     EXPECT_GT(checker.clearance(home), 0.0);
   }
+}
+
+// The field + spheres checker against the FCL-only one: the same verdict on every state (the
+// spheres and the field only ever skip FCL when it would find nothing), and the zero-missed-
+// collisions oracle on motions: whenever dense exact sampling finds a colliding state, the
+// field checker reports a collision (the benchmark runs 10,000 motions per scene).
+void expect_field_matches_exact(const test::CollisionScene& scene, std::size_t motions, int states,
+                                unsigned seed) {
+  SCOPED_TRACE(scene.name);
+  const CollisionChecker fcl(scene.robot, scene.env, {.method = CollisionMethod::fcl});
+  const CollisionChecker field(scene.robot, scene.env, {});
+  ASSERT_NE(field.field(), nullptr);
+  ASSERT_EQ(fcl.field(), nullptr);
+  std::mt19937 rng(seed);
+  int colliding_states = 0;
+  for (int i = 0; i < states; ++i) {
+    const VectorXd q = test::random_configuration(scene.robot, rng);
+    const bool hit = fcl.check(q).collision;
+    colliding_states += hit ? 1 : 0;
+    ASSERT_EQ(field.check(q).collision, hit) << q.transpose();
+  }
+  EXPECT_GT(colliding_states, states / 20);
+  EXPECT_LT(colliding_states, states - states / 20);
+  int dense_hits = 0, field_hits = 0;
+  std::size_t field_states = 0, fcl_states = 0;
+  for (const auto& [qa, qb] : test::free_ended_motions(scene, fcl, motions, seed + 1)) {
+    const bool dense = test::dense_collides(fcl, scene.robot, qa, qb, 0.01);
+    const auto r = field.check_motion(qa, qb);
+    dense_hits += dense ? 1 : 0;
+    field_hits += r.collision ? 1 : 0;
+    field_states += r.states_checked;
+    fcl_states += fcl.check_motion(qa, qb).states_checked;
+    ASSERT_FALSE(dense && !r.collision) << "missed: " << qa.transpose() << " -> " << qb.transpose();
+  }
+  EXPECT_GT(dense_hits, static_cast<int>(motions / 5));  // the oracle has collisions to find
+  // Conservative, not paranoid: the field checker reports few collisions the oracle did not see.
+  EXPECT_LE(field_hits, dense_hits + static_cast<int>(motions / 20));
+  // Both checks sample states (the field check splits more, each state costing less).
+  EXPECT_GT(field_states, 2 * motions);
+  EXPECT_GT(fcl_states, 2 * motions);
+}
+
+TEST(CollisionChecker, FieldCheckerMatchesExactCheckingInTheWorkcell) {
+  expect_field_matches_exact(test::exp3_workcell(), 150, 1000, 31);
+}
+
+TEST(CollisionChecker, FieldCheckerMatchesExactCheckingInAnOctree) {
+  expect_field_matches_exact(test::exp3_octree(), 20, 200, 41);
+}
+
+TEST(CollisionChecker, FieldCheckerMatchesExactCheckingAroundTheCarBody) {
+  expect_field_matches_exact(test::exp1_car_body(), 50, 1000, 51);
+}
+
+TEST(CollisionChecker, FieldCheckerCatchesTheThinPostAndSelfCollisions) {
+  // The 1 cm post is a self-collision pair: sphere-sphere gaps first, FCL near contact.
+  const CollisionChecker checker(sweep_robot(), {}, {.method = CollisionMethod::field});
+  EXPECT_TRUE(checker.check_motion(q2(0, -1.0), q2(0, 1.0)).collision);
+  EXPECT_FALSE(checker.check_motion(q2(0, 0.5), q2(0, 2.5)).collision);
+  // A post as an environment obstacle at x = -0.3 (the arm's angle j1 + j2 = pi): the field
+  // finds it.
+  Environment env;
+  env.meshes.push_back({"post", geometry::make_box({-0.305, -0.005, 0.0}, {-0.295, 0.005, 0.6})});
+  const double half = std::numbers::pi / 2;
+  for (const auto method : {CollisionMethod::fcl, CollisionMethod::field}) {
+    const CollisionChecker post(sweep_robot(), env,
+                                {.allowed_pairs = {{"link_2", "base_link"}}, .method = method});
+    const auto through = post.check_motion(q2(half, half - 1.0), q2(half, half + 1.0));
+    EXPECT_TRUE(through.collision);
+    EXPECT_EQ(through.contact.second, "env:post");
+    EXPECT_FALSE(post.check_motion(q2(half, 0.5 - half), q2(half, 2.5 - half)).collision);
+  }
+}
+
+TEST(CollisionChecker, AGivenFieldIsUsedOnlyWhenItsFingerprintMatches) {
+  auto scene = test::exp3_workcell();
+  const CollisionChecker first(scene.robot, scene.env, {});
+  EXPECT_FALSE(first.field_reused());
+  scene.env.field = first.field();
+  const CollisionChecker again(scene.robot, scene.env, {});
+  EXPECT_TRUE(again.field_reused());
+  EXPECT_EQ(again.field().get(), first.field().get());
+  // Other options or a moved obstacle: the given field is stale and a new one is built.
+  const CollisionChecker coarser(scene.robot, scene.env, {.field = {.resolution = 0.04}});
+  EXPECT_FALSE(coarser.field_reused());
+  scene.env.meshes[0].mesh.vertices[0].x() += 0.01;
+  const CollisionChecker moved(scene.robot, scene.env, {});
+  EXPECT_FALSE(moved.field_reused());
+  EXPECT_NE(moved.field()->fingerprint(), first.field()->fingerprint());
+  // Bad field options are refused with the option named.
+  EXPECT_THROWS_MESSAGE(CollisionChecker(scene.robot, scene.env, {.field = {.resolution = 0}}),
+                        InputError, "resolution");
 }
 
 }  // namespace

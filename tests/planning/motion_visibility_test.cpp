@@ -49,8 +49,9 @@ TEST_F(GantryTest, StraightPathCrossingOneSeparatingFace) {
     EXPECT_NEAR(mv.sensor_arc, 1.0, 1e-9);
     EXPECT_NEAR(mv.w_dist, 1.0, 1e-12);
     EXPECT_NEAR(mv.weight, 0.01 * mv.w_dist + 0.99 * mv.w_occ, 1e-12);
-    // 1 m at 0.5 m/s, 40% of it in the shadow.
-    EXPECT_NEAR(mv.time_out_of_sight, 0.8, 0.02);
+    // 1 m at up to 0.5 m/s, accelerating at 1 m/s^2 (the default): 0.125 m ramping up in
+    // 0.5 s, then cruising; the first 0.4 m, in the shadow, take 0.5 + 0.275 / 0.5 = 1.05 s.
+    EXPECT_NEAR(mv.time_out_of_sight, 1.05, 0.02);
   }
 }
 

@@ -90,6 +90,7 @@ TEST_F(QueryTest, NodeEndpointsGiveEachPlannersOwnAnswer) {
     const PlanQuery query{s, g};
     PlanQueryOptions options;
     options.planner = Planner::static_visibility;
+    options.shortcut.enabled = false;  // the planners' own paths (shortcut_test checks the rest)
     auto a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, options);
     EXPECT_FALSE(a.connected.problem);
     EXPECT_TRUE(a.connected.roadmap == roadmap_);
@@ -139,7 +140,9 @@ TEST_F(QueryTest, ConfigurationEndpointsConnectAsTheSimpleWayDoes) {
     EXPECT_EQ(connected.goal, g);
     configurations += simple.nodes().size() - roadmap_.nodes().size();
 
-    const auto a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, {});
+    PlanQueryOptions options;
+    options.shortcut.enabled = false;
+    const auto a = answer_query(roadmap_, robot_, *checker_, target(), query, &weights_, options);
     const auto all = weigh_edges(simple, robot_, target(), {});
     const auto expected = static_plan(simple, all, s, g, PathCriterion::weight);
     EXPECT_EQ(a.path.nodes, expected.nodes);

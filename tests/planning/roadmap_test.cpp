@@ -165,7 +165,7 @@ TEST_F(RoadmapTest, CorruptTruncatedMismatchedAndNewerFilesAreRefused) {
   std::string newer = bytes;
   newer[8] = 9;  // the version field follows the 8-byte magic
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("new.slr", newer)), InputError,
-                        "version 9 is newer than this sightline reads (2)");
+                        "version 9 is newer than this sightline reads (3)");
   Environment moved = environment_;
   moved.meshes[0].mesh.vertices[0].x() += 0.01;
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.file("r.slr"), robot_, moved, SceneMatch::same),
@@ -530,6 +530,170 @@ TEST(RoadmapComponents, MatchReachabilityOnRandomGraphs) {
     for (const auto& part : parts) largest = std::max(largest, part.size());
     EXPECT_EQ(stats.largest_component, largest);
   }
+}
+
+}  // namespace
+}  // namespace sightline::planning
+
+namespace sightline::planning {
+namespace {
+
+// The thesis's rule must stay byte-for-byte what it was when the local rule was added: these
+// digests were taken from roadmaps built before that change (same seeds, same parameters), and
+// their files are still version 2.
+TEST_F(RoadmapTest, TaskRuleRoadmapsAreUnchangedSinceTheLocalRuleWasAdded) {
+  const auto fov = target_in_view(
+      robot_, robot_.sensor_pose(Vector3d(0.3, -0.5, 0.1)) * Vector3d(0.0, 0.0, 1.0));
+  const auto plain = build(200, 8, NeighbourMetric::task_space, 2, 3);
+  const auto screened = build(150, 12, NeighbourMetric::task_space, 1, 11, fov);
+  EXPECT_EQ(roadmap_digest(plain.roadmap), 0xf0876b4f810eddcdULL);
+  EXPECT_EQ(roadmap_digest(screened.roadmap), 0xc540ff4f4e5a6afaULL);
+  test::TempDir dir;
+  save_roadmap(dir.file("task.slr"), plain.roadmap);
+  std::ifstream in(dir.file("task.slr"), std::ios::binary);
+  const std::string bytes(std::istreambuf_iterator<char>(in), {});
+  ASSERT_GT(bytes.size(), 12u);
+  EXPECT_EQ(bytes[8], 2) << "a task-rule roadmap is written as version 2";
+}
+
+// The oracle of an edge's locality: the sensor's arc by sampling 10 times finer than the rule.
+double fine_arc(const RobotModel& robot, const VectorXd& qa, const VectorXd& qb) {
+  const VectorXd b = robot.nearest_equivalent(qa, qb);
+  const int steps = 2000;
+  double arc = 0.0;
+  Vector3d previous = robot.sensor_pose(qa).translation();
+  for (int i = 1; i <= steps; ++i) {
+    const double tau = static_cast<double>(i) / steps;
+    const Vector3d p = robot.sensor_pose((1 - tau) * qa + tau * b).translation();
+    arc += (p - previous).norm();
+    previous = p;
+  }
+  return arc;
+}
+
+TEST_F(RoadmapTest, LocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce) {
+  const auto result = build(150, 6, NeighbourMetric::local, 2, 5);
+  const auto& roadmap = result.roadmap;
+  const LocalEdgeOptions local = roadmap.parameters().local;
+  EXPECT_EQ(roadmap.parameters().metric, NeighbourMetric::local);
+  ASSERT_GT(roadmap.edges().size(), 150u);
+  EXPECT_GT(result.stats.rejected_nonlocal, 0u) << "the rule should turn some candidates down";
+  double ratio_sum = 0.0;
+  for (const auto& e : roadmap.edges()) {
+    const auto& a = roadmap.nodes()[e.a];
+    const auto& b = roadmap.nodes()[e.b];
+    const double chord = (b.X_WS.translation() - a.X_WS.translation()).norm();
+    const double arc = fine_arc(robot_, a.q, b.q);
+    // The rule's coarser sampling may see up to a fraction of a millimetre less arc.
+    EXPECT_LE(arc, local.max_arc_ratio * chord + local.arc_slack + 5e-4) << e.a << "-" << e.b;
+    EXPECT_LE(e.joint_length, local.max_joint_distance + 1e-12);
+    if (chord > local.arc_slack) ratio_sum += arc / chord;
+  }
+  EXPECT_GT(ratio_sum, 0.0);
+
+  // Brute force: of each node's candidates * k nearest by sensor position, the k nearest local
+  // ones, then the free ones among those pairs.
+  const auto& nodes = roadmap.nodes();
+  std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
+  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+    std::vector<std::pair<double, std::uint32_t>> all;
+    for (std::uint32_t j = 0; j < nodes.size(); ++j) {
+      if (j != i)
+        all.emplace_back(
+            node_distance(robot_, NeighbourMetric::task_space, 0.1, nodes[i], nodes[j]), j);
+    }
+    std::sort(all.begin(), all.end());
+    std::size_t taken = 0;
+    for (std::size_t n = 0; n < 6 * local.candidates && taken < 6; ++n) {
+      const std::uint32_t j = all[n].second;
+      const VectorXd& qa = nodes[std::min(i, j)].q;
+      const VectorXd qb = robot_.nearest_equivalent(qa, nodes[std::max(i, j)].q);
+      if (!is_local_motion(robot_, local, qa, qb)) continue;
+      ++taken;
+      brute.emplace(std::min(i, j), std::max(i, j));
+    }
+  }
+  EXPECT_EQ(result.stats.candidate_edges, brute.size());
+  std::set<std::pair<std::uint32_t, std::uint32_t>> kept;
+  for (const auto& e : roadmap.edges()) {
+    EXPECT_TRUE(brute.count({e.a, e.b})) << e.a << "-" << e.b << " is not a brute-force pair";
+    kept.emplace(e.a, e.b);
+  }
+  for (const auto& [a, b] : brute) {
+    if (!kept.count({a, b})) {
+      EXPECT_TRUE(
+          checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q))
+              .collision);
+    }
+  }
+
+  // The thesis's rule on the same nodes joins far longer motions.
+  const auto task = build(150, 6, NeighbourMetric::task_space, 2, 5);
+  double task_length = 0.0, local_length = 0.0;
+  for (const auto& e : task.roadmap.edges()) task_length += e.joint_length;
+  for (const auto& e : roadmap.edges()) local_length += e.joint_length;
+  EXPECT_LT(local_length / static_cast<double>(roadmap.edges().size()),
+            task_length / static_cast<double>(task.roadmap.edges().size()));
+}
+
+TEST_F(RoadmapTest, LocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion3) {
+  const auto one = build(120, 5, NeighbourMetric::local, 1, 9);
+  const auto two = build(120, 5, NeighbourMetric::local, 2, 9);
+  EXPECT_TRUE(one.roadmap == two.roadmap);
+  EXPECT_EQ(roadmap_digest(one.roadmap), roadmap_digest(two.roadmap));
+  test::TempDir dir;
+  save_roadmap(dir.file("local.slr"), one.roadmap);
+  const Roadmap back = load_roadmap(dir.file("local.slr"));
+  EXPECT_TRUE(back == one.roadmap);
+  EXPECT_EQ(back.parameters().metric, NeighbourMetric::local);
+  EXPECT_EQ(back.parameters().local, one.roadmap.parameters().local);
+  std::ifstream in(dir.file("local.slr"), std::ios::binary);
+  const std::string bytes(std::istreambuf_iterator<char>(in), {});
+  EXPECT_EQ(bytes[8], 3);
+  // Different local options make a different roadmap, and the file records them.
+  RoadmapBuildOptions options;
+  options.parameters.metric = NeighbourMetric::local;
+  options.parameters.nodes = 120;
+  options.parameters.k = 5;
+  options.parameters.seed = 9;
+  options.parameters.local.max_arc_ratio = 1.1;
+  options.threads = 1;
+  const auto tight = build_roadmap(robot_, checker_, environment_, {}, options);
+  EXPECT_FALSE(tight.roadmap == one.roadmap);
+  EXPECT_NE(roadmap_digest(tight.roadmap), roadmap_digest(one.roadmap));
+  options.parameters.local.max_arc_ratio = 0.5;
+  EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, {}, options),
+                        InputError, "max_arc_ratio must be a number >= 1");
+}
+
+TEST(SensorArcLength, MatchesAnArcOfKnownLength) {
+  // A one-joint arm whose camera sits 0.5 m from the axis: a turn of 2 rad is an arc of 1 m.
+  const auto robot = RobotModel::from_urdf_string(
+      R"(<robot name="r"><link name="base"/><link name="arm"/>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+      <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint></robot>)",
+      "r.urdf", ".", [] {
+        SensorMount m;
+        m.sensor_link = "arm";
+        m.X_LC.translation() = Vector3d(0.5, 0.0, 0.0);
+        return m;
+      }());
+  const VectorXd a = VectorXd::Constant(1, -1.0), b = VectorXd::Constant(1, 1.0);
+  EXPECT_NEAR(sensor_arc_length(robot, a, b, 1e-3), 1.0, 1e-6);
+  const double chord = 2 * 0.5 * std::sin(1.0);
+  EXPECT_NEAR(sensor_arc_length(robot, a, b, 10.0), chord, 1e-12);  // one step: the chord
+  LocalEdgeOptions local;
+  local.max_joint_distance = 3.0;
+  local.arc_slack = 0.0;
+  local.max_arc_ratio = 1.0 / chord + 1e-3;
+  EXPECT_TRUE(is_local_motion(robot, local, a, b));
+  local.max_arc_ratio = 1.0 / chord - 1e-3;
+  EXPECT_FALSE(is_local_motion(robot, local, a, b));
+  local.max_arc_ratio = 2.0;
+  local.max_joint_distance = 1.9;
+  EXPECT_FALSE(is_local_motion(robot, local, a, b));
+  EXPECT_THROWS_MESSAGE((void)sensor_arc_length(robot, a, b, 0.0), InputError,
+                        "max_step must be a positive number");
 }
 
 }  // namespace

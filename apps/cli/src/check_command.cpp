@@ -25,8 +25,9 @@ int run_check(const CheckArguments& args, std::ostream& out, std::ostream& diagn
   const Eigen::VectorXd q = configuration(robot.model, args.q);
   planning::Environment env = read_environment(args.environment);
   if (args.unknown_occupied) treat_unknown_as_occupied(env);
-  const planning::CollisionChecker checker(robot.model, std::move(env),
-                                           {.allowed_pairs = robot.mount.allowed_collisions});
+  const planning::CollisionChecker checker(
+      robot.model, std::move(env),
+      {.allowed_pairs = robot.mount.allowed_collisions, .method = args.collision});
   const auto contact = checker.check(q);
   const double clearance = contact.collision ? 0.0 : checker.clearance(q);
   if (args.json) {
@@ -54,6 +55,10 @@ void add_check_command(CLI::App& app, Commands& commands) {
   add_choice<bool>(*command, "--unknown", a->unknown_occupied,
                    {{"free", false}, {"occupied", true}},
                    "The octree's unknown space inside its bounds: free or occupied");
+  add_choice(*command, "--collision", a->collision,
+             {{"fcl", planning::CollisionMethod::fcl}, {"field", planning::CollisionMethod::field}},
+             "Collision checking: field (spheres against a distance field, FCL near contact) "
+             "or fcl (FCL only)");
   command->add_flag("--json", a->json, "Print JSON");
   commands.push_back({command, [a](std::ostream& out, std::ostream& diagnostics) {
                         return run_check(*a, out, diagnostics);

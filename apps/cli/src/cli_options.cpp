@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <limits>
+#include <string>
 
 #include "command_registry.hpp"
 #include "option_checks.hpp"
@@ -17,6 +19,11 @@ namespace sightline::apps::internal {
 
 namespace {
 constexpr unsigned long long kMaxNode = std::numeric_limits<std::uint32_t>::max();
+// The shortest text that reads back as v (for defaults in help text).
+std::string shortest(double v) {
+  char text[32];
+  return {text, std::to_chars(text, text + sizeof(text), v).ptr};
+}
 }  // namespace
 
 bool progress_wanted() { return ::isatty(2) != 0; }
@@ -61,6 +68,10 @@ void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
   command.add_option("--scene", a.scene,
                      "Scene folder (sightline scene build): occluders, obstacles, octree");
   command.add_option("--target", a.target, "Target X,Y,Z [m]")->required();
+  add_choice(command, "--collision", a.collision,
+             {{"fcl", planning::CollisionMethod::fcl}, {"field", planning::CollisionMethod::field}},
+             "Collision checking: field (spheres against a distance field, FCL near contact) "
+             "or fcl (FCL only)");
   x.start_option = command.add_option("--start-node", x.start_node, "Start at roadmap node I")
                        ->check(whole_number(0, kMaxNode));
   x.goal_option = command.add_option("--goal-node", x.goal_node, "Goal at roadmap node J")
@@ -85,12 +96,24 @@ void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
       ->capture_default_str();
   add_choice<bool>(command, "--fov", a.query.weigh.motion.field_of_view,
                    {{"on", true}, {"off", false}}, "Field of view: on or off");
+  command.add_flag_callback(
+      "--no-shortcut", [&a] { a.query.shortcut.enabled = false; },
+      "Keep the planner's path as it is (no shortcuts; the thesis's behaviour)");
   command
       .add_option("--threads", a.query.weigh.threads, "Threads for edge weighting (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command.add_option("--weights", a.weights, "Edge weights file (default: ROADMAP.weights)");
   command.add_flag("--no-cache", a.no_cache, "Neither read nor write the edge weights file");
-  command.add_option("-o,--out", a.out, "Path file to write (JSON)")->required();
+  command.add_option("-o,--out", a.out, "Path file to write (JSON, with the timed trajectory)")
+      ->required();
+  command.add_option("--trajectory-csv", a.trajectory_csv,
+                     "Also write the timed trajectory as CSV: t, joint positions, velocities, "
+                     "label. Timed stop-at-waypoint under the URDF's velocity limits (a joint "
+                     "without one is refused) and the mount file's max_acceleration (default " +
+                         shortest(planning::kDefaultMaxAcceleration) + " rad/s^2)");
+  command.add_option("--sample-period", a.sample_period, "Trajectory sample period [s]")
+      ->check(kPositive)
+      ->capture_default_str();
   command.add_flag("--json", a.json, "Print a JSON summary");
 }
 

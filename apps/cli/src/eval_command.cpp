@@ -210,6 +210,8 @@ void add_eval_command(CLI::App& app, Commands& commands) {
     EvalArguments args;
     std::size_t queries = 0;
     bool no_pictures = false;
+    planning::NeighbourMetric neighbours = planning::NeighbourMetric::local;
+    bool no_shortcut = false, thesis = false;
   };
   auto o = std::make_shared<Options>();
   auto* command = app.add_subcommand(
@@ -231,11 +233,24 @@ void add_eval_command(CLI::App& app, Commands& commands) {
   command->add_flag("--ground-truth", o->args.evaluation.ground_truth,
                     "Occluders from the dataset's meshes instead of its scans");
   command->add_flag("--no-pictures", o->no_pictures, "Skip the pictures (SVG plots, PNG frames)");
+  auto* neighbours_option = add_choice(*command, "--neighbours", o->neighbours,
+                                       "Neighbour rule instead of the experiment's: local, task "
+                                       "(the thesis's), pose or joint");
+  command->add_flag("--no-shortcut", o->no_shortcut, "Keep the planners' paths as they are");
+  command->add_flag("--thesis", o->thesis,
+                    "The thesis's mode: task-space neighbours and no shortcutting");
   command->add_option("--threads", o->args.evaluation.threads, "Threads (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command->add_flag("--json", o->args.json, "Print a JSON summary");
-  commands.push_back({command, [o, queries_option](std::ostream& out, std::ostream& diagnostics) {
+  commands.push_back({command, [o, queries_option, neighbours_option](std::ostream& out,
+                                                                      std::ostream& diagnostics) {
                         if (*queries_option) o->args.evaluation.queries = o->queries;
+                        if (*neighbours_option) o->args.evaluation.neighbours = o->neighbours;
+                        o->args.evaluation.shortcut = !o->no_shortcut;
+                        if (o->thesis) {
+                          o->args.evaluation.neighbours = planning::NeighbourMetric::task_space;
+                          o->args.evaluation.shortcut = false;
+                        }
                         o->args.evaluation.pictures = !o->no_pictures;
                         o->args.progress = progress_wanted();
                         return run_eval(o->args, out, diagnostics);

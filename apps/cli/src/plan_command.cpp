@@ -12,6 +12,7 @@
 #include "plan_support.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
+#include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
 #include "sightline/files/text_input.hpp"
@@ -80,18 +81,22 @@ CachedWeights cached_weights(const PlanArguments& args, const planning::Roadmap&
 
 int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnostics) {
   const auto robot = load_robot(args.robot, diagnostics);
-  const planning::Environment env = environment_of(args.environment, args.scene);
+  planning::Environment env = environment_of(args.environment, args.scene);
   const planning::Roadmap roadmap =
       planning::load_roadmap(args.roadmap, robot.model, env, planning::SceneMatch::same);
   internal::check_file_outputs(
       internal::plan_inputs(args, robot),
-      {args.out, args.no_cache ? std::filesystem::path() : internal::weights_file(args)});
+      {args.out, args.no_cache ? std::filesystem::path() : internal::weights_file(args),
+       args.trajectory_csv});
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   const planning::PlanQuery query = internal::plan_query(args, roadmap, robot);
   const std::vector<geometry::Occluder> occluders =
       occluders_of(args.meshes, args.scene, diagnostics);
-  const planning::CollisionChecker checker(robot.model, env,
-                                           {.allowed_pairs = robot.mount.allowed_collisions});
+  env.field = read_scene_field(args.scene);  // used only if it is of these obstacles
+  const planning::CollisionChecker checker(
+      robot.model, env,
+      {.allowed_pairs = robot.mount.allowed_collisions, .method = args.collision});
+  save_scene_field(args.scene, checker);
   const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
   const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};

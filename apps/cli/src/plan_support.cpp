@@ -2,12 +2,14 @@
 
 #include "plan_support.hpp"
 
+#include <charconv>
 #include <ostream>
 
 #include "command_support.hpp"
 #include "progress.hpp"
 #include "sightline/cli/interrupt.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/planning/trajectory.hpp"
 
 namespace sightline::apps::internal {
 namespace {
@@ -46,6 +48,8 @@ std::vector<std::filesystem::path> plan_inputs(const PlanArguments& args,
 
 planning::PlanQuery plan_query(const PlanArguments& args, const planning::Roadmap& roadmap,
                                const LoadedRobot& robot) {
+  // The path will be timed: a joint without a velocity limit is refused before any work.
+  (void)trajectory_options(args, robot);
   planning::PlanQuery query;
   query.start = endpoint(roadmap, robot, args.start_node, args.start, "start");
   query.goal = endpoint(roadmap, robot, args.goal_node, args.goal, "goal");
@@ -77,6 +81,49 @@ void check_connected(const PlanArguments& args, const planning::ConnectedQuery& 
                    p.contact.second);
 }
 
+planning::TrajectoryOptions trajectory_options(const PlanArguments& args,
+                                               const LoadedRobot& robot) {
+  planning::TrajectoryOptions options;
+  options.limits = trajectory_limits(args.robot, robot);
+  options.sample_period = args.sample_period;
+  return options;
+}
+
+nlohmann::json quality_json(const planning::PathQuality& q) {
+  return {{"joint_length", q.joint_length},
+          {"sensor_length", q.sensor_length},
+          {"sensor_chord", q.sensor_chord},
+          {"sensor_ratio", q.sensor_ratio ? nlohmann::json(*q.sensor_ratio) : nlohmann::json()},
+          {"duration", q.duration},
+          {"time_out_of_sight", q.time_out_of_sight},
+          {"w_occ", q.w_occ},
+          {"psi", q.psi}};
+}
+
+void write_trajectory_csv(std::ostream& os, const planning::RobotModel& robot,
+                          const planning::TimedTrajectory& trajectory) {
+  os << 't';
+  for (const auto& j : robot.joints()) os << ',' << j.name;
+  for (const auto& j : robot.joints()) os << ',' << j.name << "_velocity";
+  os << ",label\n";
+  char text[32];
+  const auto number = [&](double v) {
+    os.write(text, std::to_chars(text, text + sizeof(text), v).ptr - text);
+  };
+  for (const auto& s : trajectory.samples) {
+    number(s.t);
+    for (Eigen::Index j = 0; j < s.q.size(); ++j) {
+      os << ',';
+      number(s.q[j]);
+    }
+    for (Eigen::Index j = 0; j < s.qd.size(); ++j) {
+      os << ',';
+      number(s.qd[j]);
+    }
+    os << ',' << planning::to_string(s.label) << '\n';
+  }
+}
+
 int write_answer(const PlanArguments& args, const LoadedRobot& robot,
                  const Eigen::Vector3d& target_W, const planning::QueryAnswer& answer,
                  double seconds, const nlohmann::json& extra, OutputTransaction& outputs,
@@ -101,31 +148,54 @@ int write_answer(const PlanArguments& args, const LoadedRobot& robot,
                      {"longest_loss", m.longest_loss},
                      {"segments", segments_json(m)}});
   }
-  constexpr double kStep = 0.01;  // [rad or m] largest joint change between trajectory samples
-  for (const auto& s : planning::densify(roadmap, robot.model, path, kStep)) {
-    samples.push_back({{"edge", s.edge},
+  const auto options = trajectory_options(args, robot);
+  const auto configurations = planning::path_configurations(roadmap, path);
+  const auto timed = planning::time_path(robot.model, configurations, path.motions, options);
+  const auto quality =
+      planning::path_quality(robot.model, configurations, timed, path.w_occ, path.psi);
+  const auto vector = [](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  for (const auto& s : timed.samples) {
+    samples.push_back({{"t", s.t},
+                       {"edge", s.motion},
                        {"tau", s.tau},
-                       {"positions", std::vector<double>(s.q.data(), s.q.data() + s.q.size())},
+                       {"positions", vector(s.q)},
+                       {"velocities", vector(s.qd)},
+                       {"accelerations", vector(s.qdd)},
                        {"label", planning::to_string(s.label)}});
   }
-  nlohmann::json result{
-      {"status", std::string(planning::to_string(path.status))},
-      {"planner", planner},
-      {"roadmap", args.roadmap.string()},
-      {"target", to_json(target_W)},
-      {"nodes", path.nodes},
-      {"waypoints", waypoints},
-      {"w_occ", path.w_occ},
-      {"w_dist", path.w_dist},
-      {"weight", path.weight},
-      {"psi", path.psi},
-      {"iterations", path.iterations},
-      {"evaluated_edges", path.evaluated_edges},
-      {"query_s", seconds},
-      {"edges", edges},
-      {"trajectory", {{"joint_names", joint_names}, {"max_step", kStep}, {"samples", samples}}}};
+  nlohmann::json result{{"format_version", kPathFormatVersion},
+                        {"status", std::string(planning::to_string(path.status))},
+                        {"planner", planner},
+                        {"roadmap", args.roadmap.string()},
+                        {"target", to_json(target_W)},
+                        {"nodes", path.nodes},
+                        {"waypoints", waypoints},
+                        {"w_occ", path.w_occ},
+                        {"w_dist", path.w_dist},
+                        {"weight", path.weight},
+                        {"psi", path.psi},
+                        {"iterations", path.iterations},
+                        {"evaluated_edges", path.evaluated_edges},
+                        {"query_s", seconds},
+                        {"quality", quality_json(quality)},
+                        {"edges", edges},
+                        {"trajectory",
+                         {{"timing", "stop_at_waypoint"},
+                          {"joint_names", joint_names},
+                          {"max_velocity", options.limits.max_velocity},
+                          {"max_acceleration", options.limits.max_acceleration},
+                          {"sample_period", options.sample_period},
+                          {"duration", timed.duration},
+                          {"waypoint_times", timed.waypoint_times},
+                          {"samples", samples}}}};
   for (const auto& [key, value] : extra.items()) result[key] = value;
   outputs.write(args.out, [&](std::ostream& os) { internal::print_json(os, result); });
+  if (!args.trajectory_csv.empty()) {
+    outputs.write(args.trajectory_csv,
+                  [&](std::ostream& os) { write_trajectory_csv(os, robot.model, timed); });
+  }
   outputs.commit();
   if (args.json) {
     result.erase("trajectory");
@@ -134,8 +204,17 @@ int write_answer(const PlanArguments& args, const LoadedRobot& robot,
   } else {
     out << planner << ": " << planning::to_string(path.status) << ", " << path.nodes.size()
         << " nodes, w_occ " << path.w_occ << " m, w_dist " << path.w_dist << ", psi " << path.psi
-        << " m, " << path.evaluated_edges << " edges evaluated, " << seconds << " s\nwrote "
-        << args.out.string() << '\n';
+        << " m, " << path.evaluated_edges << " edges evaluated, " << seconds << " s\n"
+        << "quality: joint length " << quality.joint_length << " rad, sensor path "
+        << quality.sensor_length << " m (";
+    if (quality.sensor_ratio) {
+      out << *quality.sensor_ratio << " x the straight line";
+    } else {
+      out << "returns to its start";
+    }
+    out << "), duration " << quality.duration << " s (" << quality.time_out_of_sight
+        << " s out of sight)\nwrote " << args.out.string() << '\n';
+    if (!args.trajectory_csv.empty()) out << "wrote " << args.trajectory_csv.string() << '\n';
   }
   if (path.status != planning::PlanStatus::no_path) return 0;
   // An answer, not an error: the path file says so too; one line for whoever reads the terminal.

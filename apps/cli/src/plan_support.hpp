@@ -18,6 +18,7 @@
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/planning/query.hpp"
 #include "sightline/planning/roadmap.hpp"
+#include "sightline/planning/trajectory.hpp"
 
 namespace sightline::apps::internal {
 
@@ -29,7 +30,8 @@ namespace sightline::apps::internal {
                                                              const LoadedRobot& robot);
 
 /// The start and goal of the options, refused (naming the option) when they name no node of
-/// the roadmap or no valid configuration, before any edge is weighed.
+/// the roadmap or no valid configuration, before any edge is weighed; so is a robot whose
+/// trajectory cannot be timed (trajectory_options).
 [[nodiscard]] planning::PlanQuery plan_query(const PlanArguments& args,
                                              const planning::Roadmap& roadmap,
                                              const LoadedRobot& robot);
@@ -42,8 +44,20 @@ namespace sightline::apps::internal {
 /// Throws InputError naming the option when an endpoint could not be used.
 void check_connected(const PlanArguments& args, const planning::ConnectedQuery& connected);
 
-/// Writes the path file with the other staged outputs, prints the summary (`extra` joins the
-/// JSON) and returns the exit code.
+/// The path file's format: 2 adds the timed trajectory (t, velocities, accelerations per
+/// sample), "quality" and this field; 1 (no field) had untimed samples at max_step.
+inline constexpr int kPathFormatVersion = 2;
+
+/// The trajectory timing of a query: the robot's limits (InputError naming the URDF and the
+/// joint without a velocity limit) and --sample-period.
+[[nodiscard]] planning::TrajectoryOptions trajectory_options(const PlanArguments& args,
+                                                             const LoadedRobot& robot);
+
+/// The path quality as JSON (sensor_ratio null when the sensor's chord is zero).
+[[nodiscard]] nlohmann::json quality_json(const planning::PathQuality& quality);
+
+/// Writes the path file (and --trajectory-csv) with the other staged outputs, prints the
+/// summary (`extra` joins the JSON) and returns the exit code.
 int write_answer(const PlanArguments& args, const LoadedRobot& robot,
                  const Eigen::Vector3d& target_W, const planning::QueryAnswer& answer,
                  double seconds, const nlohmann::json& extra, OutputTransaction& outputs,

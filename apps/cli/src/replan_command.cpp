@@ -12,6 +12,7 @@
 #include "plan_support.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
+#include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
 #include "sightline/files/text_input.hpp"
@@ -74,10 +75,10 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   auto inputs = internal::plan_inputs(plan, robot);
   inputs.push_back(file);
   inputs.insert(inputs.end(), args.changed_obstacles.begin(), args.changed_obstacles.end());
-  internal::check_file_outputs(inputs,
-                               {plan.out, args.save_roadmap.value_or(std::filesystem::path()),
-                                args.save_weights.value_or(std::filesystem::path())});
-  const planning::Environment env = environment_of(plan.environment, plan.scene);
+  internal::check_file_outputs(
+      inputs, {plan.out, args.save_roadmap.value_or(std::filesystem::path()),
+               args.save_weights.value_or(std::filesystem::path()), plan.trajectory_csv});
+  planning::Environment env = environment_of(plan.environment, plan.scene);
   // For this robot; the obstacles of the scene now that it was not checked against are checked
   // by replan_after_change.
   const planning::Roadmap before = planning::load_roadmap(plan.roadmap, robot.model);
@@ -117,8 +118,11 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   }
   if (!plan.json) print_report(out, r);
 
-  const planning::CollisionChecker checker(robot.model, env,
-                                           {.allowed_pairs = robot.mount.allowed_collisions});
+  env.field = read_scene_field(plan.scene);  // used only if it is of these obstacles
+  const planning::CollisionChecker checker(
+      robot.model, env,
+      {.allowed_pairs = robot.mount.allowed_collisions, .method = plan.collision});
+  save_scene_field(plan.scene, checker);
   const geometry::LineOfSightOracle oracle(after);
   const planning::VisibilityTarget visibility{&r.boundary, &oracle, 0, target};
   const auto begin = Clock::now();

@@ -16,6 +16,7 @@
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
+#include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
@@ -43,12 +44,19 @@ nlohmann::json stats_json(const planning::RoadmapStats& s) {
 }
 
 nlohmann::json parameters_json(const planning::RoadmapParameters& p) {
-  return {{"nodes", p.nodes},
-          {"k", p.k},
-          {"neighbours", std::string(planning::to_string(p.metric))},
-          {"orientation_weight", p.orientation_weight},
-          {"seed", p.seed},
-          {"screen", p.screen}};
+  nlohmann::json j = {{"nodes", p.nodes},
+                      {"k", p.k},
+                      {"neighbours", std::string(planning::to_string(p.metric))},
+                      {"orientation_weight", p.orientation_weight},
+                      {"seed", p.seed},
+                      {"screen", p.screen}};
+  if (p.metric == planning::NeighbourMetric::local) {
+    j["local"] = {{"candidates", p.local.candidates},
+                  {"max_arc_ratio", p.local.max_arc_ratio},
+                  {"max_joint_distance", p.local.max_joint_distance},
+                  {"arc_slack", p.local.arc_slack}};
+  }
+  return j;
 }
 
 void print_structure(std::ostream& out, const planning::RoadmapStats& s) {
@@ -97,8 +105,11 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
     if (show) line.update(stage, done, total);
   };
   options.cancelled = interrupted;
-  const planning::CollisionChecker checker(robot.model, env,
-                                           {.allowed_pairs = robot.mount.allowed_collisions});
+  env.field = read_scene_field(args.scene);  // used only if it is of these obstacles
+  const planning::CollisionChecker checker(
+      robot.model, env,
+      {.allowed_pairs = robot.mount.allowed_collisions, .method = args.collision});
+  save_scene_field(args.scene, checker);
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
   planning::save_roadmap(args.out, result.roadmap);
   const auto& s = result.stats;
@@ -111,6 +122,8 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
                     {"screened_out", s.rejected_screen}};
     j["candidate_edges"] = s.candidate_edges;
     j["rejected_edges"] = s.rejected_edges;
+    if (result.roadmap.parameters().metric == planning::NeighbourMetric::local)
+      j["rejected_nonlocal"] = s.rejected_nonlocal;
     j["time_s"] = {{"sampling", s.sampling_s},
                    {"neighbours", s.neighbours_s},
                    {"collision", s.collision_s},
@@ -164,6 +177,10 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   add_choice<bool>(*build, "--unknown", build_args->unknown_occupied,
                    {{"free", false}, {"occupied", true}},
                    "The octree's unknown space: free or occupied");
+  add_choice(*build, "--collision", build_args->collision,
+             {{"fcl", planning::CollisionMethod::fcl}, {"field", planning::CollisionMethod::field}},
+             "Collision checking: field (spheres against a distance field, FCL near contact) "
+             "or fcl (FCL only)");
   auto& parameters = build_args->build.parameters;
   build->add_option("--nodes", parameters.nodes, "Number of nodes")
       ->check(whole_number(0, geometry::kMaxCount))
@@ -171,7 +188,24 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   build->add_option("--k", parameters.k, "Neighbours per node")
       ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
-  add_choice(*build, "--neighbours", parameters.metric, "Neighbour metric: task, pose or joint");
+  add_choice(*build, "--neighbours", parameters.metric,
+             "Neighbour metric: task (the thesis's), local (task-space, local motions only), "
+             "pose or joint");
+  build
+      ->add_option("--local-candidates", parameters.local.candidates,
+                   "local: task-space candidates per node, as a multiple of k")
+      ->check(whole_number(1, 1000))
+      ->capture_default_str();
+  build
+      ->add_option("--max-arc-ratio", parameters.local.max_arc_ratio,
+                   "local: bound on an edge's sensor arc over its chord")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  build
+      ->add_option("--max-joint-distance", parameters.local.max_joint_distance,
+                   "local: bound on an edge's joint-space length [rad]")
+      ->check(CLI::Range(1e-9, 1e6))
+      ->capture_default_str();
   build
       ->add_option("--orientation-weight", parameters.orientation_weight,
                    "Pose metric weight [m/rad]")

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
@@ -19,6 +20,8 @@
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
 #include "sightline/planning/roadmap.hpp"
+#include "sightline/planning/shortcut.hpp"
+#include "sightline/planning/trajectory.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -106,8 +109,29 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> draw_queries(
   return out;
 }
 
-PathRecord record(const planning::PlannedPath& p, double seconds) {
-  return {p.status, p.nodes, p.w_occ, p.w_dist, p.psi, p.iterations, p.evaluated_edges, seconds};
+// The local rule's options, for the roadmap cache's file name.
+std::string local_options_key(const planning::RoadmapParameters& p) {
+  std::ostringstream key;
+  key.precision(17);
+  key << p.local.candidates << ' ' << p.local.max_arc_ratio << ' ' << p.local.max_joint_distance
+      << ' ' << p.local.arc_slack;
+  return key.str();
+}
+
+// What a path's quality figures are computed with (the trial's roadmap, the robot's limits).
+struct QualityContext {
+  const planning::Roadmap& roadmap;
+  const planning::RobotModel& robot;
+  planning::TrajectoryOptions timing;
+};
+
+PathRecord record(const planning::PlannedPath& p, double seconds, const QualityContext& c) {
+  PathRecord r{p.status,     p.nodes,           p.w_occ, p.w_dist, p.psi,
+               p.iterations, p.evaluated_edges, seconds, {}};
+  const auto q = planning::path_configurations(c.roadmap, p);
+  r.quality = planning::path_quality(
+      c.robot, q, planning::time_path(c.robot, q, p.motions, c.timing), p.w_occ, p.psi);
+  return r;
 }
 
 void summarise_trial(TrialResult& t) {
@@ -156,6 +180,9 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   };
   std::ostringstream ignored;
   const auto robot = load_robot({x.urdf, x.mount, {}}, ignored);
+  // Every path is timed for its quality figures: a joint without a velocity limit is refused
+  // before any work.
+  const planning::JointLimits limits = trajectory_limits({x.urdf, x.mount, {}}, robot);
   const bool dynamic = x.planner == Experiment::Planner::dynamic_planner;
 
   // The report, the results and the pictures replace the previous run's all together (pictures/
@@ -186,7 +213,9 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   planning::RoadmapBuildOptions build;
   build.parameters.nodes = options.quick ? x.quick.nodes : x.roadmap.nodes;
   build.parameters.k = options.quick ? x.quick.k : x.roadmap.k;
-  build.parameters.metric = planning::parse_neighbour_metric(x.roadmap.neighbours);
+  build.parameters.metric = options.neighbours
+                                ? *options.neighbours
+                                : planning::parse_neighbour_metric(x.roadmap.neighbours);
   build.parameters.seed = x.roadmap.seed;
   build.threads = options.threads;
   build.progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
@@ -202,16 +231,12 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
       options.cache_dir.empty() ? options.out_dir / "cache" : options.cache_dir;
   std::filesystem::create_directories(cache);
   const auto& bp = build.parameters;
-  const std::filesystem::path roadmap_file = cache / (x.name + "-roadmap-" +
-                                                      hex(NameHash()
-                                                              .add(fingerprint)
-                                                              .add(bp.nodes)
-                                                              .add(bp.k)
-                                                              .add(bp.metric)
-                                                              .add(bp.seed)
-                                                              .add(bp.screen)
-                                                              .value()) +
-                                                      ".slr");
+  NameHash roadmap_name;
+  roadmap_name.add(fingerprint).add(bp.nodes).add(bp.k).add(bp.metric).add(bp.seed).add(bp.screen);
+  // The local rule's options too; nothing more for the other rules, so their names stay.
+  if (bp.metric == planning::NeighbourMetric::local) roadmap_name.add(local_options_key(bp));
+  const std::filesystem::path roadmap_file =
+      cache / (x.name + "-roadmap-" + hex(roadmap_name.value()) + ".slr");
   planning::Roadmap roadmap;
   const auto roadmap_begin = Clock::now();
   bool reused = false;
@@ -220,14 +245,16 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
       roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
       const auto& p = roadmap.parameters();
       reused = p.nodes == bp.nodes && p.k == bp.k && p.metric == bp.metric && p.seed == bp.seed &&
-               p.screen == bp.screen;
+               p.screen == bp.screen &&
+               (p.metric != planning::NeighbourMetric::local || p.local == bp.local);
     } catch (const InputError&) {
       reused = false;  // a damaged cache entry is rebuilt
     }
   }
+  // Also what the shortcuts are checked with: the roadmap's obstacles.
+  const planning::CollisionChecker checker(robot.model, env,
+                                           {.allowed_pairs = robot.mount.allowed_collisions});
   if (!reused) {
-    const planning::CollisionChecker checker(robot.model, env,
-                                             {.allowed_pairs = robot.mount.allowed_collisions});
     roadmap = planning::build_roadmap(robot.model, checker, env, screen, build).roadmap;
     planning::save_roadmap(roadmap_file, roadmap);
   }
@@ -239,7 +266,9 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   result.components = structure.components;
   result.largest_component = structure.largest_component;
   result.k = bp.k;
-  result.neighbours = x.roadmap.neighbours;
+  result.neighbours = planning::to_string(bp.metric);
+  result.edge_quality = planning::edge_quality(roadmap, robot.model, 2000, options.threads);
+  result.shortcut = options.shortcut;
   result.screen = x.roadmap.screen;
   // The first of the largest components (std::max_element keeps the first).
   const auto components = roadmap.components();
@@ -332,30 +361,45 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
 
     planning::WeighOptions serial = weigh;
     serial.threads = 1;  // per-query timings on one core
+    // Every planner's path shortened the same way (the shortest path's psi must not grow; the
+    // dynamic planner's may grow up to psi_max), inside the timed region: it is the user's path.
+    auto shortened = [&](planning::PlannedPath path, double psi_max) {
+      if (!options.shortcut) return path;
+      return planning::shortcut_path(
+                 roadmap, robot.model, checker, visibility, path,
+                 {.motion = weigh.motion, .psi_max = psi_max, .cancelled = options.cancelled})
+          .path;
+    };
+    // The samples are not kept: one a second is enough for the duration and time out of sight.
+    const QualityContext quality{roadmap, robot.model, {.limits = limits, .sample_period = 1.0}};
+    constexpr double kNoBound = std::numeric_limits<double>::infinity();
     for (std::size_t q = 0; q < queries.size(); ++q) {
       progress("queries: " + trial.name, q, queries.size());
       const auto [s, g] = queries[q];
       QueryRecord r{s, g, {}, {}};
       start = Clock::now();
       if (dynamic) {
-        const auto shortest =
-            planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial);
-        r.shortest = record(shortest, seconds_since(start));
+        const auto shortest = shortened(
+            planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial), kNoBound);
+        r.shortest = record(shortest, seconds_since(start), quality);
         start = Clock::now();
-        const auto aware = planning::dynamic_plan(roadmap, robot.model, visibility, s, g,
-                                                  {.motion = weigh.motion,
-                                                   .psi_max = x.psi_max,
-                                                   .iterations = trial.iterations,
-                                                   .cancelled = options.cancelled});
-        r.aware = record(aware, seconds_since(start));
+        const auto aware = shortened(planning::dynamic_plan(roadmap, robot.model, visibility, s, g,
+                                                            {.motion = weigh.motion,
+                                                             .psi_max = x.psi_max,
+                                                             .iterations = trial.iterations,
+                                                             .cancelled = options.cancelled}),
+                                     x.psi_max);
+        r.aware = record(aware, seconds_since(start), quality);
       } else {
-        const auto shortest =
-            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length);
-        r.shortest = record(shortest, seconds_since(start));
+        const auto shortest = shortened(
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length),
+            kNoBound);
+        r.shortest = record(shortest, seconds_since(start), quality);
         start = Clock::now();
-        const auto aware =
-            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::weight);
-        r.aware = record(aware, seconds_since(start));
+        const auto aware = shortened(
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::weight),
+            kNoBound);
+        r.aware = record(aware, seconds_since(start), quality);
       }
       t.queries.push_back(std::move(r));
     }

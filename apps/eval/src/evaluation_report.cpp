@@ -45,6 +45,59 @@ std::string t_value(const PairedTTest& t, double v, int digits = 4) {
   return t.defined ? number(v, digits) : "n/a";
 }
 
+// Means of the quality figures over the queries the thesis tests (the successful ones); the
+// sensor ratio over those whose sensor chord is not zero.
+struct QualityMeans {
+  std::size_t n = 0, ratio_n = 0;
+  double joint_length = 0, sensor_length = 0, sensor_ratio = 0, duration = 0, time_out_of_sight = 0,
+         w_occ = 0, psi = 0;
+};
+
+QualityMeans quality_means(const TrialResult& t, bool aware) {
+  QualityMeans m;
+  for (const auto& query : t.queries) {
+    if (query.aware.status != planning::PlanStatus::success) continue;
+    const auto& q = (aware ? query.aware : query.shortest).quality;
+    ++m.n;
+    m.joint_length += q.joint_length;
+    m.sensor_length += q.sensor_length;
+    m.duration += q.duration;
+    m.time_out_of_sight += q.time_out_of_sight;
+    m.w_occ += q.w_occ;
+    m.psi += q.psi;
+    if (q.sensor_ratio) {
+      ++m.ratio_n;
+      m.sensor_ratio += *q.sensor_ratio;
+    }
+  }
+  const double n = m.n > 0 ? static_cast<double>(m.n) : std::nan("");
+  for (double* v :
+       {&m.joint_length, &m.sensor_length, &m.duration, &m.time_out_of_sight, &m.w_occ, &m.psi})
+    *v /= n;
+  m.sensor_ratio = m.ratio_n > 0 ? m.sensor_ratio / static_cast<double>(m.ratio_n) : std::nan("");
+  return m;
+}
+
+void quality_table(std::ostream& md, const TrialResult& t, const std::string& aware_name) {
+  const QualityMeans a = quality_means(t, true), s = quality_means(t, false);
+  md << "| Path quality (means, n = " << a.n << ") | " << aware_name << " | Shortest path |\n"
+     << "|---|---|---|\n"
+     << "| Joint-space length [rad] | " << number(a.joint_length) << " | " << number(s.joint_length)
+     << " |\n"
+     << "| Sensor path length [m] | " << number(a.sensor_length) << " | " << number(s.sensor_length)
+     << " |\n"
+     << "| Sensor path / straight line | " << number(a.sensor_ratio) << " | "
+     << number(s.sensor_ratio) << " |\n"
+     << "| Duration [s] | " << number(a.duration) << " | " << number(s.duration) << " |\n"
+     << "| Time out of sight [s] | " << number(a.time_out_of_sight) << " | "
+     << number(s.time_out_of_sight) << " |\n"
+     << "| w_occ [m] | " << number(a.w_occ) << " | " << number(s.w_occ) << " |\n"
+     << "| psi [m] | " << number(a.psi) << " | " << number(s.psi) << " |\n\n"
+     << "Durations: each path timed stop-at-waypoint under the URDF's joint velocity limits and "
+        "the "
+        "mount file's acceleration limits.\n\n";
+}
+
 void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult& t, bool dynamic) {
   const auto& f = t.thesis;
   md << "## " << t.name << "\n\n";
@@ -128,8 +181,40 @@ void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult
        << "| Mean query time | " << seconds(query) << " | " << thesis_seconds(f, "query_s")
        << " |\n\n";
   }
+  quality_table(md, t, aware);
   for (const auto& p : t.pictures)
     md << "![" << p.filename().string() << "](" << p.generic_string() << ")\n\n";
+}
+
+nlohmann::json summary_json(const Summary& s) {
+  return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}};
+}
+
+nlohmann::json finite(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json quality_json(const planning::PathQuality& q) {
+  return {{"joint_length", q.joint_length},
+          {"sensor_length", q.sensor_length},
+          {"sensor_chord", q.sensor_chord},
+          {"sensor_ratio", q.sensor_ratio ? nlohmann::json(*q.sensor_ratio) : nlohmann::json()},
+          {"duration", q.duration},
+          {"time_out_of_sight", q.time_out_of_sight},
+          {"w_occ", q.w_occ},
+          {"psi", q.psi}};
+}
+
+nlohmann::json quality_means_json(const QualityMeans& m) {
+  return {{"n", m.n},
+          {"joint_length", finite(m.joint_length)},
+          {"sensor_length", finite(m.sensor_length)},
+          {"sensor_ratio", finite(m.sensor_ratio)},
+          {"sensor_ratio_n", m.ratio_n},
+          {"duration", finite(m.duration)},
+          {"time_out_of_sight", finite(m.time_out_of_sight)},
+          {"w_occ", finite(m.w_occ)},
+          {"psi", finite(m.psi)}};
 }
 
 nlohmann::json path_json(const PathRecord& p) {
@@ -140,15 +225,8 @@ nlohmann::json path_json(const PathRecord& p) {
           {"psi", p.psi},
           {"iterations", p.iterations},
           {"evaluated_edges", p.evaluated_edges},
-          {"seconds", p.seconds}};
-}
-
-nlohmann::json summary_json(const Summary& s) {
-  return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}};
-}
-
-nlohmann::json finite(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+          {"seconds", p.seconds},
+          {"quality", quality_json(p.quality)}};
 }
 
 nlohmann::json results_json(const EvaluationResult& r) {
@@ -188,10 +266,12 @@ nlohmann::json results_json(const EvaluationResult& r) {
                        {{"penalty", summary_json(t.aware_penalty)},
                         {"length", summary_json(t.aware_length)},
                         {"iterations", summary_json(t.aware_iterations)},
-                        {"seconds", summary_json(t.aware_seconds)}}},
+                        {"seconds", summary_json(t.aware_seconds)},
+                        {"quality", quality_means_json(quality_means(t, true))}}},
                       {"shortest",
                        {{"penalty", summary_json(t.shortest_penalty)},
-                        {"length", summary_json(t.shortest_length)}}},
+                        {"length", summary_json(t.shortest_length)},
+                        {"quality", quality_means_json(quality_means(t, false))}}},
                       {"t_test",
                        {{"defined", test.defined},
                         {"n", test.n},
@@ -220,7 +300,15 @@ nlohmann::json results_json(const EvaluationResult& r) {
             {"neighbours", r.neighbours},
             {"screen", r.screen},
             {"reused", r.roadmap_reused},
-            {"seconds", r.roadmap_s}}},
+            {"seconds", r.roadmap_s},
+            {"edge_quality",
+             {{"measured", r.edge_quality.measured},
+              {"joint_length_mean", r.edge_quality.joint_length},
+              {"sensor_arc_mean", r.edge_quality.sensor_arc},
+              {"sensor_chord_mean", r.edge_quality.sensor_chord},
+              {"arc_ratio_mean", r.edge_quality.arc_ratio},
+              {"arc_ratio_max", r.edge_quality.max_arc_ratio}}}}},
+          {"shortcut", r.shortcut},
           {"trials", trials},
           {"total_s", r.total_s}};
 }
@@ -237,6 +325,12 @@ void write_outputs(EvaluationResult& r, const EvaluationOptions& options,
      << "-space neighbours, node screen " << r.screen << ", " << r.components
      << " components (largest " << r.largest_component << " nodes); "
      << (r.roadmap_reused ? "loaded from the cache" : "built in " + seconds(r.roadmap_s))
+     << ". Its edges (" << r.edge_quality.measured << " measured) move the joints "
+     << number(r.edge_quality.joint_length, 3) << " rad and the sensor "
+     << number(r.edge_quality.sensor_arc, 3) << " m on average, "
+     << number(r.edge_quality.arc_ratio, 3) << " times the straight line between its ends (at most "
+     << number(r.edge_quality.max_arc_ratio, 3) << "). Paths "
+     << (r.shortcut ? "shortened by visibility-keeping shortcuts" : "as planned (no shortcuts)")
      << ". Penalties are the sensor's distance travelled without the target in sight [m]; lengths "
         "are joint-space "
         "[rad]. Whole run: "

@@ -159,7 +159,7 @@ void Serialize(Archive& a, Experiment& x) {
         g.Visit("nodes", r.nodes, Required{}, kCount);
         g.Visit("k", r.k, Required{}, kCount);
         g.Check(r.k < r.nodes, "k", "must be less than roadmap.nodes");
-        g.Visit("neighbours", r.neighbours, Required{}, one_of({"task", "pose", "joint"}));
+        g.Visit("neighbours", r.neighbours, Required{}, one_of({"local", "task", "pose", "joint"}));
         g.Visit("screen", r.screen, Required{}, one_of({"fov", "visible", "none"}));
         g.Visit("seed", r.seed, kSeed);
       },

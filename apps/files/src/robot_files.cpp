@@ -82,6 +82,11 @@ void Serialize(Archive& a, MountFile& file) {
   a.Visit("allowed_collisions", file.allowed_collisions,
           Form{"expected a list of [link, link] pairs"});
   a.Visit("packages", file.packages, Form{"expected a mapping NAME: DIR"});
+  a.Visit("max_acceleration", file.max_acceleration, Positive{},
+          WrittenIf{file.max_acceleration != planning::kDefaultMaxAcceleration});
+  a.Visit("joint_max_acceleration", file.joint_max_acceleration,
+          Form{"expected a mapping JOINT: LIMIT"}, Positive{},
+          WrittenIf{!file.joint_max_acceleration.empty()});
 }
 
 }  // namespace internal
@@ -156,8 +161,30 @@ LoadedRobot load_robot(const RobotFiles& args, std::ostream& diagnostics) {
       }
     }
   }
+  for (const auto& [joint, limit] : mount.joint_max_acceleration) {
+    const auto& joints = model.joints();
+    if (std::none_of(joints.begin(), joints.end(),
+                     [&](const auto& j) { return j.name == joint; })) {
+      throw InputError(args.mount.string() + ": field 'joint_max_acceleration." + joint +
+                       "': joint '" + joint + "' is not a moving joint of the chain in " +
+                       args.urdf.string());
+    }
+  }
+  for (std::size_t i = 0; i < model.dof(); ++i) {
+    const auto given = mount.joint_max_acceleration.find(model.joints()[i].name);
+    model.set_max_acceleration(
+        i, given == mount.joint_max_acceleration.end() ? mount.max_acceleration : given->second);
+  }
   for (const auto& d : model.diagnostics()) diagnostics << "warning: " << d << '\n';
   return {std::move(model), std::move(mount)};
+}
+
+planning::JointLimits trajectory_limits(const RobotFiles& files, const LoadedRobot& robot) {
+  try {
+    return planning::joint_limits(robot.model);
+  } catch (const InputError& e) {
+    throw InputError(files.urdf.string() + ": " + e.what());
+  }
 }
 
 std::vector<std::filesystem::path> robot_inputs(const RobotFiles& args, const LoadedRobot& robot) {

@@ -5,6 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+
 #include "build_options_yaml.hpp"
 #include "sightline/geometry/error.hpp"
 
@@ -36,6 +38,7 @@ struct Codec<ScanText> {
 struct BuildConfigFile {
   std::vector<ScanText> scans;
   std::vector<Eigen::Vector3d> targets;
+  std::optional<perception::Units> units;
   perception::SceneBuildOptions options;
 };
 
@@ -43,6 +46,7 @@ template <typename Archive>
 void Serialize(Archive& a, BuildConfigFile& c) {
   a.Visit("scans", c.scans);
   a.Visit("targets", c.targets);
+  a.Visit("units", c.units);
   Serialize(a, c.options);  // the options' keys beside scans and targets
 }
 
@@ -57,6 +61,7 @@ BuildConfig read_config(const internal::YamlReader& reader, const YAML::Node& ro
   c.options = std::move(file.options);
   for (auto& scan : file.scans) c.scans.push_back(std::move(scan.text));
   c.targets = std::move(file.targets);
+  c.units = file.units;
   return c;
 }
 
@@ -81,6 +86,111 @@ std::string build_options_yaml(const perception::SceneBuildOptions& options) {
   e << YAML::Flow;
   internal::YamlWriteArchive(e, {}).write_mapping(options);
   return e.c_str();
+}
+
+namespace internal {
+namespace {
+
+// The command-line form of a field: its flag, description and whether it repeats; from the
+// Serialize of the options, as the YAML archives walk it.
+class OptionFieldCollector {
+ public:
+  static constexpr bool kReading = false;
+
+  template <typename T, typename... Options>
+  void Visit(const char* key, T& value, const Options&... options) {
+    if constexpr (kHas<ReadOnly, Options...>) return;
+    BuildOptionField f;
+    f.key = prefix_ + key;
+    f.flag = "--" + f.key;
+    std::replace(f.flag.begin(), f.flag.end(), '_', '-');
+    std::replace(f.flag.begin(), f.flag.end(), '.', '-');
+    f.repeatable = IsVector<T>::value;
+    const Doc doc = find_option<Doc>(options...);
+    f.description = std::string(doc.text) + " (default: " + default_text(value) + ")";
+    fields.push_back(std::move(f));
+  }
+  template <typename F, typename... Options>
+  void Group(const char* key, F&& fields_of, const Options&...) {
+    const std::string outer = prefix_;
+    prefix_ += std::string(key) + ".";
+    fields_of(*this);
+    prefix_ = outer;
+  }
+  void Check(bool, const char*, const std::string&, Where = Where::value) {}
+
+  std::vector<BuildOptionField> fields;
+
+ private:
+  // The value as the file would hold it, in flow style and shortest numbers.
+  template <typename T>
+  static std::string default_text(const T& value) {
+    YAML::Emitter e;
+    e << YAML::Flow << YAML::BeginMap;
+    YamlWriteArchive(e, {{}, true}).Visit("v", value);
+    e << YAML::EndMap;
+    std::string text = e.c_str();  // "{v: ...}"
+    if (text.size() < 6) return "none";
+    return text.substr(4, text.size() - 5);
+  }
+
+  std::string prefix_;
+};
+
+// A YAML mapping nested by the dotted key, `value` at its end: "a.b" -> {a: {b: value}}.
+YAML::Node nested(const std::string& key, const YAML::Node& value) {
+  const auto dot = key.find('.');
+  YAML::Node node(YAML::NodeType::Map);
+  if (dot == std::string::npos) {
+    node[key] = value;
+  } else {
+    node[key.substr(0, dot)] = nested(key.substr(dot + 1), value);
+  }
+  return node;
+}
+
+}  // namespace
+}  // namespace internal
+
+std::vector<BuildOptionField> build_option_fields() {
+  internal::OptionFieldCollector collector;
+  perception::SceneBuildOptions defaults;
+  internal::Serialize(collector, defaults);
+  return std::move(collector.fields);
+}
+
+void apply_build_options(perception::SceneBuildOptions& options,
+                         const std::vector<BuildOptionValue>& values) {
+  const auto fields = build_option_fields();
+  perception::SceneBuildOptions result = options;  // all or nothing: a refused value changes none
+  for (const auto& v : values) {
+    const auto field = std::find_if(fields.begin(), fields.end(),
+                                    [&](const BuildOptionField& f) { return f.key == v.key; });
+    if (field == fields.end()) throw InputError("unknown build option '" + v.key + "'");
+    if (v.texts.empty()) continue;
+    const std::string shown = field->flag + " '" + v.texts.back() + "'";
+    const auto reader = internal::YamlReader::embedded("command line", "");
+    YAML::Node value;
+    try {
+      if (field->repeatable) {
+        value = YAML::Node(YAML::NodeType::Sequence);
+        for (const auto& t : v.texts) value.push_back(YAML::Load(t));
+      } else {
+        value = YAML::Load(v.texts.back());  // the last occurrence wins
+      }
+    } catch (const YAML::Exception& e) {
+      throw InputError(shown + ": not a YAML value (" + e.msg + ")");
+    }
+    try {
+      internal::YamlReadArchive::read_mapping(reader, internal::nested(v.key, value), "", result);
+    } catch (const InputError& e) {
+      // "command line:LINE: field 'KEY': PROBLEM" -> "FLAG 'TEXT': PROBLEM"
+      const std::string message = e.what();
+      const auto at = message.find("': ", message.find("field '"));
+      throw InputError(shown + ": " + (at == std::string::npos ? message : message.substr(at + 3)));
+    }
+  }
+  options = std::move(result);
 }
 
 }  // namespace sightline::apps

@@ -19,6 +19,7 @@
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/limits.hpp"
 #include "sightline/geometry/mesh_io.hpp"
+#include "sightline/perception/scan.hpp"
 #include "yaml_archive.hpp"
 
 namespace sightline::apps {
@@ -27,6 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kFormat = "sightline-scene 1";
+// Version 2 adds points.pcd (the reference points); a folder without them is still written as 1.
+constexpr const char* kFormat2 = "sightline-scene 2";
 
 // Why `id` cannot name an object (its mesh file is meshes/<id>.ply), or empty.
 std::string id_problem(const std::string& id) {
@@ -55,6 +58,8 @@ struct ScenePose {
 struct SceneScanEntry {
   std::string file;
   ScenePose pose;
+  std::optional<ScenePose> recorded_pose =
+      std::nullopt;  ///< before alignment (ScanSource::X_WS_recorded)
 };
 
 /// Any scalar, as its text (provenance parameters).
@@ -66,6 +71,7 @@ struct SceneFile {
   std::string format = kFormat;
   std::vector<SceneObjectEntry> occluders, obstacles;
   std::optional<std::string> octree;  ///< relative to the folder
+  std::optional<std::string> points;  ///< relative to the folder (format 2)
   std::vector<Eigen::Vector3d> targets;
   std::vector<SceneScanEntry> scans;
   std::map<std::string, ScalarText> parameters;
@@ -114,16 +120,18 @@ template <typename Archive>
 void Serialize(Archive& a, SceneScanEntry& s) {
   a.Visit("file", s.file, Required{});
   a.Visit("pose", s.pose, Required{});
+  a.Visit("recorded_pose", s.recorded_pose);
 }
 
 template <typename Archive>
 void Serialize(Archive& a, SceneFile& f) {
-  a.Visit(
-      "format", f.format, Required{},
-      Satisfies{[](const std::string& v) { return v == kFormat; }, "expected 'sightline-scene 1'"});
+  a.Visit("format", f.format, Required{},
+          Satisfies{[](const std::string& v) { return v == kFormat || v == kFormat2; },
+                    "expected 'sightline-scene 1' or 'sightline-scene 2'"});
   a.Visit("occluders", f.occluders);
   a.Visit("obstacles", f.obstacles);
   a.Visit("octree", f.octree);
+  a.Visit("points", f.points);
   a.Visit("targets", f.targets);
   a.Group("provenance", [&](auto& g) {
     g.Visit("scans", f.scans);
@@ -170,8 +178,24 @@ SceneFolder read_scene_file(const fs::path& dir) {
       reader.fail("octree", scene.octree.string() + ": no such file", &octree);
     }
   }
+  if (file.points) {
+    const fs::path points = dir / *file.points;
+    std::error_code ec;
+    if (!fs::is_regular_file(points, ec)) {
+      const YAML::Node node = root["points"];
+      reader.fail("points", points.string() + ": no such file", &node);
+    }
+    auto cloud = perception::load_pcd(points, Eigen::Isometry3d::Identity());
+    for (const auto& p : cloud.points_W) {
+      if (p.allFinite()) scene.reference_points_W.push_back(p);
+    }
+  }
   scene.targets_W = std::move(file.targets);
-  for (auto& s : file.scans) scene.provenance.scans.push_back({s.file, s.pose.X});
+  for (auto& s : file.scans) {
+    scene.provenance.scans.push_back(
+        {s.file, s.pose.X,
+         s.recorded_pose ? std::optional<Eigen::Isometry3d>(s.recorded_pose->X) : std::nullopt});
+  }
   for (auto& [key, value] : file.parameters) scene.provenance.parameters[key] = value.text;
   return scene;
 }
@@ -203,6 +227,10 @@ auto without_stderr(F&& f) {
 
 std::string yaml_text(const SceneFolder& scene, bool has_octree) {
   internal::SceneFile file;
+  if (!scene.reference_points_W.empty()) {
+    file.format = kFormat2;
+    file.points = "points.pcd";
+  }
   auto objects = [&](const std::vector<geometry::Occluder>& list) {
     std::vector<internal::SceneObjectEntry> out;
     for (const auto& o : list) {
@@ -217,7 +245,11 @@ std::string yaml_text(const SceneFolder& scene, bool has_octree) {
   file.obstacles = objects(scene.obstacles);
   if (has_octree) file.octree = "octree.bt";
   file.targets = scene.targets_W;
-  for (const auto& s : scene.provenance.scans) file.scans.push_back({s.file.string(), {s.X_WS}});
+  for (const auto& s : scene.provenance.scans) {
+    internal::SceneScanEntry entry{s.file.string(), {s.X_WS}};
+    if (s.X_WS_recorded) entry.recorded_pose = internal::ScenePose{*s.X_WS_recorded};
+    file.scans.push_back(std::move(entry));
+  }
   for (const auto& [key, value] : scene.provenance.parameters) file.parameters[key] = {value};
   YAML::Emitter out;
   out.SetDoublePrecision(17);
@@ -377,13 +409,17 @@ std::function<bool(const fs::path&, bool)> scene_folder_entries(const fs::path& 
       fs::file_size(dir / "scene.yaml", ec) <= (1u << 24)) {
     std::ifstream in(dir / "scene.yaml", std::ios::binary);
     listed.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (listed.rfind(std::string("format: ") + kFormat + "\n", 0) != 0) listed.clear();
+    if (listed.rfind(std::string("format: ") + kFormat + "\n", 0) != 0 &&
+        listed.rfind(std::string("format: ") + kFormat2 + "\n", 0) != 0)
+      listed.clear();
   }
   return [listed](const fs::path& relative, bool folder) {
     if (listed.empty()) return false;  // no scene.yaml of ours: nothing in it is ours
     if (folder) return relative == "meshes";
     if (relative == "scene.yaml") return true;
+    if (relative == "distance_field.sldf") return true;  // the checker's cache (field_cache.hpp)
     if (relative == "octree.bt") return listed.find("\noctree: octree.bt\n") != std::string::npos;
+    if (relative == "points.pcd") return listed.find("\npoints: points.pcd\n") != std::string::npos;
     return relative.parent_path() == "meshes" && relative.extension() == ".ply" &&
            listed.find("mesh: " + relative.generic_string() + "\n") != std::string::npos;
   };
@@ -420,6 +456,11 @@ void stage_scene_folder(OutputTransaction& outputs, const fs::path& dir, const S
     fs::copy_file(scene.octree, tmp / "octree.bt", ec);
     if (ec) throw FileError(scene.octree.string() + ": cannot copy the octree: " + ec.message());
     has_octree = true;
+  }
+  if (!scene.reference_points_W.empty()) {
+    perception::Scan points;
+    points.points_W = scene.reference_points_W;
+    perception::save_pcd(tmp / "points.pcd", points, perception::PcdFormat::binary_compressed);
   }
   const std::string text = yaml_text(scene, has_octree);
   std::ofstream out(tmp / "scene.yaml", std::ios::binary);

@@ -59,6 +59,26 @@ constexpr const auto& enum_names(ReconstructionMethod) { return kReconstructionM
   return enum_name(method);
 }
 
+/// How the points become objects and support planes.
+enum class Segmentation {
+  /// The thesis's pipeline: merged points, voxel grid, outlier removal, RANSAC planes of at
+  /// least plane_min_area (at most max_planes), Euclidean clusters of the rest.
+  thesis,
+  /// One organized scan (height > 1, e.g. a Kinect's 640 x 480): PCL's organized pipeline
+  /// (integral-image normals, OrganizedMultiPlaneSegmentation, OrganizedConnectedComponent-
+  /// Segmentation with a distance and convexity comparator), support planes by their share of
+  /// the points (plane_min_share) that have (nearly) nothing behind them (plane_max_behind),
+  /// each remaining component split into its convex parts (LCCP, split_convex). Several scans
+  /// or unorganized ones: the thesis's pipeline (planes by area: by share, the thesis's panels
+  /// and walls, most of their scans' points, would become planes). Both: points nearer a sensor
+  /// than sensor_min_range (its own returns) are dropped, and a hull that would swell
+  /// (swell_ratio) is replaced by a voxel surface.
+  automatic,
+};
+inline constexpr std::pair<Segmentation, const char*> kSegmentationNames[] = {
+    {Segmentation::thesis, "thesis"}, {Segmentation::automatic, "auto"}};
+constexpr const auto& enum_names(Segmentation) { return kSegmentationNames; }
+
 /// An axis-aligned box in the world frame.
 struct Box {
   Eigen::Vector3d min_W, max_W;
@@ -95,7 +115,32 @@ struct SceneBuildOptions {
   double plane_distance = 0.02;  ///< [m]
   std::size_t plane_min_inliers = 500;
   double plane_min_area = 2.0;  ///< [m^2]
-  std::size_t max_planes = 3;
+  std::size_t max_planes = 3;   ///< thesis segmentation only
+  /// Segmentation::automatic, organized scan: a plane is a support plane when it holds at least
+  /// this share of the scan's valid points, whatever its area.
+  double plane_min_share = 0.03;
+  double plane_angle_deg = 5.0;  ///< organized planes: normal tolerance [deg]
+  /// Organized planes: a support plane bounds the scene; a plane with more than this share of
+  /// the other points behind it (the front of a box with the table behind) is not one.
+  double plane_max_behind = 0.1;
+
+  Segmentation segmentation = Segmentation::automatic;
+  /// Organized clustering: neighbouring pixels join when closer than this times the squared
+  /// depth in metres [m at 1 m], ...
+  double organized_distance = 0.01;
+  /// ... and the surface between them is convex or bends concavely by less than this [deg].
+  double concavity_tolerance_deg = 10.0;
+  /// Organized segmentation: split each connected component into its locally convex parts
+  /// (supervoxels and PCL's LCCPSegmentation), so that touching objects separate.
+  bool split_convex = true;
+  /// Segmentation::automatic: points nearer their sensor than this are its own returns (mount,
+  /// housing, the vehicle) and dropped [m]; 0 keeps them.
+  double sensor_min_range = 0.3;
+  /// Warn (SceneBuildReport::warnings) when a mesh's volume exceeds this many times the volume
+  /// its points occupy (cells of swell_cell); automatic segmentation also reconstructs such a
+  /// hull as a voxel surface instead.
+  double swell_ratio = 4.0;
+  double swell_cell = 0.05;  ///< [m]
 
   double cluster_tolerance = 0.03;    ///< Euclidean clustering distance [m]
   std::size_t min_cluster_size = 30;  ///< smaller clusters are dropped as noise [points]
@@ -139,6 +184,12 @@ struct SceneBuildOptions {
 
   std::string id_prefix = "object_";  ///< occluder ids are prefix + index ("object_0", ...)
 
+  /// Input checks before any work (scan_checks.hpp, check_scans): refuse a scan that looks as if
+  /// it were in millimetres; false when the units are known (the CLI's `--units`).
+  bool detect_millimetres = true;
+  /// Refuse a build whose estimated memory (points, voxel grid, octree) exceeds this [GB].
+  double max_memory_gb = 4.0;
+
   /// Polled between scans, stages, planes and objects; when it returns true build_scene throws
   /// Cancelled. May be empty. Not a build parameter: it changes no result.
   CancelHook cancelled = {};
@@ -151,6 +202,47 @@ struct BuiltObject {
   bool occludes = true;         ///< false for support planes and non-occluding regions
   std::size_t points = 0;       ///< points of the cluster (after filtering)
   Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();
+  /// Support planes: the plane n . p + d = 0 (n of unit length) as (n, d); empty for objects.
+  std::optional<Eigen::Vector4d> plane_W;
+};
+
+/// Where an input point went. Every input point has exactly one fate; a stage that drops
+/// points adds its reason here (and to the names), and the counts add up to the input.
+enum class PointFate {
+  non_finite,     ///< NaN or infinite coordinates (missing returns)
+  self_filtered,  ///< in a self-filter volume or dropped by SceneBuildOptions::drop_point
+  cropped,        ///< outside the crop box
+  near_sensor,    ///< nearer the sensor than SceneBuildOptions::sensor_min_range (own returns)
+  voxel_merged,   ///< merged into another point of its voxel (downsampling)
+  outlier,        ///< statistical outlier removal
+  support_plane,  ///< in a support plane (kept, as a non-occluding obstacle)
+  small_cluster,  ///< in a cluster smaller than min_cluster_size (noise)
+  large_cluster,  ///< in a cluster larger than max_cluster_size
+  object,         ///< in an object (after downsampling)
+};
+inline constexpr std::pair<PointFate, const char*> kPointFateNames[] = {
+    {PointFate::non_finite, "non_finite"},
+    {PointFate::self_filtered, "self_filtered"},
+    {PointFate::cropped, "cropped"},
+    {PointFate::near_sensor, "near_sensor"},
+    {PointFate::voxel_merged, "voxel_merged"},
+    {PointFate::outlier, "outlier"},
+    {PointFate::support_plane, "support_plane"},
+    {PointFate::small_cluster, "small_cluster"},
+    {PointFate::large_cluster, "large_cluster"},
+    {PointFate::object, "object"}};
+constexpr const auto& enum_names(PointFate) { return kPointFateNames; }
+
+/// The input points counted by fate; build_scene checks that the counts add up to points_in.
+struct PointAccount {
+  std::size_t counts[std::size(kPointFateNames)] = {};
+  std::size_t& operator[](PointFate fate) { return counts[static_cast<std::size_t>(fate)]; }
+  std::size_t operator[](PointFate fate) const { return counts[static_cast<std::size_t>(fate)]; }
+  [[nodiscard]] std::size_t total() const {
+    std::size_t sum = 0;
+    for (const std::size_t c : counts) sum += c;
+    return sum;
+  }
 };
 
 /// Counts and timings of a build.
@@ -166,6 +258,9 @@ struct SceneBuildReport {
   std::size_t octree_nodes = 0;
   std::size_t octree_leafs = 0;
   std::size_t octree_occupied_leafs = 0;
+  /// Meshes whose volume is far above their points' occupied volume, and similar doubts.
+  std::vector<std::string> warnings;
+  PointAccount fates;  ///< every input point by what became of it; adds up to points_in
   struct Stage {
     std::string name;
     double seconds = 0.0;

@@ -54,7 +54,7 @@ struct MotionVisibilityOptions {
   double arc_accuracy = 1e-4;  ///< accuracy of each arc length [m] (adaptive chord refinement)
   double lambda = 0.99;        ///< w = (1 - lambda) w_dist + lambda w_occ, lambda in [0, 1)
   LengthMetric length = LengthMetric::joint_space;  ///< what w_dist measures
-  bool temporal = false;     ///< add the time out of sight (joint velocity limits) to w_occ
+  bool temporal = false;     ///< w_occ is the time out of sight [s] (time_out_of_sight)
   bool hard = false;         ///< any loss makes the weight prohibitive
   double prohibitive = 1e9;  ///< the weight of a lossy edge in hard mode
 };
@@ -78,12 +78,15 @@ struct LabelledSegment {
 struct MotionVisibility {
   std::vector<VisibilityCrossing> crossings;  ///< merged, sorted by tau
   std::vector<LabelledSegment> segments;      ///< cover [0, 1] in order
-  double w_occ = 0.0;   ///< sensor arc length out of sight [m] (+ temporal term if enabled)
+  double w_occ = 0.0;   ///< sensor arc length out of sight [m]; temporal: time out of sight [s]
   double w_dist = 0.0;  ///< joint-space [rad] or task-space [m] length
   double weight = 0.0;  ///< (1 - lambda) w_dist + lambda w_occ, or prohibitive
-  double time_out_of_sight = 0.0;  ///< [s] under the joint velocity limits (0 if none given)
-  double longest_loss = 0.0;       ///< longest contiguous out-of-sight arc within the motion [m]
-  double sensor_arc = 0.0;         ///< the sensor's whole arc length [m]
+  /// [s] of the motion timed rest-to-rest under the joints' velocity and acceleration limits
+  /// (trajectory.hpp's time_motion, as a timed path runs it); when a joint has no velocity
+  /// limit, of the constant-velocity motion under the limits given (0 if none).
+  double time_out_of_sight = 0.0;
+  double longest_loss = 0.0;  ///< longest contiguous out-of-sight arc within the motion [m]
+  double sensor_arc = 0.0;    ///< the sensor's whole arc length [m]
   std::size_t distance_evaluations = 0;    ///< boundary distance queries (adaptive)
   std::size_t visibility_evaluations = 0;  ///< exact visibility or oracle queries
   std::size_t frustum_evaluations = 0;

@@ -18,6 +18,7 @@
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/roadmap.hpp"
 #include "sightline/planning/robot_model.hpp"
+#include "sightline/planning/shortcut.hpp"
 
 namespace sightline::planning {
 
@@ -83,13 +84,19 @@ struct PlanQueryOptions {
   WeighOptions weigh;
   double psi_max = DynamicOptions{}.psi_max;             ///< dynamic planner [m]
   std::size_t iterations = DynamicOptions{}.iterations;  ///< dynamic planner
+  /// Shortcutting of the planner's path (shortcut.hpp), on by default; its visibility options,
+  /// psi bound and cancel hook are taken from the fields above (weigh.motion, psi_max for the
+  /// dynamic planner, weigh.cancelled), so only enabled, attempts and seed are read here.
+  ShortcutOptions shortcut;
 };
 
 struct QueryAnswer {
   ConnectedQuery connected;  ///< the roadmap the path's node indices refer to
   /// The path; when connected.problem is set, empty with status no_path. evaluated_edges counts
-  /// the edges whose visibility this call evaluated.
+  /// the edges whose visibility this call evaluated (not counting the shortcuts' motions).
+  /// Shortened by shortcut_path unless options.shortcut.enabled is false.
   PlannedPath path;
+  ShortcutStats shortcut;  ///< what shortcutting did (nothing when off)
 };
 
 /// Connects the query (connect_query) and answers it with options.planner. `weights` are the
@@ -97,7 +104,7 @@ struct QueryAnswer {
 /// (InputError otherwise); the shortest-path baseline uses them when given (Dijkstra on joint
 /// length), else evaluates only its own path's edges; the dynamic planner does not use them.
 /// When they are used, the edges that connect configuration endpoints are weighed here
-/// (without progress calls).
+/// (without progress calls). The path is then shortened (options.shortcut).
 [[nodiscard]] QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
                                        const CollisionChecker& checker,
                                        const VisibilityTarget& target, const PlanQuery& query,

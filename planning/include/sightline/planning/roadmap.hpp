@@ -6,8 +6,14 @@
 /// straight joint-space motions.
 ///
 /// The thesis found that choosing neighbours by the sensor's position in task space, not by
-/// joint distance, is what makes good visibility paths exist (experiment 3 against 1-2); that is
-/// the default metric here.
+/// joint distance, is what makes good visibility paths exist (experiment 3 against 1-2). Its
+/// rule (NeighbourMetric::task_space) joins configurations of different inverse-kinematics
+/// branches whose straight joint-space motion swings the arm far to move the camera a little,
+/// so NeighbourMetric::local still ranks neighbours by the sensor's position but joins only
+/// local motions: of more task-space candidates than k, the k nearest whose joint motion is
+/// short and whose sensor arc stays close to the straight line (LocalEdgeOptions). The thesis's
+/// rule stays the default until the local rule is measured on experiments 1-4 at full size (on
+/// small roadmaps it leaves nodes unconnected).
 ///
 /// Construction is a batch PRM (Kavraki et al. 1996) with OMPL's GNAT nearest-neighbour
 /// structure under our metrics: all nodes are sampled first (seeded, serially), then each
@@ -34,14 +40,18 @@
 namespace sightline::planning {
 
 enum class NeighbourMetric : std::uint32_t {
-  task_space = 0,   ///< distance between sensor positions [m]
+  task_space = 0,   ///< distance between sensor positions [m] (the thesis's rule)
   sensor_pose = 1,  ///< sensor position distance + orientation_weight * rotation angle
   joint_space = 2,  ///< joint-space distance (continuous joints the short way round)
+  /// Ranked by the distance between sensor positions [m] like task_space, but only local
+  /// motions joined (LocalEdgeOptions).
+  local = 3,
 };
 
-/// Parses "task", "pose" or "joint"; throws InputError.
+/// Parses "local", "task", "pose" or "joint"; throws InputError.
 [[nodiscard]] NeighbourMetric parse_neighbour_metric(std::string_view text);
 inline constexpr std::pair<NeighbourMetric, const char*> kNeighbourMetricNames[] = {
+    {NeighbourMetric::local, "local"},
     {NeighbourMetric::task_space, "task"},
     {NeighbourMetric::sensor_pose, "pose"},
     {NeighbourMetric::joint_space, "joint"}};
@@ -60,6 +70,18 @@ struct RoadmapEdge {
   double joint_length = 0.0;   ///< joint-space length of the motion
 };
 
+/// Which motions NeighbourMetric::local joins. A motion qa -> qb is local when its joint-space
+/// length is at most max_joint_distance and the sensor's arc along it (sensor_arc_length) is at
+/// most max_arc_ratio times the straight line between its ends (plus arc_slack, so that motions
+/// that hardly move the sensor, e.g. a wrist turn, are judged by the joint cap alone).
+struct LocalEdgeOptions {
+  std::size_t candidates = 8;       ///< task-space candidates per node: candidates * k
+  double max_arc_ratio = 2.0;       ///< sensor arc / chord bound
+  double max_joint_distance = 2.0;  ///< [rad, m] joint-space length bound
+  double arc_slack = 0.005;         ///< [m] added to the arc bound
+  friend bool operator==(const LocalEdgeOptions&, const LocalEdgeOptions&) = default;
+};
+
 /// What the roadmap was built with, stored in its file.
 struct RoadmapParameters {
   std::size_t nodes = 1000;  ///< including the required nodes
@@ -68,7 +90,41 @@ struct RoadmapParameters {
   double orientation_weight = 0.1;  ///< [m/rad], for NeighbourMetric::sensor_pose
   std::uint64_t seed = 1;
   std::string screen = "none";  ///< a description of the node screen, for the record
+  LocalEdgeOptions local;       ///< for NeighbourMetric::local (stored only for it)
 };
+
+/// The sensor's arc length [m] along the straight joint-space motion qa -> qb (qb already the
+/// nearest equivalent of qa), by sampling at steps of at most `max_step` in every joint and
+/// summing the sensor's displacements. Throws InputError unless max_step > 0.
+[[nodiscard]] double sensor_arc_length(const RobotModel& robot,
+                                       const Eigen::Ref<const Eigen::VectorXd>& qa,
+                                       const Eigen::Ref<const Eigen::VectorXd>& qb,
+                                       double max_step = 0.01);
+
+class Roadmap;
+
+/// How far a roadmap's edges move the arm and its sensor.
+struct EdgeQuality {
+  std::size_t measured = 0;      ///< edges measured (every one, or an even sample)
+  double joint_length = 0.0;     ///< mean joint-space length [rad, m]
+  double sensor_arc = 0.0;       ///< mean sensor arc length [m]
+  double sensor_chord = 0.0;     ///< mean distance between the sensor's end positions [m]
+  double arc_ratio = 0.0;        ///< mean arc / chord over edges whose chord is >= 1 mm
+  double max_arc_ratio = 0.0;    ///< largest arc / chord over those edges
+  std::size_t short_chords = 0;  ///< edges whose chord is < 1 mm (not in the ratios)
+};
+
+/// The edge quality of at most `max_edges` edges, evenly spaced in edge order (all when there
+/// are fewer), each arc by sensor_arc_length at 0.01 steps; in parallel over `threads` (0: all
+/// cores), the result independent of the count.
+[[nodiscard]] EdgeQuality edge_quality(const Roadmap& roadmap, const RobotModel& robot,
+                                       std::size_t max_edges, std::size_t threads = 0);
+
+/// Whether the motion qa -> qb (qb the nearest equivalent of qa) is local under `options`
+/// (see LocalEdgeOptions).
+[[nodiscard]] bool is_local_motion(const RobotModel& robot, const LocalEdgeOptions& options,
+                                   const Eigen::Ref<const Eigen::VectorXd>& qa,
+                                   const Eigen::Ref<const Eigen::VectorXd>& qb);
 
 /// A predicate every sampled node must satisfy (required nodes are exempt). Thread-safe.
 using NodeScreen = std::function<bool(const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WS)>;
@@ -125,6 +181,7 @@ struct RoadmapStats {
   std::vector<std::size_t> degree_histogram;  ///< [d] = number of nodes of degree d
   std::size_t samples = 0, rejected_collision = 0, rejected_screen = 0;
   std::size_t candidate_edges = 0, rejected_edges = 0;
+  std::size_t rejected_nonlocal = 0;  ///< NeighbourMetric::local: task-space candidates not local
   double sampling_s = 0.0, neighbours_s = 0.0, collision_s = 0.0, total_s = 0.0;
 };
 
@@ -243,7 +300,9 @@ struct Connection {
 };
 
 /// Connects q to its k nearest roadmap nodes (under the roadmap's metric) whose straight
-/// motion from q is collision-free; nearest first.
+/// motion from q is collision-free; nearest first. Under NeighbourMetric::local, the k nearest
+/// of the candidates whose motion is local, or, when none of those is free, the k nearest
+/// candidates as under task_space (so that a configuration far from every node still connects).
 [[nodiscard]] std::vector<Connection> connect_configuration(const Roadmap& roadmap,
                                                             const RobotModel& robot,
                                                             const CollisionChecker& checker,
@@ -269,7 +328,9 @@ struct Connection {
 /// downstream overflows below it.
 inline constexpr double kRoadmapCoordinateBound = 1e6;
 
-/// Writes a roadmap atomically in sightline's versioned format.
+/// Writes a roadmap atomically in sightline's versioned format: version 3 (with the
+/// LocalEdgeOptions) for NeighbourMetric::local, otherwise version 2, byte for byte what it was
+/// before the local rule existed, so older readers still read those.
 void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap);
 /// Reads a roadmap. Throws InputError for a file that is not a roadmap, truncated or corrupted
 /// (checksum), of a newer version, or holding values no roadmap has: joint values and sensor

@@ -62,6 +62,11 @@ struct Link {
   std::vector<CollisionShape> collision;
 };
 
+/// The acceleration limit of a joint the mount file gives none for [rad/s^2] or [m/s^2]:
+/// deliberately gentle (industrial arms reach several rad/s^2 on their main axes and more on
+/// their wrists), so that a path timed with it is safe to try on an arm whose limits are unknown.
+inline constexpr double kDefaultMaxAcceleration = 1.0;
+
 /// A degree of freedom: a movable joint on the base-to-sensor path.
 struct Joint {
   std::string name;
@@ -69,6 +74,9 @@ struct Joint {
   double lower = 0.0;         ///< [rad] or [m]; continuous: -pi
   double upper = 0.0;         ///< continuous: +pi (the joint wraps)
   double max_velocity = 0.0;  ///< [rad/s] or [m/s]; 0 when the URDF gives none
+  /// [rad/s^2] or [m/s^2]: URDF has no acceleration limits; set from the mount file
+  /// (RobotModel::set_max_acceleration), else kDefaultMaxAcceleration.
+  double max_acceleration = kDefaultMaxAcceleration;
 };
 
 /// Upper bounds on motion along the linear interpolation from qa to qb.
@@ -101,6 +109,10 @@ class RobotModel {
   /// The mesh files the URDF names (collision and visual), resolved: inputs a command must never
   /// write over.
   [[nodiscard]] const std::vector<std::filesystem::path>& mesh_files() const { return files_; }
+
+  /// Sets joint `joint`'s acceleration limit (the URDF has none). Throws InputError unless the
+  /// joint exists and the value is finite and positive.
+  void set_max_acceleration(std::size_t joint, double value);
 
   /// Throws InputError unless q has dof() finite values within the limits (continuous joints
   /// excepted); `what` names q in the message.

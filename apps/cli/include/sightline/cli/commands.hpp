@@ -13,10 +13,12 @@
 
 #include "sightline/eval/evaluation.hpp"
 #include "sightline/files/robot_files.hpp"
+#include "sightline/files/scene_build_config.hpp"
 #include "sightline/files/scene_inputs.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
 #include "sightline/perception/scan.hpp"
+#include "sightline/perception/scan_alignment.hpp"
 #include "sightline/perception/simulator.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/query.hpp"
@@ -58,6 +60,8 @@ struct CheckArguments {
   std::vector<std::filesystem::path> environment;
   std::string q;
   bool unknown_occupied = false;  ///< the octree's unknown space (inside its bounds) is occupied
+  /// Spheres against a distance field first (default), or FCL only (the thesis's check).
+  planning::CollisionMethod collision = planning::CollisionMethod::field;
   bool json = false;
 };
 
@@ -66,6 +70,7 @@ struct RoadmapBuildArguments {
   std::vector<std::filesystem::path> environment;
   std::filesystem::path scene;  ///< a scene folder: its objects and octree join the environment
   bool unknown_occupied = false;
+  planning::CollisionMethod collision = planning::CollisionMethod::field;  ///< as for check
   /// Nodes, k, neighbour metric, orientation weight, seed and threads; the screen's record, the
   /// required nodes and the progress and cancel hooks are filled in by run_roadmap_build.
   planning::RoadmapBuildOptions build;
@@ -116,11 +121,17 @@ struct PlanArguments {
   /// epsilon and field of view: part of the weights-cache key) and the weighing's threads; the
   /// progress and cancel hooks are filled in by run_plan.
   planning::PlanQueryOptions query;
+  planning::CollisionMethod collision = planning::CollisionMethod::field;  ///< as for check
   /// The static planner's edge weights: reused when they match the roadmap, occluders, target
   /// and options, else computed and written here. Empty: the roadmap's path + ".weights".
   std::filesystem::path weights;
   bool no_cache = false;  ///< neither read nor write the weights file
   std::filesystem::path out;
+  /// The timed trajectory also as CSV for a controller (t, positions, velocities, label); empty:
+  /// none. Written with the path file, all or nothing.
+  std::filesystem::path trajectory_csv;
+  /// [s] between trajectory samples (planning::TrajectoryOptions).
+  double sample_period = planning::TrajectoryOptions{}.sample_period;
   bool json = false;  ///< print a JSON summary instead of text
   bool progress = false;
 };
@@ -181,6 +192,9 @@ struct SceneBuildArguments {
   std::filesystem::path out;
   bool json = false;
   bool progress = false;  ///< show progress on `diagnostics`
+  /// The scans' units; unset: --config's, else metres with millimetres detected.
+  std::optional<perception::Units> units;
+  std::vector<BuildOptionValue> build_options;  ///< over --config's (build_option_fields)
 };
 
 /// `sightline scene update` arguments.
@@ -192,6 +206,11 @@ struct SceneUpdateArguments {
   std::optional<std::filesystem::path> changes;  ///< change list (YAML)
   bool json = false;
   bool progress = false;
+  std::optional<perception::Units> units;       ///< the new scans' units, as in scene build
+  std::vector<BuildOptionValue> build_options;  ///< over the options the update uses
+  /// --align METHOD: every scan without a FILE@POSE pose is aligned with METHOD (off: none);
+  /// unset: GICP for the scans whose pose cannot be trusted (perception::pose_trusted).
+  std::optional<perception::AlignmentMethod> align;
 };
 
 /// `sightline scan simulate` arguments.

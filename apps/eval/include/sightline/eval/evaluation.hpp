@@ -29,6 +29,7 @@
 #include "sightline/files/experiment.hpp"
 #include "sightline/geometry/cancellation.hpp"
 #include "sightline/planning/planners.hpp"
+#include "sightline/planning/trajectory.hpp"
 
 namespace sightline::apps {
 
@@ -38,6 +39,10 @@ struct EvaluationOptions {
   bool quick = false;                  ///< the experiment's small `quick` parameters
   std::optional<std::size_t> queries;  ///< overrides every trial's query count
   bool ground_truth = false;           ///< occluders from the meshes, not from the scans
+  /// The roadmap's neighbour rule instead of the experiment's (e.g. the thesis's task rule).
+  std::optional<planning::NeighbourMetric> neighbours;
+  /// Shorten every path of both planners (planning/shortcut.hpp); off: the thesis's paths.
+  bool shortcut = true;
   bool pictures = true;
   std::size_t picture_queries = 3;  ///< queries drawn per trial
   std::size_t threads = 0;          ///< 0: all cores
@@ -57,6 +62,9 @@ struct PathRecord {
   double psi = 0.0;     ///< longest contiguous loss [m]
   std::size_t iterations = 0, evaluated_edges = 0;
   double seconds = 0.0;
+  /// Joint-space and sensor path lengths, the sensor's path against the straight line, and the
+  /// duration of the path timed under the robot's limits (planning/trajectory.hpp).
+  planning::PathQuality quality;
 };
 
 struct QueryRecord {
@@ -94,6 +102,8 @@ struct EvaluationResult {
   std::string neighbours, screen;
   bool roadmap_reused = false;
   double roadmap_s = 0.0;
+  planning::EdgeQuality edge_quality;  ///< of up to 2000 of the roadmap's edges
+  bool shortcut = false;               ///< every path shortened (EvaluationOptions::shortcut)
   std::vector<TrialResult> trials;
   double total_s = 0.0;
   std::vector<std::filesystem::path> outputs;  ///< files written

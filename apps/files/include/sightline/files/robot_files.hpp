@@ -12,15 +12,23 @@
 ///     range: {near: 0.05, far: 4.0}                          # optional
 ///     allowed_collisions: [[link_a, link_b]]                 # optional
 ///     packages: {my_robot_description: ../robot}             # optional, relative to this file
+///     max_acceleration: 1.0              # optional [rad/s^2 or m/s^2], every joint; default
+///                                        # planning::kDefaultMaxAcceleration (1.0)
+///     joint_max_acceleration: {joint_1: 2.5}   # optional, per URDF joint, overrides the above
+///
+/// Velocity limits come from the URDF's <limit velocity>; URDF has no acceleration limits, so
+/// they live here. Every limit must be a positive number.
 
 #include <filesystem>
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "sightline/planning/collision.hpp"
 #include "sightline/planning/robot_model.hpp"
+#include "sightline/planning/trajectory.hpp"
 
 namespace sightline::apps {
 
@@ -28,6 +36,9 @@ struct MountFile {
   planning::SensorMount mount;
   std::vector<std::pair<std::string, std::string>> allowed_collisions;
   planning::PackageMap packages;
+  /// [rad/s^2] or [m/s^2]: the acceleration limit of every joint not in joint_max_acceleration.
+  double max_acceleration = planning::kDefaultMaxAcceleration;
+  std::map<std::string, double> joint_max_acceleration;  ///< by URDF joint name
 };
 
 /// A robot as files: its URDF, its mount file and package map entries (NAME=DIR) that add to
@@ -44,10 +55,16 @@ struct LoadedRobot {
   MountFile mount;
 };
 
-/// Reads the URDF and the mount file, package map entries applied; the model's warnings go to
-/// `diagnostics`. Throws InputError naming the file (also for an allowed collision that names a
-/// link the URDF does not have).
+/// Reads the URDF and the mount file, package map entries applied, the mount file's acceleration
+/// limits set on the model; the model's warnings go to `diagnostics`. Throws InputError naming
+/// the file (also for an allowed collision that names a link the URDF does not have, or an
+/// acceleration limit for a joint that is not one of the model's degrees of freedom).
 [[nodiscard]] LoadedRobot load_robot(const RobotFiles& files, std::ostream& diagnostics);
+
+/// The joint limits a trajectory of the robot is timed with (planning::joint_limits); throws
+/// InputError naming the URDF file and the joint when the URDF gives a joint no velocity limit.
+[[nodiscard]] planning::JointLimits trajectory_limits(const RobotFiles& files,
+                                                      const LoadedRobot& robot);
 
 /// The files a robot was read from: the URDF, the mount file and the URDF's meshes.
 [[nodiscard]] std::vector<std::filesystem::path> robot_inputs(const RobotFiles& files,

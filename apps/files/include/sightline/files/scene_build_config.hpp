@@ -7,9 +7,11 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "sightline/perception/scan_checks.hpp"
 #include "sightline/perception/scene_build.hpp"
 
 namespace sightline::apps {
@@ -18,6 +20,8 @@ struct BuildConfig {
   perception::SceneBuildOptions options;
   std::vector<std::string> scans;  ///< FILE[@POSE], relative to the config file's folder
   std::vector<Eigen::Vector3d> targets;
+  /// The scans' units (`units: m` or `mm`); unset: metres, with millimetres detected.
+  std::optional<perception::Units> units;
 };
 
 /// Reads a build options file. Throws InputError naming the file, the field and the line.
@@ -30,5 +34,30 @@ struct BuildConfig {
 
 /// The options as the YAML text read_build_config reads back. Callbacks cannot be stored.
 [[nodiscard]] std::string build_options_yaml(const perception::SceneBuildOptions& options);
+
+/// One build option as the command line offers it (`scene build --help`), generated from the
+/// same field list as the YAML file (build_options_yaml.hpp), so a field added once appears in
+/// both.
+struct BuildOptionField {
+  std::string key;          ///< the dotted YAML key, "outliers.mean_k"
+  std::string flag;         ///< "--outliers-mean-k"
+  std::string description;  ///< one line, with the default
+  bool repeatable = false;  ///< a list: each occurrence is one entry
+};
+
+/// Every field of perception::SceneBuildOptions the YAML file holds, in file order.
+[[nodiscard]] std::vector<BuildOptionField> build_option_fields();
+
+/// Command-line values of one option: its dotted key and each occurrence's text (YAML).
+struct BuildOptionValue {
+  std::string key;
+  std::vector<std::string> texts;
+};
+
+/// Applies command-line values over `options` (read from a file, or the defaults), each text read
+/// as the YAML value of its key with the file's checks; a list option's texts replace the file's
+/// list. Throws InputError naming the flag and the problem.
+void apply_build_options(perception::SceneBuildOptions& options,
+                         const std::vector<BuildOptionValue>& values);
 
 }  // namespace sightline::apps

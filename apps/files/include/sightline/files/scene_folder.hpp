@@ -7,6 +7,8 @@
 ///                             provenance (scan files and poses, build parameters)
 ///     SCENE/meshes/<id>.ply   closed, outward-oriented meshes
 ///     SCENE/octree.bt         OctoMap occupancy octree (optional)
+///     SCENE/points.pcd        the scans' points downsampled, in the world frame (optional; format
+///                             2): what `scene update` aligns new scans to
 ///
 /// The folder is written into a temporary sibling and renamed into place, so a failure leaves
 /// the previous folder (or none), never a partial one. Only a scene folder (or an empty one) is
@@ -17,6 +19,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,9 @@ struct SceneProvenance {
   struct ScanSource {
     std::filesystem::path file;
     Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+    /// The pose the scan carried (its VIEWPOINT) when `scene update` aligned it to another;
+    /// unset when X_WS is that pose.
+    std::optional<Eigen::Isometry3d> X_WS_recorded = std::nullopt;
   };
   std::vector<ScanSource> scans;
   /// Build parameters and other facts as key -> scalar text (e.g. "voxel" -> "0.01").
@@ -48,6 +54,9 @@ struct SceneFolder {
   std::filesystem::path octree;               ///< absolute path of the .bt file, or empty
   std::vector<Eigen::Vector3d> targets_W;
   SceneProvenance provenance;
+  /// points.pcd: the scans' points downsampled (perception::alignment_reference), world frame;
+  /// empty: none (a folder of format 1). Written with format "sightline-scene 2".
+  std::vector<Eigen::Vector3f> reference_points_W;
 };
 
 /// Reads SCENE/scene.yaml and its meshes (validated; they must be closed). Throws FileError or

@@ -1,0 +1,416 @@
+// Segmentation of organized scans with PCL's organized pipeline (see segmentation_internal.hpp).
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/comparator.h>
+#include <pcl/segmentation/lccp_segmentation.h>
+#include <pcl/segmentation/organized_connected_component_segmentation.h>
+#include <pcl/segmentation/organized_multi_plane_segmentation.h>
+#include <pcl/segmentation/supervoxel_clustering.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <numbers>
+#include <tuple>
+#include <unordered_map>
+
+#include "pcl_console_internal.hpp"
+#include "segmentation_internal.hpp"
+#include "sightline/geometry/error.hpp"
+
+namespace sightline::perception::internal {
+
+namespace {
+
+// A support plane needs at least this share of the sampled points in front of it.
+constexpr double kMinSupportedShare = 0.002;
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Normals = pcl::PointCloud<pcl::Normal>;
+using Labels = pcl::PointCloud<pcl::Label>;
+
+// Joins neighbouring pixels of one object: both valid and not on a support plane, closer than
+// distance * z^2 (Kinect depth noise grows with the square of the depth), and the surface
+// between them convex or nearly flat. LCCP's rule on pixels: with normals n1, n2 pointing to
+// the sensor, the connection p1-p2 is convex when (n1 - n2) . (p1 - p2) > 0; a concave bend
+// sharper than the tolerance (a box standing on another, an object leaning on a wall) separates.
+class ObjectComparator : public pcl::Comparator<pcl::PointXYZ> {
+ public:
+  ObjectComparator(Normals::ConstPtr normals, std::vector<bool> usable, float distance,
+                   float concave_cos)
+      : normals_(std::move(normals)),
+        usable_(std::move(usable)),
+        distance_(distance),
+        concave_cos_(concave_cos) {}
+
+  bool compare(int a, int b) const override {
+    const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
+    if (!usable_[ia] || !usable_[ib]) return false;
+    const Eigen::Vector3f pa = (*input_)[ia].getVector3fMap();
+    const Eigen::Vector3f pb = (*input_)[ib].getVector3fMap();
+    const float z = std::max(pa.z(), 0.3f);
+    if ((pa - pb).norm() >= distance_ * z * z) return false;
+    const Eigen::Vector3f na = (*normals_)[ia].getNormalVector3fMap();
+    const Eigen::Vector3f nb = (*normals_)[ib].getNormalVector3fMap();
+    if (!na.allFinite() || !nb.allFinite()) return true;  // at depth edges: distance alone
+    if (na.dot(nb) >= concave_cos_) return true;          // nearly flat
+    return (na - nb).dot(pa - pb) > 0.0f;                 // convex
+  }
+
+ private:
+  Normals::ConstPtr normals_;
+  std::vector<bool> usable_;
+  float distance_;
+  float concave_cos_;
+};
+
+// Splits one connected component into its convex parts: supervoxels, then PCL's LCCP (locally
+// convex connected patches; parameters of PCL's LCCP example). Returns the part of each point
+// (parts numbered from 0, largest first); one part when LCCP cannot run.
+std::vector<std::size_t> convex_parts(const Cloud& points, const SceneBuildOptions& o) {
+  std::vector<std::size_t> part(points.size(), 0);
+  if (points.size() < 50) return part;
+  Cloud::Ptr cloud(new Cloud(points));
+  cloud->width = static_cast<std::uint32_t>(cloud->size());
+  cloud->height = 1;
+  const float voxel = 0.0075f, seed = 0.03f;
+  pcl::SupervoxelClustering<pcl::PointXYZ> super(voxel, seed);
+  super.setUseSingleCameraTransform(false);
+  super.setInputCloud(cloud);
+  super.setColorImportance(0.0f);
+  super.setSpatialImportance(1.0f);
+  super.setNormalImportance(4.0f);
+  std::map<std::uint32_t, pcl::Supervoxel<pcl::PointXYZ>::Ptr> supervoxels;
+  super.extract(supervoxels);
+  if (supervoxels.size() < 2) return part;
+  std::multimap<std::uint32_t, std::uint32_t> adjacency;
+  super.getSupervoxelAdjacency(adjacency);
+  pcl::LCCPSegmentation<pcl::PointXYZ> lccp;
+  lccp.setConcavityToleranceThreshold(static_cast<float>(o.concavity_tolerance_deg));
+  lccp.setSanityCheck(true);
+  lccp.setSmoothnessCheck(true, voxel, seed, 0.1f);
+  lccp.setKFactor(0);
+  lccp.setInputSupervoxels(supervoxels, adjacency);
+  lccp.setMinSegmentSize(3);
+  lccp.segment();
+  auto labeled = super.getLabeledCloud();
+  lccp.relabelCloud(*labeled);
+  if (labeled->size() != points.size()) return part;
+  std::map<std::uint32_t, std::size_t> sizes;
+  for (const auto& p : *labeled) ++sizes[p.label];
+  std::vector<std::pair<std::size_t, std::uint32_t>> by_size;
+  for (const auto& [label, size] : sizes) by_size.emplace_back(size, label);
+  std::stable_sort(by_size.begin(), by_size.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::map<std::uint32_t, std::size_t> rank;
+  for (std::size_t k = 0; k < by_size.size(); ++k) rank[by_size[k].second] = k;
+  for (std::size_t i = 0; i < part.size(); ++i) part[i] = rank[(*labeled)[i].label];
+  return part;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> voxel_downsample(const std::vector<Eigen::Vector3d>& points,
+                                              double cell) {
+  struct Sum {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    std::size_t order = 0;
+  };
+  auto key = [cell](const Eigen::Vector3d& p) {
+    const auto k = [cell](double v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
+    // 21 bits an axis: cells within +-10^6 of the origin (10 km at 1 cm), checked by the caller's
+    // span limits (kMaxAbsCoordinate).
+    return ((k(p.x()) & 0x1FFFFF) << 42) | ((k(p.y()) & 0x1FFFFF) << 21) | (k(p.z()) & 0x1FFFFF);
+  };
+  std::unordered_map<std::int64_t, Sum> cells;
+  cells.reserve(points.size() / 4 + 1);
+  for (const auto& p : points) {
+    auto [it, added] = cells.try_emplace(key(p));
+    if (added) it->second.order = cells.size();
+    it->second.sum += p;
+    ++it->second.n;
+  }
+  std::vector<std::pair<std::size_t, Eigen::Vector3d>> ordered;  // first-seen order: deterministic
+  ordered.reserve(cells.size());
+  for (const auto& [k, s] : cells) ordered.emplace_back(s.order, s.sum / static_cast<double>(s.n));
+  std::sort(ordered.begin(), ordered.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(ordered.size());
+  for (const auto& [o, p] : ordered) out.push_back(p);
+  return out;
+}
+
+double occupied_volume(const std::vector<Eigen::Vector3d>& points, double cell) {
+  return static_cast<double>(voxel_downsample(points, cell).size()) * cell * cell * cell;
+}
+
+OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& valid,
+                                    const SceneBuildOptions& o) {
+  const std::size_t n = scan.width * scan.height;
+  if (scan.height <= 1 || n != scan.points_W.size() || valid.size() != n)
+    throw InputError("scene build: segment_organized needs an organized scan");
+  // In the sensor frame: the integral images and the depth-dependent distances use the depth.
+  const Eigen::Isometry3f X_SW = scan.X_WS.inverse().cast<float>();
+  Cloud::Ptr cloud(
+      new Cloud(static_cast<std::uint32_t>(scan.width), static_cast<std::uint32_t>(scan.height)));
+  cloud->is_dense = false;
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  std::size_t valid_count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& q = (*cloud)[i];
+    if (valid[i]) {
+      q.getVector3fMap() = X_SW * scan.points_W[i];
+      ++valid_count;
+    } else {
+      q.x = q.y = q.z = kNaN;
+    }
+  }
+  OrganizedSegments out;
+  if (valid_count == 0) return out;
+
+  const QuietPcl quiet;
+  Normals::Ptr normals(new Normals);
+  {
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+    ne.setMaxDepthChangeFactor(0.02f);
+    ne.setNormalSmoothingSize(10.0f);
+    ne.setInputCloud(cloud);
+    ne.compute(*normals);
+  }
+
+  // Planes: PCL's defaults for the demo (3 degrees, 2 cm), planes of at least a share of the
+  // valid points are support planes.
+  const auto min_plane = static_cast<unsigned>(
+      std::max(1.0, std::ceil(o.plane_min_share * static_cast<double>(valid_count))));
+  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
+              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
+      regions;
+  std::vector<pcl::ModelCoefficients> coefficients;
+  std::vector<pcl::PointIndices> inliers, label_indices, boundaries;
+  Labels::Ptr plane_labels(new Labels);
+  std::vector<bool> usable(n, false);
+  for (std::size_t i = 0; i < n; ++i) usable[i] = valid[i];
+  if (o.remove_planes) {
+    pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> mps;
+    // Small regions too: a wall behind furniture comes in pieces, merged below.
+    mps.setMinInliers(std::max(200u, static_cast<unsigned>(valid_count / 200)));
+    // PCL's default (0.001) refuses the noisy walls of a room at 4-5 m.
+    mps.setMaximumCurvature(0.01);
+    mps.setAngularThreshold(o.plane_angle_deg * std::numbers::pi / 180.0);
+    mps.setDistanceThreshold(o.plane_distance);
+    mps.setInputNormals(normals);
+    mps.setInputCloud(cloud);
+    mps.segmentAndRefine(regions, coefficients, inliers, plane_labels, label_indices, boundaries);
+  }
+  const Eigen::Isometry3d X_WS = scan.X_WS;
+  // Kinect-like depth noise: about 2 sigma of the depth at z metres, on top of plane_distance.
+  const auto tolerance = [&](float z) {
+    return static_cast<float>(o.plane_distance) + 0.004f * z * z;
+  };
+  // The plane through a set of pixels (PCA), normal towards the sensor (the origin of S).
+  const auto fit = [&](const std::vector<int>& idx) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int i : idx)
+      mean += (*cloud)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>();
+    mean /= static_cast<double>(idx.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const int i : idx) {
+      const Eigen::Vector3d d =
+          (*cloud)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
+    double d = -normal.dot(mean);
+    if (d < 0.0) {
+      normal = -normal;
+      d = -d;
+    }
+    Eigen::Vector4f c;
+    c << normal.cast<float>(), static_cast<float>(d);
+    return std::pair<Eigen::Vector4f, Eigen::Vector3f>(c, mean.cast<float>());
+  };
+  // A wall behind furniture, a floor between chairs come as several regions: merge the regions
+  // of one plane (normals within 10 degrees, each centroid on the other's plane).
+  struct Merged {
+    std::vector<int> indices;
+    Eigen::Vector4f plane;
+    Eigen::Vector3f centroid;
+  };
+  std::vector<Merged> merged;
+  std::vector<std::size_t> order(inliers.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return inliers[a].indices.size() > inliers[b].indices.size();
+  });
+  const float cos_merge = std::cos(10.0f * std::numbers::pi_v<float> / 180.0f);
+  for (const std::size_t k : order) {
+    if (inliers[k].indices.size() < 3) continue;
+    const auto [plane, centroid] = fit(inliers[k].indices);
+    Merged* into = nullptr;
+    for (auto& m : merged) {
+      if (m.plane.head<3>().dot(plane.head<3>()) < cos_merge) continue;
+      if (std::abs(m.plane.head<3>().dot(centroid) + m.plane.w()) > tolerance(centroid.z()))
+        continue;
+      if (std::abs(plane.head<3>().dot(m.centroid) + plane.w()) > tolerance(m.centroid.z()))
+        continue;
+      into = &m;
+      break;
+    }
+    if (into == nullptr) {
+      merged.push_back({inliers[k].indices, plane, centroid});
+      continue;
+    }
+    into->indices.insert(into->indices.end(), inliers[k].indices.begin(), inliers[k].indices.end());
+    std::tie(into->plane, into->centroid) = fit(into->indices);
+  }
+  std::stable_sort(merged.begin(), merged.end(), [](const Merged& a, const Merged& b) {
+    return a.indices.size() > b.indices.size();
+  });
+  // A support plane bounds the scene: a table, a floor, a wall has (nearly) nothing behind it,
+  // while the front of a box on a table has the table behind it. And it supports something:
+  // a lone panel with nothing in front of it is the object, not its support. Checked on every
+  // 4th pixel.
+  std::vector<Eigen::Vector4f> planes_S;  // kept planes in the sensor frame
+  for (const auto& m : merged) {
+    if (m.indices.size() < min_plane) continue;
+    std::size_t sampled = 0, behind = 0, in_front = 0;
+    for (std::size_t i = 0; i < n; i += 4) {
+      if (!usable[i]) continue;
+      const Eigen::Vector3f q = (*cloud)[i].getVector3fMap();
+      ++sampled;
+      const float side = m.plane.head<3>().dot(q) + m.plane.w();
+      if (side < -tolerance(q.z())) ++behind;
+      if (side > tolerance(q.z())) ++in_front;
+    }
+    const double all = static_cast<double>(std::max<std::size_t>(sampled, 1));
+    if (static_cast<double>(behind) > o.plane_max_behind * all) continue;
+    if (static_cast<double>(in_front) < kMinSupportedShare * all) continue;
+    FoundPlane plane;
+    for (const int i : m.indices) {
+      const auto idx = static_cast<std::size_t>(i);
+      if (!usable[idx]) continue;
+      usable[idx] = false;
+      plane.points_W.push_back(scan.points_W[idx].cast<double>());
+    }
+    if (plane.points_W.empty()) continue;
+    planes_S.push_back(m.plane);
+    const Eigen::Vector3d n_W = X_WS.linear() * m.plane.head<3>().cast<double>();
+    const double d_W = static_cast<double>(m.plane.w()) - n_W.dot(X_WS.translation());
+    plane.coefficients_W << n_W, d_W;
+    out.planes.push_back(std::move(plane));
+  }
+
+  // Objects: connected components of what the planes left.
+  Labels labels;
+  label_indices.clear();
+  {
+    auto comparator = std::make_shared<ObjectComparator>(
+        normals, usable, static_cast<float>(o.organized_distance),
+        static_cast<float>(std::cos(o.concavity_tolerance_deg * std::numbers::pi / 180.0)));
+    comparator->setInputCloud(cloud);
+    pcl::OrganizedConnectedComponentSegmentation<pcl::PointXYZ, pcl::Label> occ(comparator);
+    occ.setInputCloud(cloud);
+    occ.segment(labels, label_indices);
+  }
+  std::vector<std::size_t> taken_by(n, 0);
+  for (std::size_t k = 0; k < label_indices.size(); ++k) {
+    const auto& idx = label_indices[k].indices;
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(idx.size());
+    for (const int i : idx) {
+      if (usable[static_cast<std::size_t>(i)]) points.push_back(scan.points_W[i].cast<double>());
+    }
+    if (points.empty()) continue;
+    // Fragments of a support plane that the plane segmentation left (its edges, strips between
+    // occlusion shadows): most of their points lie on the plane.
+    std::size_t best_plane = out.planes.size(), best_on = 0;
+    for (std::size_t p = 0; p < planes_S.size(); ++p) {
+      std::size_t on = 0;
+      for (const int i : idx) {
+        const auto& q = (*cloud)[static_cast<std::size_t>(i)];
+        if (!usable[static_cast<std::size_t>(i)]) continue;
+        const float z = std::max(q.z, 0.3f);
+        if (std::abs(planes_S[p].head<3>().dot(q.getVector3fMap()) + planes_S[p].w()) <
+            static_cast<float>(o.plane_distance) * z)
+          ++on;
+      }
+      if (on > best_on) {
+        best_on = on;
+        best_plane = p;
+      }
+    }
+    if (best_plane < out.planes.size() &&
+        static_cast<double>(best_on) >= 0.8 * static_cast<double>(points.size())) {
+      auto& target = out.planes[best_plane].points_W;
+      target.insert(target.end(), points.begin(), points.end());
+      continue;
+    }
+    if (voxel_downsample(points, o.voxel).size() < o.min_cluster_size) {
+      out.points_in_small_segments += points.size();
+      continue;
+    }
+    if (!o.split_convex) {
+      out.objects.push_back(std::move(points));
+      continue;
+    }
+    // Touching objects: the convex parts of the component, each an object when large enough;
+    // a small part (a handle, a strip of an edge) joins the part nearest its centroid.
+    Cloud sensor_points;
+    for (const int i : idx) {
+      if (usable[static_cast<std::size_t>(i)])
+        sensor_points.push_back((*cloud)[static_cast<std::size_t>(i)]);
+    }
+    const auto part = convex_parts(sensor_points, o);
+    const std::size_t parts = part.empty() ? 0 : *std::max_element(part.begin(), part.end()) + 1;
+    std::vector<std::vector<Eigen::Vector3d>> pieces(parts);
+    for (std::size_t i = 0; i < points.size(); ++i) pieces[part[i]].push_back(points[i]);
+    std::vector<std::size_t> big;
+    for (std::size_t q = 0; q < parts; ++q) {
+      // A part of its own needs min_cluster_size cells and a tenth of the component: LCCP also
+      // cuts a box's bevelled edge or a cup's rim off, which must not become objects.
+      if (voxel_downsample(pieces[q], o.voxel).size() >= o.min_cluster_size &&
+          10 * pieces[q].size() >= points.size())
+        big.push_back(q);
+    }
+    if (big.size() <= 1) {
+      out.objects.push_back(std::move(points));
+      continue;
+    }
+    std::vector<Eigen::Vector3d> centres;
+    for (const std::size_t q : big) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& pt : pieces[q]) c += pt;
+      centres.push_back(c / static_cast<double>(pieces[q].size()));
+    }
+    for (std::size_t q = 0; q < parts; ++q) {
+      if (std::find(big.begin(), big.end(), q) != big.end() || pieces[q].empty()) continue;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& pt : pieces[q]) c += pt;
+      c /= static_cast<double>(pieces[q].size());
+      std::size_t best = 0;
+      for (std::size_t b = 1; b < big.size(); ++b) {
+        if ((centres[b] - c).squaredNorm() < (centres[best] - c).squaredNorm()) best = b;
+      }
+      auto& target = pieces[big[best]];
+      target.insert(target.end(), pieces[q].begin(), pieces[q].end());
+    }
+    for (const std::size_t q : big) out.objects.push_back(std::move(pieces[q]));
+  }
+  std::stable_sort(out.objects.begin(), out.objects.end(),
+                   [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  std::size_t assigned = out.points_in_small_segments;
+  for (const auto& p : out.planes) assigned += p.points_W.size();
+  for (const auto& obj : out.objects) assigned += obj.size();
+  out.points_unsegmented = valid_count - std::min(valid_count, assigned);
+  return out;
+}
+
+}  // namespace sightline::perception::internal

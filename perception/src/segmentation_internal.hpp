@@ -1,0 +1,49 @@
+#pragma once
+// Segmentation of one organized scan with PCL's organized pipeline (segmentation.cpp) and the
+// occupied-volume measure that tells a swollen mesh. Not installed.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "sightline/perception/scan.hpp"
+#include "sightline/perception/scene_build.hpp"
+
+namespace sightline::perception::internal {
+
+/// A support plane found in a scan: its points and its equation n . p + d = 0 (world frame,
+/// n of unit length, pointing to the sensor).
+struct FoundPlane {
+  std::vector<Eigen::Vector3d> points_W;
+  Eigen::Vector4d coefficients_W = Eigen::Vector4d::Zero();
+};
+
+/// What segment_organized found; points in the world frame.
+struct OrganizedSegments {
+  std::vector<std::vector<Eigen::Vector3d>> objects;  ///< largest first
+  std::vector<FoundPlane> planes;                     ///< largest first
+  std::size_t points_in_small_segments = 0;           ///< in components under the minimum size
+  std::size_t points_unsegmented = 0;                 ///< valid points no component or plane took
+};
+
+/// Segments an organized scan (scan.height > 1, width * height points) the way PCL's organized
+/// segmentation demo does: integral-image normals, OrganizedMultiPlaneSegmentation for the
+/// planes (a plane is a support plane when it holds at least options.plane_min_share of the
+/// valid points), OrganizedConnectedComponentSegmentation for the rest with a comparator that
+/// joins neighbouring pixels closer than a depth-dependent distance unless the surface between
+/// them bends concavely (the LCCP rule: convex or nearly flat connections join), so that objects
+/// touching each other or the support split. `valid[i]` false marks points already dropped
+/// (self-filter, crop, range); they take part in nothing.
+[[nodiscard]] OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& valid,
+                                                  const SceneBuildOptions& options);
+
+/// The points reduced to one per occupied cell of the given size (the cell's mean).
+[[nodiscard]] std::vector<Eigen::Vector3d> voxel_downsample(
+    const std::vector<Eigen::Vector3d>& points, double cell);
+
+/// The volume the points occupy: the number of occupied cells of the given size times the
+/// cell's volume [m^3]. A surface seen from one side occupies about its area times the cell.
+[[nodiscard]] double occupied_volume(const std::vector<Eigen::Vector3d>& points, double cell);
+
+}  // namespace sightline::perception::internal
