@@ -8,6 +8,7 @@
 #include "command_support.hpp"
 #include "progress.hpp"
 #include "sightline/cli/interrupt.hpp"
+#include "sightline/eval/evaluation.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/planning/trajectory.hpp"
 
@@ -87,17 +88,6 @@ planning::TrajectoryOptions trajectory_options(const PlanArguments& args,
   options.limits = trajectory_limits(args.robot, robot);
   options.sample_period = args.sample_period;
   return options;
-}
-
-nlohmann::json quality_json(const planning::PathQuality& q) {
-  return {{"joint_length", q.joint_length},
-          {"sensor_length", q.sensor_length},
-          {"sensor_chord", q.sensor_chord},
-          {"sensor_ratio", q.sensor_ratio ? nlohmann::json(*q.sensor_ratio) : nlohmann::json()},
-          {"duration", q.duration},
-          {"time_out_of_sight", q.time_out_of_sight},
-          {"w_occ", q.w_occ},
-          {"psi", q.psi}};
 }
 
 void write_trajectory_csv(std::ostream& os, const planning::RobotModel& robot,

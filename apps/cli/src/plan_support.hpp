@@ -53,9 +53,6 @@ inline constexpr int kPathFormatVersion = 2;
 [[nodiscard]] planning::TrajectoryOptions trajectory_options(const PlanArguments& args,
                                                              const LoadedRobot& robot);
 
-/// The path quality as JSON (sensor_ratio null when the sensor's chord is zero).
-[[nodiscard]] nlohmann::json quality_json(const planning::PathQuality& quality);
-
 /// Writes the path file (and --trajectory-csv) with the other staged outputs, prints the
 /// summary (`extra` joins the JSON) and returns the exit code.
 int write_answer(const PlanArguments& args, const LoadedRobot& robot,

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
 
 #include "evaluation_output.hpp"
 #include "sightline/geometry/atomic_file.hpp"
@@ -194,17 +195,6 @@ nlohmann::json finite(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
-nlohmann::json quality_json(const planning::PathQuality& q) {
-  return {{"joint_length", q.joint_length},
-          {"sensor_length", q.sensor_length},
-          {"sensor_chord", q.sensor_chord},
-          {"sensor_ratio", q.sensor_ratio ? nlohmann::json(*q.sensor_ratio) : nlohmann::json()},
-          {"duration", q.duration},
-          {"time_out_of_sight", q.time_out_of_sight},
-          {"w_occ", q.w_occ},
-          {"psi", q.psi}};
-}
-
 nlohmann::json quality_means_json(const QualityMeans& m) {
   return {{"n", m.n},
           {"joint_length", finite(m.joint_length)},
@@ -344,6 +334,18 @@ void write_outputs(EvaluationResult& r, const EvaluationOptions& options,
   });
   r.outputs.push_back(report);
   r.outputs.push_back(results);
+}
+
+nlohmann::json quality_json(const planning::PathQuality& q) {
+  nlohmann::json j = nlohmann::json::object();
+  q.visit_fields([&](const char* name, const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::optional<double>>) {
+      j[name] = v ? nlohmann::json(*v) : nlohmann::json();
+    } else {
+      j[name] = v;
+    }
+  });
+  return j;
 }
 
 }  // namespace sightline::apps

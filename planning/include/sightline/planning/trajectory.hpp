@@ -122,6 +122,19 @@ struct PathQuality {
   double time_out_of_sight = 0.0;  ///< [s] of the timed trajectory off visible segments
   double w_occ = 0.0;              ///< [m] the planner's occlusion penalty of the path
   double psi = 0.0;                ///< [m] the longest contiguous loss of sight
+
+  /// Calls visit(name, value) for every field: the one field list every writer uses.
+  template <class Visitor>
+  void visit_fields(Visitor&& visit) const {
+    visit("joint_length", joint_length);
+    visit("sensor_length", sensor_length);
+    visit("sensor_chord", sensor_chord);
+    visit("sensor_ratio", sensor_ratio);
+    visit("duration", duration);
+    visit("time_out_of_sight", time_out_of_sight);
+    visit("w_occ", w_occ);
+    visit("psi", psi);
+  }
 };
 
 struct PathQualityOptions {

@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -32,6 +33,10 @@
 #include "sightline/planning/trajectory.hpp"
 
 namespace sightline::apps {
+
+/// A path's quality as JSON (sensor_ratio null when the sensor's chord is zero): the one writer
+/// for `plan --json`, the path file and results.json.
+[[nodiscard]] nlohmann::json quality_json(const planning::PathQuality& quality);
 
 struct EvaluationOptions {
   std::filesystem::path out_dir;       ///< report.md, results.json, pictures/
