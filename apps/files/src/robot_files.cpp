@@ -161,7 +161,8 @@ LoadedRobot load_robot(const RobotFiles& args, std::ostream& diagnostics) {
       }
     }
   }
-  for (const auto& [joint, limit] : mount.joint_max_acceleration) {
+  for (const auto& entry : mount.joint_max_acceleration) {
+    const std::string& joint = entry.first;  // not a structured binding: clang 14's lambdas
     const auto& joints = model.joints();
     if (std::none_of(joints.begin(), joints.end(),
                      [&](const auto& j) { return j.name == joint; })) {
