@@ -2,15 +2,16 @@
 
 // GCC 12 warns falsely (-Warray-bounds) inside Eigen's Umeyama and PCL's SVD transformation
 // estimation, instantiated here by PCL's registration templates (a 3-vector read as a 4-float
-// packet that Eigen masks); the warning is about their code, not ours.
+// packet that Eigen masks), and (-Wmaybe-uninitialized) on the singular values of the JacobiSVD
+// in PCL's NDT step once the registrations share one set-up function and inline differently;
+// the warnings are about their code, not ours.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Warray-bounds"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
 #include "sightline/perception/scan_alignment.hpp"
 
-#include <pcl/common/common.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -20,32 +21,22 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "pcl_console_internal.hpp"
 #include "sightline/geometry/error.hpp"
+#include "voxel_grid_internal.hpp"
 
 namespace sightline::perception {
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
+// Alignment clouds on a voxel grid; a grid too fine for the span is coarsened, not refused: a
+// coarser cloud still registers.
 Cloud::Ptr downsampled(const Cloud::Ptr& cloud, double voxel) {
-  if (cloud->empty()) return cloud;
-  // VoxelGrid indexes cells with 32-bit integers and returns its input unfiltered when the
-  // extent is too large for the leaf; grow the leaf instead (the scan spans are already checked
-  // against kMaxAbsCoordinate on load).
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D(*cloud, lo, hi);
-  double leaf = voxel;
-  while ((((hi - lo).head<3>().cast<double>() / leaf).array() + 1.0).prod() > 1.0e9) leaf *= 2.0;
-  Cloud::Ptr out(new Cloud);
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(cloud);
-  const auto l = static_cast<float>(leaf);
-  grid.setLeafSize(l, l, l);
-  grid.filter(*out);
-  return out;
+  return internal::downsample(cloud, voxel, internal::TooManyCells::coarsen);
 }
 
 Cloud::Ptr finite_cloud(const std::vector<Eigen::Vector3f>& points) {
@@ -79,6 +70,29 @@ Fit fit_of(const Cloud& scan, const Eigen::Isometry3f& X, const pcl::KdTreeFLANN
   if (!scan.empty()) f.overlap = static_cast<double>(inliers) / static_cast<double>(scan.size());
   if (inliers > 0) f.rmse = std::sqrt(sum / static_cast<double>(inliers));
   return f;
+}
+
+// The set-up the three registrations share, and the run: source, target, iterations and stopping
+// rules. ICP and GICP pair each point with the nearest one up to `correspondence` metres and stop
+// when the transform or the fit changes by less than 1e-8; NDT matches against its grid (no
+// pairing distance) and stops at a transform change of 1e-6, as PCL's NDT tutorial does.
+Eigen::Matrix4f registered(pcl::Registration<pcl::PointXYZ, pcl::PointXYZ>& registration,
+                           const Cloud::Ptr& source, const Cloud::Ptr& target, int iterations,
+                           std::optional<float> correspondence, bool& converged) {
+  registration.setInputSource(source);
+  registration.setInputTarget(target);
+  registration.setMaximumIterations(iterations);
+  if (correspondence) {
+    registration.setMaxCorrespondenceDistance(*correspondence);
+    registration.setTransformationEpsilon(1e-8);
+    registration.setEuclideanFitnessEpsilon(1e-8);
+  } else {
+    registration.setTransformationEpsilon(1e-6);
+  }
+  Cloud aligned;
+  registration.align(aligned);
+  converged = registration.hasConverged();
+  return registration.getFinalTransformation();
 }
 
 void check(const ScanAlignmentOptions& o) {
@@ -157,47 +171,24 @@ ScanAlignment align_scan(const std::vector<Eigen::Vector3f>& reference_W, const 
                   " in the scan, " + std::to_string(target->size()) + " in the scene after a " +
                   std::to_string(options.voxel) + " m voxel grid)");
 
-  Cloud aligned;
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
   const auto distance = static_cast<float>(options.max_correspondence_distance);
   switch (options.method) {
     case AlignmentMethod::icp: {
       pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-      icp.setInputSource(source);
-      icp.setInputTarget(target);
-      icp.setMaxCorrespondenceDistance(distance);
-      icp.setMaximumIterations(options.max_iterations);
-      icp.setTransformationEpsilon(1e-8);
-      icp.setEuclideanFitnessEpsilon(1e-8);
-      icp.align(aligned);
-      result.converged = icp.hasConverged();
-      T = icp.getFinalTransformation();
+      T = registered(icp, source, target, options.max_iterations, distance, result.converged);
       break;
     }
     case AlignmentMethod::ndt: {
       pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ> ndt;
-      ndt.setInputSource(source);
-      ndt.setInputTarget(target);
       ndt.setResolution(static_cast<float>(options.ndt_resolution));
       ndt.setStepSize(0.1);
-      ndt.setMaximumIterations(options.max_iterations);
-      ndt.setTransformationEpsilon(1e-6);
-      ndt.align(aligned);
-      result.converged = ndt.hasConverged();
-      T = ndt.getFinalTransformation();
+      T = registered(ndt, source, target, options.max_iterations, std::nullopt, result.converged);
       break;
     }
     default: {
       pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
-      gicp.setInputSource(source);
-      gicp.setInputTarget(target);
-      gicp.setMaxCorrespondenceDistance(distance);
-      gicp.setMaximumIterations(options.max_iterations);
-      gicp.setTransformationEpsilon(1e-8);
-      gicp.setEuclideanFitnessEpsilon(1e-8);
-      gicp.align(aligned);
-      result.converged = gicp.hasConverged();
-      T = gicp.getFinalTransformation();
+      T = registered(gicp, source, target, options.max_iterations, distance, result.converged);
       break;
     }
   }

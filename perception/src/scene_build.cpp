@@ -7,7 +7,6 @@
 #include <pcl/common/common.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/filters/statistical_outlier_removal.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -27,6 +26,7 @@
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 #include "sightline/perception/scan_checks.hpp"
+#include "voxel_grid_internal.hpp"
 
 namespace sightline::perception {
 
@@ -207,27 +207,6 @@ ReconstructionMethod chosen_method(const SceneBuildOptions& o, std::size_t index
     if (i == index) m = method;
   }
   return m;
-}
-
-Cloud::Ptr downsample(const Cloud::Ptr& cloud, double leaf) {
-  // PCL's VoxelGrid indexes voxels with 32-bit integers and silently returns its input when the
-  // extent is too large for the leaf size; refuse instead.
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D(*cloud, lo, hi);
-  const Eigen::Array3d cells = ((hi - lo).head<3>().cast<double>() / leaf).array() + 1.0;
-  if (cells.prod() > 2.0e9) {
-    throw InputError("scene build: the points span " +
-                     std::to_string((hi - lo).head<3>().maxCoeff()) +
-                     " m, too large for a voxel of " + std::to_string(leaf) +
-                     " m (crop them or use a larger voxel)");
-  }
-  Cloud::Ptr out(new Cloud);
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(cloud);
-  const auto l = static_cast<float>(leaf);
-  grid.setLeafSize(l, l, l);
-  grid.filter(*out);
-  return out;
 }
 
 // The plane of a planar point set as (n, d) with n . p + d = 0.
@@ -529,7 +508,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
     report.points_after_filter = report.points_after_crop;
     finish_stage("organized segmentation", 0.75);
   } else {
-    Cloud::Ptr cloud = downsample(merged, options.voxel);
+    Cloud::Ptr cloud = internal::downsample(merged, options.voxel);
     report.fates[PointFate::voxel_merged] += merged->size() - cloud->size();
     merged.reset();
     finish_stage("voxel grid", 0.45);

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <tuple>
 #include <unordered_map>
 
@@ -26,8 +27,21 @@ namespace sightline::perception::internal {
 
 namespace {
 
+// Integral-image normals average over a window of this many pixels a side [pixels].
+constexpr std::size_t kNormalSmoothing = 10;
+
 // A support plane needs at least this share of the sampled points in front of it.
 constexpr double kMinSupportedShare = 0.002;
+
+// Axial depth noise of a structured-light (Kinect-type) sensor at depth z [m], one standard
+// deviation: Nguyen, Izadi and Lovell, "Modeling Kinect sensor noise for improved 3D
+// reconstruction and tracking" (3DIMPVT 2012), for surfaces seen within 60 degrees of the ray.
+// Stereo depth noise grows with z^2 as well (disparity steps). Where a noisier sensor's planes
+// are thicker, the rules below use the plane's own measured spread when it is the larger.
+float depth_sigma(float z) {
+  const float d = std::max(z, 0.4f) - 0.4f;
+  return 0.0012f + 0.0019f * d * d;
+}
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Normals = pcl::PointCloud<pcl::Normal>;
@@ -77,7 +91,18 @@ std::vector<std::size_t> convex_parts(const Cloud& points, const SceneBuildOptio
   Cloud::Ptr cloud(new Cloud(points));
   cloud->width = static_cast<std::uint32_t>(cloud->size());
   cloud->height = 1;
-  const float voxel = 0.0075f, seed = 0.03f;
+  // PCL's LCCP example uses 7.5 mm voxels and 3 cm seeds for Kinect clouds at about 1 m. The
+  // depth noise grows with z^2, so at 4-5 m (a room's far wall, 3-4 cm of noise) normals over
+  // 7.5 mm voxels are noise, and there are ~20x more voxels than the surface has shape: the
+  // supervoxel scale grows with the noise at the component's median depth (never below the
+  // example's).
+  std::vector<float> depths;
+  depths.reserve(points.size());
+  for (const auto& p : points) depths.push_back(p.z);
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2),
+                   depths.end());
+  const float scale = std::max(1.0f, depth_sigma(depths[depths.size() / 2]) / depth_sigma(1.0f));
+  const float voxel = 0.0075f * scale, seed = 0.03f * scale;
   pcl::SupervoxelClustering<pcl::PointXYZ> super(voxel, seed);
   super.setUseSingleCameraTransform(false);
   super.setInputCloud(cloud);
@@ -180,7 +205,7 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
     pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
     ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
     ne.setMaxDepthChangeFactor(0.02f);
-    ne.setNormalSmoothingSize(10.0f);
+    ne.setNormalSmoothingSize(static_cast<float>(kNormalSmoothing));
     ne.setInputCloud(cloud);
     ne.compute(*normals);
   }
@@ -237,6 +262,18 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
     c << normal.cast<float>(), static_cast<float>(d);
     return std::pair<Eigen::Vector4f, Eigen::Vector3f>(c, mean.cast<float>());
   };
+  // The RMS distance of the pixels to their plane [m]: its thickness as the sensor saw it (noise,
+  // a warped board, the depth camera's own distortion).
+  const auto spread = [&](const std::vector<int>& idx, const Eigen::Vector4f& plane) {
+    double sum = 0.0;
+    for (const int i : idx) {
+      const double e =
+          plane.head<3>().dot((*cloud)[static_cast<std::size_t>(i)].getVector3fMap()) + plane.w();
+      sum += e * e;
+    }
+    return static_cast<float>(
+        std::sqrt(sum / static_cast<double>(std::max<std::size_t>(idx.size(), 1))));
+  };
   // A wall behind furniture, a floor between chairs come as several regions: merge the regions
   // of one plane (normals within 10 degrees, each centroid on the other's plane).
   struct Merged {
@@ -275,33 +312,64 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
     return a.indices.size() > b.indices.size();
   });
   // A support plane bounds the scene: a table, a floor, a wall has (nearly) nothing behind it,
-  // while the front of a box on a table has the table behind it. And it supports something:
-  // a lone panel with nothing in front of it is the object, not its support. Checked on every
-  // 4th pixel.
+  // while the top of a box on a table has the table behind it. "Behind" is measured against the
+  // plane's own thickness (3 times the larger of its RMS spread and the sensor's depth noise at
+  // the point), not the inlier distance: a flat box's top 2-3 cm above the table is within the
+  // inlier distance of the table's plane but far beyond the thickness of either surface. And it
+  // supports something: a lone panel with nothing in front of it is the object, not its support.
+  // Checked on every 4th pixel.
   std::vector<Eigen::Vector4f> planes_S;  // kept planes in the sensor frame
+  std::vector<float> thickness_S;         // and their RMS spread [m]
   for (const auto& m : merged) {
     if (m.indices.size() < min_plane) continue;
+    const float thickness = spread(m.indices, m.plane);
     std::size_t sampled = 0, behind = 0, in_front = 0;
     for (std::size_t i = 0; i < n; i += 4) {
       if (!usable[i]) continue;
       const Eigen::Vector3f q = (*cloud)[i].getVector3fMap();
       ++sampled;
       const float side = m.plane.head<3>().dot(q) + m.plane.w();
-      if (side < -tolerance(q.z())) ++behind;
+      if (side < -3.0f * std::max(thickness, depth_sigma(q.z()))) ++behind;
       if (side > tolerance(q.z())) ++in_front;
     }
     const double all = static_cast<double>(std::max<std::size_t>(sampled, 1));
     if (static_cast<double>(behind) > o.plane_max_behind * all) continue;
     if (static_cast<double>(in_front) < kMinSupportedShare * all) continue;
     FoundPlane plane;
+    std::vector<std::size_t> front;  // the plane's pixels, then those it grows into
     for (const int i : m.indices) {
       const auto idx = static_cast<std::size_t>(i);
       if (!usable[idx]) continue;
       usable[idx] = false;
-      plane.points_W.push_back(scan.points_W[idx].cast<double>());
+      front.push_back(idx);
     }
+    // The plane's surface goes on into the strip where the smoothed normals bend towards an
+    // object standing on it (which the plane segmentation's normal test leaves out): at most
+    // the normals' smoothing window wide, and only while the pixels stay within the sensor's
+    // noise of the plane (3 sigma), where depth cannot tell them from it. Left alone the strip
+    // joins the object and widens its box across the table. The bottom millimetres of the
+    // object go with it, as they would to any geometric rule.
+    std::vector<std::uint8_t> steps(front.size(), 0);  // pixels from the plane's own
+    for (std::size_t f = 0; f < front.size(); ++f) {
+      if (steps[f] >= kNormalSmoothing) continue;
+      const std::size_t i = front[f];
+      const std::size_t r = i / scan.width, c = i % scan.width;
+      const std::size_t neighbours[4] = {c > 0 ? i - 1 : i, c + 1 < scan.width ? i + 1 : i,
+                                         r > 0 ? i - scan.width : i,
+                                         r + 1 < scan.height ? i + scan.width : i};
+      for (const std::size_t j : neighbours) {
+        if (!usable[j]) continue;
+        const Eigen::Vector3f q = (*cloud)[j].getVector3fMap();
+        if (std::abs(m.plane.head<3>().dot(q) + m.plane.w()) > 3.0f * depth_sigma(q.z())) continue;
+        usable[j] = false;
+        front.push_back(j);
+        steps.push_back(static_cast<std::uint8_t>(steps[f] + 1));
+      }
+    }
+    for (const std::size_t idx : front) plane.points_W.push_back(scan.points_W[idx].cast<double>());
     if (plane.points_W.empty()) continue;
     planes_S.push_back(m.plane);
+    thickness_S.push_back(thickness);
     const Eigen::Vector3d n_W = X_WS.linear() * m.plane.head<3>().cast<double>();
     const double d_W = static_cast<double>(m.plane.w()) - n_W.dot(X_WS.translation());
     plane.coefficients_W << n_W, d_W;
@@ -320,26 +388,18 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
     occ.setInputCloud(cloud);
     occ.segment(labels, label_indices);
   }
-  std::vector<std::size_t> taken_by(n, 0);
-  for (std::size_t k = 0; k < label_indices.size(); ++k) {
-    const auto& idx = label_indices[k].indices;
-    std::vector<Eigen::Vector3d> points;
-    points.reserve(idx.size());
-    for (const int i : idx) {
-      if (usable[static_cast<std::size_t>(i)]) points.push_back(scan.points_W[i].cast<double>());
-    }
-    if (points.empty()) continue;
-    // Fragments of a support plane that the plane segmentation left (its edges, strips between
-    // occlusion shadows): most of their points lie on the plane.
-    std::size_t best_plane = out.planes.size(), best_on = 0;
+  // Fragments of a support plane that the plane segmentation left (its edges, strips between
+  // occlusion shadows, a far wall's pieces between the furniture in front of it): most of their
+  // points lie within the plane's thickness (as in the "behind" test), where depth cannot tell
+  // them from it; a flat object (a lid, a book) 1-2 cm high stands out of it. The plane a set of
+  // points (sensor frame) lies on, or none.
+  const auto plane_of_fragment = [&](const Cloud& sensor_points) -> std::optional<std::size_t> {
+    std::size_t best_plane = planes_S.size(), best_on = 0;
     for (std::size_t p = 0; p < planes_S.size(); ++p) {
       std::size_t on = 0;
-      for (const int i : idx) {
-        const auto& q = (*cloud)[static_cast<std::size_t>(i)];
-        if (!usable[static_cast<std::size_t>(i)]) continue;
-        const float z = std::max(q.z, 0.3f);
+      for (const auto& q : sensor_points) {
         if (std::abs(planes_S[p].head<3>().dot(q.getVector3fMap()) + planes_S[p].w()) <
-            static_cast<float>(o.plane_distance) * z)
+            3.0f * std::max(thickness_S[p], depth_sigma(q.z)))
           ++on;
       }
       if (on > best_on) {
@@ -347,13 +407,37 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
         best_plane = p;
       }
     }
-    if (best_plane < out.planes.size() &&
-        static_cast<double>(best_on) >= 0.8 * static_cast<double>(points.size())) {
-      auto& target = out.planes[best_plane].points_W;
-      target.insert(target.end(), points.begin(), points.end());
+    if (best_plane < planes_S.size() &&
+        static_cast<double>(best_on) >= 0.8 * static_cast<double>(sensor_points.size()))
+      return best_plane;
+    return std::nullopt;
+  };
+  const auto to_plane = [&](std::size_t p, const std::vector<Eigen::Vector3d>& points) {
+    auto& target = out.planes[p].points_W;
+    target.insert(target.end(), points.begin(), points.end());
+  };
+  for (std::size_t k = 0; k < label_indices.size(); ++k) {
+    const auto& idx = label_indices[k].indices;
+    std::vector<Eigen::Vector3d> points;
+    Cloud sensor_points;
+    points.reserve(idx.size());
+    for (const int i : idx) {
+      const auto j = static_cast<std::size_t>(i);
+      if (!usable[j]) continue;
+      points.push_back(scan.points_W[j].cast<double>());
+      sensor_points.push_back((*cloud)[j]);
+    }
+    if (points.empty()) continue;
+    if (const auto p = plane_of_fragment(sensor_points)) {
+      to_plane(*p, points);
       continue;
     }
-    if (voxel_downsample(points, o.voxel).size() < o.min_cluster_size) {
+    // A segment needs min_cluster_size cells, and at least the pixels of one normal window: a
+    // smaller one has no normal of its own (its pixels' normals are its surroundings'), so
+    // neither the plane nor the convexity test could place it -- at a room's far wall, patches
+    // of a few dozen pixels are the depth noise's own relief (4 cm at 5 m), not objects.
+    if (points.size() < kNormalSmoothing * kNormalSmoothing ||
+        voxel_downsample(points, o.voxel).size() < o.min_cluster_size) {
       out.points_in_small_segments += points.size();
       continue;
     }
@@ -362,21 +446,23 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
       continue;
     }
     // Touching objects: the convex parts of the component, each an object when large enough;
-    // a small part (a handle, a strip of an edge) joins the part nearest its centroid.
-    Cloud sensor_points;
-    for (const int i : idx) {
-      if (usable[static_cast<std::size_t>(i)])
-        sensor_points.push_back((*cloud)[static_cast<std::size_t>(i)]);
-    }
+    // a small part (a handle, a strip of an edge) joins the part nearest its centroid. A part
+    // lying on a support plane is a piece of it (a wall's remainder that LCCP cuts from the
+    // furniture in front of it).
     const auto part = convex_parts(sensor_points, o);
     const std::size_t parts = part.empty() ? 0 : *std::max_element(part.begin(), part.end()) + 1;
     std::vector<std::vector<Eigen::Vector3d>> pieces(parts);
-    for (std::size_t i = 0; i < points.size(); ++i) pieces[part[i]].push_back(points[i]);
+    std::vector<Cloud> sensor_pieces(parts);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      pieces[part[i]].push_back(points[i]);
+      sensor_pieces[part[i]].push_back(sensor_points[i]);
+    }
     std::vector<std::size_t> big;
     for (std::size_t q = 0; q < parts; ++q) {
       // A part of its own needs min_cluster_size cells and a tenth of the component: LCCP also
       // cuts a box's bevelled edge or a cup's rim off, which must not become objects.
-      if (voxel_downsample(pieces[q], o.voxel).size() >= o.min_cluster_size &&
+      if (pieces[q].size() >= kNormalSmoothing * kNormalSmoothing &&
+          voxel_downsample(pieces[q], o.voxel).size() >= o.min_cluster_size &&
           10 * pieces[q].size() >= points.size())
         big.push_back(q);
     }
@@ -384,8 +470,18 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
       out.objects.push_back(std::move(points));
       continue;
     }
-    std::vector<Eigen::Vector3d> centres;
+    std::vector<std::size_t> kept;  // big parts not on a plane
     for (const std::size_t q : big) {
+      if (const auto p = plane_of_fragment(sensor_pieces[q])) {
+        to_plane(*p, pieces[q]);
+        pieces[q].clear();
+      } else {
+        kept.push_back(q);
+      }
+    }
+    if (kept.empty()) continue;
+    std::vector<Eigen::Vector3d> centres;
+    for (const std::size_t q : kept) {
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const auto& pt : pieces[q]) c += pt;
       centres.push_back(c / static_cast<double>(pieces[q].size()));
@@ -396,13 +492,13 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
       for (const auto& pt : pieces[q]) c += pt;
       c /= static_cast<double>(pieces[q].size());
       std::size_t best = 0;
-      for (std::size_t b = 1; b < big.size(); ++b) {
+      for (std::size_t b = 1; b < kept.size(); ++b) {
         if ((centres[b] - c).squaredNorm() < (centres[best] - c).squaredNorm()) best = b;
       }
-      auto& target = pieces[big[best]];
+      auto& target = pieces[kept[best]];
       target.insert(target.end(), pieces[q].begin(), pieces[q].end());
     }
-    for (const std::size_t q : big) out.objects.push_back(std::move(pieces[q]));
+    for (const std::size_t q : kept) out.objects.push_back(std::move(pieces[q]));
   }
   std::stable_sort(out.objects.begin(), out.objects.end(),
                    [](const auto& a, const auto& b) { return a.size() > b.size(); });

@@ -30,11 +30,16 @@ struct OrganizedSegments {
 /// Segments an organized scan (scan.height > 1, width * height points) the way PCL's organized
 /// segmentation demo does: integral-image normals, OrganizedMultiPlaneSegmentation for the
 /// planes (a plane is a support plane when it holds at least options.plane_min_share of the
-/// valid points), OrganizedConnectedComponentSegmentation for the rest with a comparator that
-/// joins neighbouring pixels closer than a depth-dependent distance unless the surface between
-/// them bends concavely (the LCCP rule: convex or nearly flat connections join), so that objects
-/// touching each other or the support split. `valid[i]` false marks points already dropped
-/// (self-filter, crop, range); they take part in nothing.
+/// valid points and nearly nothing lies behind it by more than its own thickness -- 3 times the
+/// larger of its RMS spread and the depth noise, so an object's top face is not one -- and it
+/// grows into the strip its normals' smoothing left out, within the depth noise),
+/// OrganizedConnectedComponentSegmentation for the rest with a comparator that joins
+/// neighbouring pixels closer than a depth-dependent distance unless the surface between them
+/// bends concavely (the LCCP rule: convex or nearly flat connections join), then LCCP on each
+/// component with supervoxels scaled to its depth noise, so that objects touching each other or
+/// the support split. Components and convex parts lying within a plane's thickness join the
+/// plane; segments smaller than a normal window are noise. `valid[i]` false marks points already
+/// dropped (self-filter, crop, range); they take part in nothing.
 [[nodiscard]] OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& valid,
                                                   const SceneBuildOptions& options);
 

@@ -5,6 +5,7 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <iostream>
@@ -41,14 +42,57 @@ struct TabletopScore {
   std::size_t empty = 0;    // occluders whose box holds no object's centroid
   bool table = false;       // a support plane whose points are mostly the table's
   std::size_t occluders = 0;
+  // The labels' own segmentation scored the same way (each object's box = its labelled points'
+  // box): what a perfect segmentation reaches with axis-aligned boxes in this frame.
+  std::size_t alone_by_labels = 0;
 };
 
-TabletopScore score_tabletop(const std::filesystem::path& file) {
-  const Scan scan = load_pcd(file);
+// The world frame a robot would give the scan: z up along the table's normal (the labelled
+// table points' least-spread axis, pointing to the camera), x along the camera's x projected
+// onto the table, the camera at the origin. The files carry no pose (VIEWPOINT identity), so
+// without it the world is the camera's optical frame, tilted some 45 degrees to the table,
+// where the axis-aligned box of a box standing on the table takes in its neighbours' centroids.
+Eigen::Isometry3d table_frame(const Scan& scan, const std::vector<std::uint32_t>& labels) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != 1 || !scan.points_W[i].allFinite()) continue;
+    mean += scan.points_W[i].cast<double>();
+    ++n;
+  }
+  if (n < 3) return Eigen::Isometry3d::Identity();
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != 1 || !scan.points_W[i].allFinite()) continue;
+    const Eigen::Vector3d d = scan.points_W[i].cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::Vector3d up = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  if (up.dot(scan.X_WS.translation() - mean) < 0.0) up = -up;
+  const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - up.x() * up).normalized();
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = up.cross(x).transpose();
+  R.row(2) = up.transpose();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R;
+  return X;
+}
+
+TabletopScore score_tabletop(const std::filesystem::path& file, bool in_table_frame) {
+  Scan scan = load_pcd(file);
   const auto labels = labels_of(file);
   EXPECT_EQ(labels.size(), scan.points_W.size()) << file;
   if (labels.size() != scan.points_W.size()) return {};
+  if (in_table_frame) {
+    const Eigen::Isometry3d X = table_frame(scan, labels);
+    const Eigen::Matrix3f R = X.linear().cast<float>();
+    for (auto& p : scan.points_W) p = R * p;  // NaN stays NaN
+    scan.X_WS = X * scan.X_WS;
+  }
   std::map<std::uint32_t, std::pair<Eigen::Vector3d, std::size_t>> sums;
+  std::map<std::uint32_t, Eigen::AlignedBox3d> label_boxes;
   std::size_t table_points = 0;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     if (!scan.points_W[i].allFinite()) continue;
@@ -57,9 +101,21 @@ TabletopScore score_tabletop(const std::filesystem::path& file) {
     auto& [sum, n] = sums.try_emplace(labels[i], Eigen::Vector3d::Zero(), 0).first->second;
     sum += scan.points_W[i].cast<double>();
     ++n;
+    label_boxes[labels[i]].extend(scan.points_W[i].cast<double>());
   }
   std::vector<Eigen::Vector3d> centroids;
   for (const auto& [label, s] : sums) centroids.push_back(s.first / static_cast<double>(s.second));
+  // Alone in its box, for any set of boxes: a box holding centroid k and no other.
+  const auto alone = [&](std::size_t k, const std::vector<Eigen::AlignedBox3d>& boxes) {
+    for (const auto& box : boxes) {
+      if (!box.contains(centroids[k])) continue;
+      bool others = false;
+      for (std::size_t j = 0; j < centroids.size(); ++j)
+        others = others || (j != k && box.contains(centroids[j]));
+      if (!others) return true;
+    }
+    return false;
+  };
 
   const BuiltScene scene = build_scene({scan}, SceneBuildOptions{});
   TabletopScore score;
@@ -85,17 +141,11 @@ TabletopScore score_tabletop(const std::filesystem::path& file) {
                   static_cast<double>(near_table) >= 0.5 * static_cast<double>(table_points);
   }
   score.occluders = boxes.size();
+  std::vector<Eigen::AlignedBox3d> truth;
+  for (const auto& [label, box] : label_boxes) truth.push_back(box);
   for (std::size_t k = 0; k < centroids.size(); ++k) {
-    for (const auto& box : boxes) {
-      if (!box.contains(centroids[k])) continue;
-      bool others = false;
-      for (std::size_t j = 0; j < centroids.size(); ++j)
-        others = others || (j != k && box.contains(centroids[j]));
-      if (!others) {
-        ++score.alone;
-        break;
-      }
-    }
+    score.alone += alone(k, boxes) ? 1 : 0;
+    score.alone_by_labels += alone(k, truth) ? 1 : 0;
   }
   for (const auto& box : boxes) {
     bool holds = false;
@@ -105,33 +155,92 @@ TabletopScore score_tabletop(const std::filesystem::path& file) {
   return score;
 }
 
+struct TabletopTotals {
+  std::size_t objects = 0, alone = 0, empty = 0, tables = 0, scans = 0, alone_by_labels = 0;
+};
+
+TabletopTotals score_tabletops(const std::filesystem::path& dir, bool in_table_frame) {
+  TabletopTotals t;
+  for (const int k : {0, 5, 10, 17, 20, 25, 28, 33, 38, 42}) {
+    const auto file = dir / "mosd_learn" / ("learn" + std::to_string(k) + ".pcd");
+    if (!std::filesystem::exists(file)) continue;
+    const TabletopScore s = score_tabletop(file, in_table_frame);
+    std::cout << file.filename().string() << (in_table_frame ? " (table frame)" : " (camera frame)")
+              << ": " << s.alone << " of " << s.objects
+              << " objects alone (labels' own boxes: " << s.alone_by_labels << "), " << s.occluders
+              << " occluders, " << s.empty << " empty, table " << (s.table ? "found" : "missed")
+              << "\n";
+    t.objects += s.objects;
+    t.alone += s.alone;
+    t.alone_by_labels += s.alone_by_labels;
+    t.empty += s.empty;
+    t.tables += s.table ? 1 : 0;
+    ++t.scans;
+  }
+  return t;
+}
+
+// The goals, in the frame a robot would hold the scan (table_frame): >= 85% of the
+// objects alone, empty occluders <= 20% of the objects, the table on >= 90% of the scans. (At
+// 8459fde: 1 of 32 alone, table 0 of 10; with the first organized segmentation: 28 of 32 alone,
+// 6 empty.)
 TEST(RealScans, MosdTabletopsObjectsAloneAndTableFound) {
   const auto dir = test::shared_scans_dir();
   if (!dir) GTEST_SKIP() << "../shared/data is absent";
-  std::size_t objects = 0, alone = 0, empty = 0, tables = 0, scans = 0;
-  for (const int k : {0, 5, 10, 17, 20, 25, 28, 33, 38, 42}) {
-    const auto file = *dir / "mosd_learn" / ("learn" + std::to_string(k) + ".pcd");
-    if (!std::filesystem::exists(file)) continue;
-    const TabletopScore s = score_tabletop(file);
-    std::cout << file.filename().string() << ": " << s.alone << " of " << s.objects
-              << " objects alone, " << s.occluders << " occluders, " << s.empty << " empty, table "
-              << (s.table ? "found" : "missed") << "\n";
-    objects += s.objects;
-    alone += s.alone;
-    empty += s.empty;
-    tables += s.table ? 1 : 0;
-    ++scans;
+  const TabletopTotals t = score_tabletops(*dir, true);
+  if (t.scans == 0) GTEST_SKIP() << "no mosd_learn scan";
+  EXPECT_GE(static_cast<double>(t.alone), 0.85 * static_cast<double>(t.objects))
+      << t.alone << " of " << t.objects;
+  EXPECT_LE(static_cast<double>(t.empty), 0.20 * static_cast<double>(t.objects)) << t.empty;
+  EXPECT_GE(static_cast<double>(t.tables), 0.90 * static_cast<double>(t.scans)) << t.tables;
+}
+
+// The files as they come (world = the camera's optical frame). Axis-aligned boxes tilted 45
+// degrees to the table hold their neighbours' centroids: the labels' own boxes leave only 25 of
+// the 32 objects alone (78%), so the 85% goal cannot be reached in this frame by any
+// segmentation; checked against that ceiling instead (within 2 objects), and the other goals as
+// above.
+TEST(RealScans, MosdTabletopsInTheCameraFrame) {
+  const auto dir = test::shared_scans_dir();
+  if (!dir) GTEST_SKIP() << "../shared/data is absent";
+  const TabletopTotals t = score_tabletops(*dir, false);
+  if (t.scans == 0) GTEST_SKIP() << "no mosd_learn scan";
+  EXPECT_GE(t.alone + 2, t.alone_by_labels) << t.alone << " of " << t.objects;
+  EXPECT_LE(static_cast<double>(t.empty), 0.20 * static_cast<double>(t.objects)) << t.empty;
+  EXPECT_GE(static_cast<double>(t.tables), 0.90 * static_cast<double>(t.scans)) << t.tables;
+}
+
+// office1.pcd, organized 640x480 (VIEWPOINT: 180 degrees about x, so world y is up and the
+// camera looks along -z): at most 30 occluders, none under 50 points, and the floor, the back wall
+// and the right wall as support planes. (At 8459fde: 256 occluders, 103 under 50 points; with the
+// first organized segmentation: 12 occluders, one of 33 points.) The left wall, a strip some 30
+// pixels wide at the image's left edge at 4.5 m, is not found yet and not asserted.
+TEST(RealScans, Office1RoomInFewOccludersWithItsWallsAndFloor) {
+  const auto dir = test::shared_scans_dir();
+  if (!dir || !std::filesystem::exists(*dir / "office1.pcd")) GTEST_SKIP() << "no office1.pcd";
+  const BuiltScene scene = build_scene({load_pcd(*dir / "office1.pcd")}, SceneBuildOptions{});
+  std::size_t occluders = 0, small = 0;
+  bool floor = false, back_wall = false, right_wall = false;
+  for (const auto& object : scene.objects) {
+    if (object.occludes) {
+      ++occluders;
+      small += object.points < 50 ? 1 : 0;
+    }
+    if (!object.plane_W) continue;
+    // Normals point to the camera (at the origin, looking along -z).
+    const Eigen::Vector3d n = object.plane_W->head<3>();
+    const double distance = std::abs(object.plane_W->w());
+    floor = floor || (n.y() > 0.9 && distance > 1.0);
+    back_wall = back_wall || (n.z() > 0.9 && distance > 4.0);
+    right_wall = right_wall || (n.x() < -0.9 && object.centroid_W.x() > 0.5);
   }
-  if (scans == 0) GTEST_SKIP() << "no mosd_learn scan";
-  // The goals: >= 85% alone, empty occluders <= 20% of the objects, table >= 90%. The
-  // first two are not met yet (24 of 32 alone, 6 to 8 empty -- the supervoxels' order differs
-  // between builds -- when this was written: stacked boxes whose faces continue each other,
-  // objects whose boxes overlap, a box's edge cut off as its own part); checked at the level
-  // reached, so that it cannot get worse unnoticed.
-  EXPECT_GE(static_cast<double>(alone), 0.70 * static_cast<double>(objects))
-      << alone << " of " << objects;
-  EXPECT_LE(static_cast<double>(empty), 0.30 * static_cast<double>(objects)) << empty;
-  EXPECT_GE(static_cast<double>(tables), 0.90 * static_cast<double>(scans)) << tables;
+  std::cout << "office1: " << occluders << " occluders, " << small << " under 50 points, "
+            << scene.report.planes << " support planes\n";
+  EXPECT_LE(occluders, 30u);
+  EXPECT_EQ(small, 0u);
+  EXPECT_TRUE(floor);
+  EXPECT_TRUE(back_wall);
+  EXPECT_TRUE(right_wall);
 }
 
 }  // namespace

@@ -346,5 +346,29 @@ TEST(Rescan, APoorAlignmentIsRefusedNotUsed) {
   }
 }
 
+// A voxel far too fine for the span (PCL's VoxelGrid would index 10^18 cells in 32 bits and
+// return its input unfiltered): the alignment's reference is coarsened, not refused and not left
+// at full size. Two 1 cm clusters of 1000 points, 173 m apart diagonally, at a 0.1 mm voxel: the
+// leaf grows to about 10 cm, each cluster one to eight cells.
+TEST(Rescan, AlignmentReferenceCoarsensAVoxelTooFineForTheSpan) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> u(0.0f, 0.01f);
+  const auto cluster = [&](Scan& scan, float at) {
+    for (int i = 0; i < 1000; ++i)
+      scan.points_W.emplace_back(at + u(random), at + u(random), at + u(random));
+    scan.width = scan.points_W.size();
+    scan.height = 1;
+  };
+  Scan two, one;
+  cluster(two, 0.0f);
+  cluster(two, 100.0f);
+  cluster(one, 0.0f);
+  const auto reference = alignment_reference({two}, 1e-4);
+  EXPECT_GE(reference.size(), 2u);
+  EXPECT_LE(reference.size(), 16u);
+  // A voxel the span allows is used as given: 1 mm cells in one 1 cm cluster keep hundreds.
+  EXPECT_GT(alignment_reference({one}, 1e-3).size(), 200u);
+}
+
 }  // namespace
 }  // namespace sightline::perception
