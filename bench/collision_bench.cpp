@@ -10,10 +10,18 @@
 // IRB 6600). Counters: states per motion, the fraction found in collision.
 //
 // BM_FieldBuild: building the checker (spheres and field) per scene, beside the FCL-only one.
-// BM_MissedCollisions (opt-in, SIGHTLINE_BENCH_ORACLE=1): 10,000 motions per scene checked by
-// the field checker and by dense exact sampling (every 1 cm of the worst-case point motion, each
-// state checked by FCL); counter `missed` = motions the oracle finds in collision that the field
-// checker passed (must be 0).
+// BM_MissedCollisions (opt-in, SIGHTLINE_BENCH_ORACLE=1, or =N for N motions): 10,000 motions per
+// scene checked by the field checker and by dense exact sampling (no point of any link moves more
+// than 1 cm between two states, each state checked by FCL); counter `missed` = motions the oracle
+// finds in collision that the field checker passed (must be 0). Half the motions are those of
+// BM_Motion, half graze a contact (test::grazing_motions; `grazing_hits` of them collide). `no_fcl`
+// = the fraction the field checker settled without any FCL call (`no_fcl_of_free`: of the motions
+// it found free; `no_fcl_env_only`: the same for a checker without self-collision pairs), and
+// `fcl_calls/motion` its FCL calls per motion.
+//
+// BM_SphereCache: checker construction with the spheres made or read from a cached file.
+// BM_FieldUpdate: the field after a scene change, rebuilt or updated locally
+// (DistanceField::updated).
 //
 // BM_RoadmapBuild (opt-in, SIGHTLINE_BENCH_ROADMAP=1; one build each, all cores): build_roadmap
 // end to end, FCL only beside field + spheres, for
@@ -35,6 +43,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "collision_scenes.hpp"
@@ -78,12 +87,13 @@ const char* kSceneNames[] = {"exp3_workcell", "exp3_octree", "exp1_car_body"};
 void BM_Motion(benchmark::State& state) {
   auto& f = fixture(static_cast<int>(state.range(0)));
   const auto& checker = state.range(1) == 0 ? *f.fcl : *f.field;
-  std::size_t i = 0, states = 0, hits = 0, motions = 0;
+  std::size_t i = 0, states = 0, hits = 0, motions = 0, fcl_calls = 0;
   for (auto _ : state) {
     const auto& [qa, qb] = f.motions[i++ % f.motions.size()];
     const auto r = checker.check_motion(qa, qb);
     benchmark::DoNotOptimize(r);
     states += r.states_checked;
+    fcl_calls += r.fcl_queries;
     hits += r.collision ? 1 : 0;
     ++motions;
   }
@@ -91,6 +101,8 @@ void BM_Motion(benchmark::State& state) {
                  (state.range(1) == 0 ? " fcl" : " field+spheres"));
   state.counters["states/motion"] = static_cast<double>(states) / static_cast<double>(motions);
   state.counters["in_collision"] = static_cast<double>(hits) / static_cast<double>(motions);
+  state.counters["fcl_calls/motion"] =
+      static_cast<double>(fcl_calls) / static_cast<double>(motions);
 }
 BENCHMARK(BM_Motion)
     ->ArgsProduct({{0, 1, 2}, {0, 1}})
@@ -115,34 +127,174 @@ BENCHMARK(BM_FieldBuild)
     ->Iterations(1);
 
 void BM_MissedCollisions(benchmark::State& state) {
-  if (std::getenv("SIGHTLINE_BENCH_ORACLE") == nullptr) {
-    state.SkipWithError("opt-in: set SIGHTLINE_BENCH_ORACLE=1");
+  const char* opt_in = std::getenv("SIGHTLINE_BENCH_ORACLE");
+  if (opt_in == nullptr) {
+    state.SkipWithError("opt-in: set SIGHTLINE_BENCH_ORACLE=1 (or =N for N motions per scene)");
     return;
   }
   auto& f = fixture(static_cast<int>(state.range(0)));
-  const std::size_t count = 10000;
-  std::size_t missed = 0, dense_hits = 0, field_hits = 0;
+  const auto asked = std::strtoul(opt_in, nullptr, 10);
+  const std::size_t count = asked > 1 ? asked : 10000;
+  const auto radii = test::link_radii(f.scene.robot);
+  // The same without self-collision pairs: how much of the FCL work is the environment's.
+  const CollisionChecker env_only(f.scene.robot, f.scene.env, {.self_collision = false});
+  std::size_t missed = 0, dense_hits = 0, field_hits = 0, no_fcl = 0, no_fcl_free = 0;
+  std::size_t fcl_queries = 0, env_no_fcl = 0;
+  double field_s = 0.0;
+  std::size_t grazing_hits = 0;
   for (auto _ : state) {
-    const auto motions = test::free_ended_motions(f.scene, *f.fcl, count, 7);
-    for (const auto& [qa, qb] : motions) {
-      const bool dense = test::dense_collides(*f.fcl, f.scene.robot, qa, qb, 0.01);
-      const bool field = f.field->check_motion(qa, qb).collision;
+    // Half random and through collisions, half grazing a contact (collision_scenes.hpp).
+    auto motions = test::free_ended_motions(f.scene, *f.fcl, count - count / 2, 7);
+    const auto grazing = test::grazing_motions(f.scene, *f.fcl, count / 2, 8);
+    motions.insert(motions.end(), grazing.begin(), grazing.end());
+    for (std::size_t m = 0; m < motions.size(); ++m) {
+      const auto& [qa, qb] = motions[m];
+      const bool dense = test::dense_collides(*f.fcl, f.scene.robot, radii, qa, qb, 0.01);
+      const auto begin = std::chrono::steady_clock::now();
+      const auto r = f.field->check_motion(qa, qb);
+      field_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
       dense_hits += dense ? 1 : 0;
-      field_hits += field ? 1 : 0;
-      missed += dense && !field ? 1 : 0;
+      grazing_hits += dense && m >= count - count / 2 ? 1 : 0;
+      field_hits += r.collision ? 1 : 0;
+      missed += dense && !r.collision ? 1 : 0;
+      no_fcl += r.fcl_queries == 0 ? 1 : 0;
+      no_fcl_free += r.fcl_queries == 0 && !r.collision ? 1 : 0;
+      fcl_queries += r.fcl_queries;
+      env_no_fcl += env_only.check_motion(qa, qb).fcl_queries == 0 ? 1 : 0;
     }
   }
   state.SetLabel(kSceneNames[state.range(0)]);
-  state.counters["motions"] = static_cast<double>(count);
+  const auto n = static_cast<double>(count);
+  state.counters["motions"] = n;
   state.counters["dense_hits"] = static_cast<double>(dense_hits);
+  state.counters["grazing_hits"] = static_cast<double>(grazing_hits);
   state.counters["field_hits"] = static_cast<double>(field_hits);
   state.counters["missed"] = static_cast<double>(missed);
+  // Motions the field checker settled without one FCL call, of all and of the free ones.
+  state.counters["no_fcl"] = static_cast<double>(no_fcl) / n;
+  state.counters["no_fcl_of_free"] =
+      static_cast<double>(no_fcl_free) / static_cast<double>(count - field_hits);
+  state.counters["field_us/motion"] = 1e6 * field_s / n;
+  state.counters["fcl_calls/motion"] = static_cast<double>(fcl_queries) / n;
+  state.counters["no_fcl_env_only"] = static_cast<double>(env_no_fcl) / n;
 }
 BENCHMARK(BM_MissedCollisions)
     ->DenseRange(0, 2)
     ->ArgName("scene")
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
+
+// Checker construction with the spheres made (arg 0) or read from a cached sphere model (arg 1:
+// the fingerprint from the meshes, the file parsed and checked, as apps::read_sphere_cache
+// does), the field given in both (as from the scene folder's cache), so that the difference is
+// the spheres'.
+void BM_SphereCache(benchmark::State& state) {
+  namespace planning = sightline::planning;
+  auto scene = make_scene(static_cast<int>(state.range(0)));
+  const CollisionChecker first(scene.robot, scene.env, {});
+  scene.env.field = first.field();
+  std::ostringstream file;
+  planning::write_sphere_model(file, *first.sphere_model());
+  const std::string bytes = file.str();
+  for (auto _ : state) {
+    CollisionChecker::Options options;
+    if (state.range(1) == 1) {
+      std::istringstream in(bytes);
+      const auto expected = planning::sphere_model_fingerprint(scene.robot, options.spheres);
+      options.sphere_model = std::make_shared<const planning::SphereModel>(
+          planning::read_sphere_model(in, "cache", expected));
+    }
+    CollisionChecker checker(scene.robot, scene.env, options);
+    if (state.range(1) == 1 && !checker.sphere_model_reused()) state.SkipWithError("not reused");
+    benchmark::DoNotOptimize(checker);
+  }
+  state.SetLabel(std::string(kSceneNames[state.range(0)]) +
+                 (state.range(1) == 0 ? " spheres made" : " spheres cached"));
+}
+BENCHMARK(BM_SphereCache)
+    ->ArgsProduct({{0, 2}, {0, 1}})
+    ->ArgNames({"scene", "cached"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The field after a scene change, rebuilt (arg 0) or updated locally (arg 1,
+// DistanceField::updated), with distances clamped at 0.3 m in both: the octree scene's occupied
+// leaves within a 20 cm cube around the pillar's top are moved by 10 cm along x (leaves
+// removed and added, as a re-scan of a moved object would give).
+void BM_FieldUpdate(benchmark::State& state) {
+  namespace planning = sightline::planning;
+  const auto scene = test::exp3_octree();
+  planning::FieldObstacles before;
+  for (const auto& m : scene.env.meshes) before.meshes.push_back(&m.mesh);
+  for (auto it = scene.env.octree->begin_leafs(), end = scene.env.octree->end_leafs(); it != end;
+       ++it) {
+    if (!scene.env.octree->isNodeOccupied(*it)) continue;
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+    const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * it.getSize());
+    before.boxes.emplace_back(c - half, c + half);
+  }
+  // The cube: around the occupied leaf nearest the middle of the obstacles' box's top half.
+  Eigen::AlignedBox3d all;
+  for (const auto& b : before.boxes) all.extend(b);
+  const Eigen::Vector3d aim = all.center() + Eigen::Vector3d(0, 0, 0.25 * all.sizes().z());
+  Eigen::Vector3d centre = before.boxes[0].center();
+  for (const auto& b : before.boxes) {
+    if ((b.center() - aim).norm() < (centre - aim).norm()) centre = b.center();
+  }
+  const Eigen::AlignedBox3d cube(centre - Eigen::Vector3d::Constant(0.1),
+                                 centre + Eigen::Vector3d::Constant(0.1));
+  const Eigen::Vector3d shift(0.1, 0, 0);
+  planning::FieldObstacles after = before;
+  after.boxes.clear();
+  std::vector<Eigen::AlignedBox3d> changed;
+  std::size_t moved = 0;
+  for (const auto& b : before.boxes) {
+    if (cube.contains(b.center())) {
+      changed.push_back(b);
+      changed.push_back(b.translated(shift));
+      after.boxes.push_back(b.translated(shift));
+      ++moved;
+    } else {
+      after.boxes.push_back(b);
+    }
+  }
+  // One box around each side of the change suffices (they hold every moved leaf).
+  Eigen::AlignedBox3d removed, added;
+  for (std::size_t i = 0; i < changed.size(); i += 2) {
+    removed.extend(changed[i]);
+    added.extend(changed[i + 1]);
+  }
+  const planning::DistanceField::Options options{.max_distance = 0.3};
+  const planning::DistanceField old_field(before, options);
+  planning::DistanceField::UpdateStats stats;
+  bool equal = true;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      planning::DistanceField field(after, options);
+      benchmark::DoNotOptimize(field);
+    } else {
+      const auto field = old_field.updated(after, {removed, added}, options, &stats);
+      state.PauseTiming();
+      std::ostringstream a, b;
+      field.write(a);
+      planning::DistanceField(after, options).write(b);
+      equal = equal && a.str() == b.str();
+      state.ResumeTiming();
+    }
+  }
+  if (!equal) state.SkipWithError("the updated field differs from the rebuilt one");
+  state.SetLabel(state.range(0) == 0 ? "rebuilt" : "updated locally");
+  const auto& size = old_field.size();
+  state.counters["grid_cells"] = static_cast<double>(size[0] * size[1] * size[2]);
+  state.counters["leaves_moved"] = static_cast<double>(moved);
+  state.counters["cells_computed"] = static_cast<double>(stats.cells_computed);
+  state.counters["local"] = stats.local ? 1 : 0;
+}
+BENCHMARK(BM_FieldUpdate)
+    ->DenseRange(0, 1)
+    ->ArgName("local")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();  // the transforms run on all cores
 
 // A scene folder as `sightline scene build` writes it: every meshes/*.ply and octree.bt.
 bool read_scene_folder(const std::filesystem::path& dir, sightline::planning::Environment& env) {

@@ -10,6 +10,7 @@ find_package(tinyxml2 REQUIRED)
 sightline_add_library(planning
   src/binary_io.cpp
   src/collision.cpp
+  src/constrained.cpp
   src/distance_field.cpp
   src/edge_weights.cpp
   src/motion_visibility.cpp

@@ -63,6 +63,7 @@ set_tests_properties(cmake_export PROPERTIES TIMEOUT 600)
 
 sightline_add_library_tests(planning_tests sightline::planning
   planning/collision_test.cpp
+  planning/constrained_test.cpp
   planning/distance_field_test.cpp
   planning/motion_visibility_test.cpp
   planning/planners_test.cpp
@@ -96,5 +97,5 @@ target_link_libraries(perception_tests PRIVATE pcl_common pcl_io)
 # The file formats of sightline::files: read and write, every field.
 sightline_add_library_tests(files_tests sightline::files files/build_options_test.cpp
   files/experiment_test.cpp files/mount_file_test.cpp files/points_csv_test.cpp
-  files/scene_folder_test.cpp)
+  files/scene_folder_test.cpp files/sphere_cache_test.cpp)
 target_link_libraries(files_tests PRIVATE yaml-cpp)

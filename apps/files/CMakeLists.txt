@@ -8,6 +8,7 @@ sightline_add_library(files
   src/scene_build_config.cpp
   src/scene_folder.cpp
   src/scene_inputs.cpp
+  src/sphere_cache.cpp
   src/text_input.cpp
   src/yaml_reader.cpp
 )

@@ -16,7 +16,7 @@ obstacles:                    # collision only
 roadmap:
   nodes: 5000
   k: 20
-  neighbours: task            # task-space sensor-position neighbours (thesis 6.3.3)
+  neighbours: task            # sensor-position neighbours (thesis 6.3.3); eval runs local unless --thesis
   screen: fov                 # every node has the target in its field of view
   seed: 1
 visibility:

@@ -1,10 +1,13 @@
 #pragma once
-// Internal: the binary helpers of planning's file formats (roadmaps, edge weights).
+// Internal: the binary helpers of planning's file formats (roadmaps, edge weights, distance
+// fields, sphere models).
 
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <iosfwd>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -82,6 +85,61 @@ class Reader {
   std::size_t offset_ = 0;
   std::string source_;
   std::string what_;
+};
+
+// The checked stream format of the distance field and the sphere model:
+//   magic (8 bytes), format version (u32), fingerprint (u64), body, checksum (u64: FNV-1a of
+//   every byte before it).
+// The fingerprint is a digest of what the content was made from; a reader given the expected
+// one refuses a stale file from its header, before the body is read.
+class CheckedWriter {
+ public:
+  CheckedWriter(std::ostream& out, const char (&magic)[8], std::uint32_t version,
+                std::uint64_t fingerprint);
+  template <typename T>
+  void pod(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  void bytes(const void* data, std::size_t n);
+  // Writes the checksum. Throws FileError when the stream failed.
+  void finish();
+
+ private:
+  std::ostream& out_;
+  Hasher hash_;
+};
+
+class CheckedReader {
+ public:
+  // Reads and judges the header. Throws InputError "SOURCE: WHAT ..." when the magic or the
+  // version is wrong or the file is truncated, and when `expected` is given and the file's
+  // fingerprint is another ("is stale").
+  CheckedReader(std::istream& in, std::string source, std::string what, const char (&magic)[8],
+                std::uint32_t version, std::optional<std::uint64_t> expected);
+  template <typename T>
+  T pod() {
+    T v;
+    bytes(&v, sizeof v);
+    return v;
+  }
+  template <typename T>
+  void get(T& v) {
+    v = pod<T>();
+  }
+  void bytes(void* data, std::size_t n);
+  // Bytes left in the stream before the checksum (so that a size is checked against the file
+  // before anything is allocated for it).
+  [[nodiscard]] std::uint64_t body_left();
+  // Reads the checksum and compares it; throws when it does not match or bytes are left over.
+  void finish();
+  [[nodiscard]] InputError fail(const std::string& why) const;
+  [[nodiscard]] std::uint64_t fingerprint() const { return fingerprint_; }
+
+ private:
+  std::istream& in_;
+  std::string source_, what_;
+  Hasher hash_;
+  std::uint64_t fingerprint_ = 0;
 };
 
 /// Writes `body` followed by its FNV-1a checksum, atomically.

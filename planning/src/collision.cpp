@@ -44,6 +44,9 @@ struct LinkGeometry {
   double max_reach = 0.0;
   double sphere_reach = 0.0;  // every sphere lies within this distance of the link origin
   std::size_t first_sphere = 0;
+  // Rigidly attached to the base (no joint moves it), CollisionMethod::field: its contact with
+  // the environment is the same in every state, found once by the constructor.
+  bool still = false;
 };
 
 struct EnvObject {
@@ -63,8 +66,10 @@ Geometry bvh_of(const geometry::TriangleMesh& mesh, const Eigen::Vector3d& scale
   return model;
 }
 
-// The shape as FCL geometry and its bounding radius about the shape's own origin.
-std::pair<Geometry, double> make_shape(const CollisionShape& shape, const std::string& link) {
+// The shape as FCL geometry and its bounding radius about the shape's own origin; a mesh shape's
+// mesh as read goes to `mesh` (for the spheres).
+std::pair<Geometry, double> make_shape(const CollisionShape& shape, const std::string& link,
+                                       geometry::TriangleMesh& mesh) {
   switch (shape.kind) {
     case CollisionShape::Kind::box:
       return {std::make_shared<fcl::Boxd>(shape.size), 0.5 * shape.size.norm()};
@@ -79,7 +84,7 @@ std::pair<Geometry, double> make_shape(const CollisionShape& shape, const std::s
         throw InputError("link '" + link + "': collision mesh " + shape.mesh_file.string() +
                          ": COLLADA (.dae) meshes are not supported; convert it to STL or OBJ");
       }
-      const auto mesh = geometry::read_mesh(shape.mesh_file).mesh;
+      mesh = geometry::read_mesh(shape.mesh_file).mesh;
       double radius = 0.0;
       for (const auto& v : mesh.vertices)
         radius = std::max(radius, shape.mesh_scale.cwiseProduct(v).norm());
@@ -120,6 +125,8 @@ struct CollisionChecker::Impl {
   bool field_reused = false;
   std::shared_ptr<const SphereModel> spheres;
   std::size_t sphere_count = 0;
+  Contact still_contact;  // the first contact of a still link with the environment, if any
+  bool spheres_reused = false;
   [[nodiscard]] bool use_field() const { return field != nullptr; }
 
   // fcl::collide has no bounding-box test of its own between two objects (only its broad-phase
@@ -143,7 +150,8 @@ struct CollisionChecker::Impl {
   // lower bounds first, the exact FCL distance only when the bounds do not suffice.
   struct State {
     Contact contact;
-    std::vector<Eigen::Isometry3d> X_WL;                          // per entry of links
+    std::size_t fcl_queries = 0;          // FCL collide and distance calls made for this state
+    std::vector<Eigen::Isometry3d> X_WL;  // per entry of links
     std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;  // null until made
     std::vector<std::size_t> first;       // objects of links[l]: [first[l], first[l + 1])
     std::vector<Eigen::Vector3d> origin;  // per entry of links: the link frame's origin
@@ -197,6 +205,7 @@ struct CollisionChecker::Impl {
     if (use_field() && (pair_lower_bound(s, p) > 0 || cached_pair_gap(s, p) > 0)) return false;
     for (std::size_t i = s.first[a]; i < s.first[a + 1]; ++i) {
       for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j) {
+        ++s.fcl_queries;
         if (collide(object(s, a, i), object(s, b, j))) return true;
       }
     }
@@ -246,9 +255,15 @@ struct CollisionChecker::Impl {
     }
     if (env.empty()) return s;
     for (std::size_t l = 0; l < links.size(); ++l) {
+      if (use_field() && links[l].still) {
+        if (!still_contact.collision) continue;
+        s.contact = still_contact;
+        return s;
+      }
       if (use_field() && link_sphere_gap(s, l) > 0) continue;
       for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) {
         for (const auto& e : env) {
+          ++s.fcl_queries;
           if (collide(object(s, l, i), *e.object)) {
             s.contact = {true, robot.links()[links[l].link].name, e.name};
             return s;
@@ -324,8 +339,10 @@ struct CollisionChecker::Impl {
     double& d = s.env_exact[l * env.size() + e];
     if (std::isnan(d)) {
       d = std::numeric_limits<double>::infinity();
-      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i)
+      for (std::size_t i = s.first[l]; i < s.first[l + 1]; ++i) {
+        ++s.fcl_queries;
         d = std::min(d, distance(object(s, l, i), *env[e].object));
+      }
     }
     return d;
   }
@@ -355,8 +372,10 @@ struct CollisionChecker::Impl {
       const auto [a, b] = self_pairs[p];
       double d = std::numeric_limits<double>::infinity();
       for (std::size_t i = s.first[a]; i < s.first[a + 1]; ++i) {
-        for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j)
+        for (std::size_t j = s.first[b]; j < s.first[b + 1]; ++j) {
+          ++s.fcl_queries;
           d = std::min(d, distance(object(s, a, i), object(s, b, j)));
+        }
       }
       s.pair_exact[p] = d;
     }
@@ -366,14 +385,18 @@ struct CollisionChecker::Impl {
 
 CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environment,
                                    const Options& options)
-    : impl_(std::make_unique<Impl>(Impl{robot, options, {}, {}, {}, {}, false, {}, 0})) {
+    : impl_(std::make_unique<Impl>(Impl{robot, options, {}, {}, {}, {}, false, {}, 0, {}, false})) {
   const auto& all = robot.links();
+  // Every mesh is read once, for FCL and for the spheres (placed in the link frame below).
+  LinkMeshes meshes_L(all.size());
   for (std::size_t k = 0; k < all.size(); ++k) {
+    meshes_L[k].resize(all[k].collision.size());
     if (all[k].collision.empty()) continue;
     LinkGeometry g;
     g.link = k;
-    for (const auto& shape : all[k].collision) {
-      auto [geometry, radius] = make_shape(shape, all[k].name);
+    for (std::size_t i = 0; i < all[k].collision.size(); ++i) {
+      const auto& shape = all[k].collision[i];
+      auto [geometry, radius] = make_shape(shape, all[k].name, meshes_L[k][i]);
       g.radius = std::max(g.radius, shape.X_LG.translation().norm() + radius);
       g.parts.push_back({std::move(geometry), shape.X_LG});
     }
@@ -445,12 +468,21 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
   if (options.method == CollisionMethod::fcl) return;
 
   // The spheres: the given model when it is this robot's, else made now.
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    for (std::size_t i = 0; i < all[k].collision.size(); ++i) {
+      const auto& shape = all[k].collision[i];
+      for (auto& v : meshes_L[k][i].vertices) v = shape.X_LG * shape.mesh_scale.cwiseProduct(v);
+    }
+  }
   if (options.sphere_model &&
-      options.sphere_model->fingerprint == sphere_model_fingerprint(robot, options.spheres) &&
+      options.sphere_model->fingerprint ==
+          sphere_model_fingerprint(robot, meshes_L, options.spheres) &&
       options.sphere_model->links.size() == all.size()) {
     impl_->spheres = options.sphere_model;
+    impl_->spheres_reused = true;
   } else {
-    impl_->spheres = std::make_shared<const SphereModel>(make_sphere_model(robot, options.spheres));
+    impl_->spheres =
+        std::make_shared<const SphereModel>(make_sphere_model(robot, meshes_L, options.spheres));
   }
   for (auto& g : impl_->links) {
     g.spheres = impl_->spheres->links[g.link].spheres;
@@ -481,11 +513,35 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
   } else {
     impl_->field = std::make_shared<const DistanceField>(obstacles, options.field);
   }
+
+  // Links no joint moves (the base and what is fixed to it, such as a pedestal standing on the
+  // floor, whose spheres would send every state to FCL): their contact with the environment
+  // is found here once, at any configuration.
+  Eigen::VectorXd q0(static_cast<Eigen::Index>(robot.dof()));
+  for (std::size_t j = 0; j < robot.dof(); ++j)
+    q0[static_cast<Eigen::Index>(j)] = 0.5 * (robot.joints()[j].lower + robot.joints()[j].upper);
+  std::vector<Eigen::Isometry3d> X_WL(all.size());
+  robot.link_poses(q0, X_WL);
+  for (auto& g : impl_->links) {
+    g.still = body(static_cast<int>(g.link)) == 0;
+    if (!g.still || impl_->still_contact.collision) continue;
+    for (const auto& part : g.parts) {
+      const fcl::CollisionObjectd placed(part.geometry, X_WL[g.link] * part.X_LG);
+      for (const auto& e : impl_->env) {
+        if (Impl::collide(placed, *e.object)) {
+          impl_->still_contact = {true, all[g.link].name, e.name};
+          break;
+        }
+      }
+      if (impl_->still_contact.collision) break;
+    }
+  }
 }
 
 std::shared_ptr<const DistanceField> CollisionChecker::field() const { return impl_->field; }
 bool CollisionChecker::field_reused() const { return impl_->field_reused; }
 std::shared_ptr<const SphereModel> CollisionChecker::sphere_model() const { return impl_->spheres; }
+bool CollisionChecker::sphere_model_reused() const { return impl_->spheres_reused; }
 
 CollisionChecker::~CollisionChecker() = default;
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
@@ -520,6 +576,10 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(
     Impl::State state;
   };
   std::vector<Sample> samples;
+  auto finish = [&] {
+    for (const auto& s : samples) result.fcl_queries += s.state.fcl_queries;
+    return result;
+  };
   auto sample = [&](double tau) -> bool {
     samples.push_back({tau, m.evaluate(at(tau))});
     ++result.states_checked;
@@ -531,7 +591,7 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(
     }
     return true;
   };
-  if (!sample(0.0) || !sample(1.0)) return result;
+  if (!sample(0.0) || !sample(1.0)) return finish();
 
   struct Interval {
     std::size_t a, b;
@@ -548,6 +608,8 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(
     double largest = 0.0;
     if (!m.env.empty()) {
       for (std::size_t l = 0; l < m.links.size(); ++l) {
+        // A still link is where it was at the two free ends.
+        if (m.use_field() && m.links[l].still) continue;
         const auto verdict =
             m.use_field() ? m.spheres_clear(s1, s2, l, q1, q2) : Impl::SphereVerdict::exact;
         if (verdict == Impl::SphereVerdict::clear) continue;
@@ -576,12 +638,12 @@ CollisionChecker::MotionResult CollisionChecker::check_motion(
     }
     if (free || largest < m.options.motion_tolerance || iv.depth >= m.options.max_depth) continue;
     const double mid = 0.5 * (samples[iv.a].tau + samples[iv.b].tau);
-    if (!sample(mid)) return result;
+    if (!sample(mid)) return finish();
     const std::size_t c = samples.size() - 1;
     stack.push_back({c, iv.b, iv.depth + 1});
     stack.push_back({iv.a, c, iv.depth + 1});
   }
-  return result;
+  return finish();
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionChecker::self_collision_pairs() const {

@@ -17,7 +17,7 @@ namespace sightline::planning {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'L', 'D', 'F', 'I', 'E', 'L', 'D'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;     // 2: padding and max_distance recorded
 constexpr double kRoundingMargin = 1e-6;  // [m] covers sqrt and product rounding
 constexpr double kFar = 1e30;             // "no marked cell" in the transform's arithmetic
 
@@ -81,6 +81,12 @@ void check_options(const DistanceField::Options& o) {
   if (!std::isfinite(o.padding) || o.padding < 0) {
     std::ostringstream m;
     m << "distance field padding " << o.padding << " m: must be finite and not negative";
+    throw InputError(m.str());
+  }
+  if (std::isnan(o.max_distance) || o.max_distance < o.resolution) {
+    std::ostringstream m;
+    m << "distance field max_distance " << o.max_distance << " m: must be at least the resolution ("
+      << o.resolution << " m), or infinite";
     throw InputError(m.str());
   }
 }
@@ -190,6 +196,7 @@ void hash_obstacles(detail::Hasher& h, const FieldObstacles& obstacles,
   h.pod(kVersion);
   h.pod(o.resolution);
   h.pod(o.padding);
+  h.pod(o.max_distance);
   h.pod(obstacles.meshes.size());
   for (const auto* mesh : obstacles.meshes) {
     h.pod(mesh->triangles.size());
@@ -223,47 +230,82 @@ Eigen::AlignedBox3d DistanceField::grid_box() const {
   return {origin_, origin_ + resolution_ * extent};
 }
 
-DistanceField::DistanceField(const FieldObstacles& obstacles, const Options& options) {
-  const Layout l = layout_of(obstacles, options);
-  fingerprint_ = fingerprint(obstacles, options);
-  resolution_ = options.resolution;
-  obstacles_box_ = l.obstacles;
-  if (l.obstacles.isEmpty()) return;
-  origin_ = l.origin;
-  size_ = l.size;
-  const std::int64_t nx = size_[0], ny = size_[1], nz = size_[2];
-  cells_.assign(static_cast<std::size_t>(nx * ny * nz), 1e30f);
+namespace {
 
-  const double s = resolution_;
-  const double h = 0.5 * std::sqrt(3.0) * s;
-  // Marks the cells whose centres lie within h of the primitive with bounding box `box`
-  // (`within(c)` tells whether centre c is within h).
-  auto mark = [&](const Eigen::AlignedBox3d& box, const auto& within) {
-    std::array<std::int64_t, 3> lo{}, hi{};
+// Cells lo .. lo + n - 1 of the grid along each axis.
+struct Window {
+  std::array<std::int64_t, 3> lo{0, 0, 0}, n{0, 0, 0};
+  [[nodiscard]] std::int64_t count() const { return n[0] * n[1] * n[2]; }
+  [[nodiscard]] bool empty() const { return n[0] <= 0 || n[1] <= 0 || n[2] <= 0; }
+};
+
+Window intersect(const Window& a, const Window& b) {
+  Window w;
+  for (std::size_t k = 0; k < 3; ++k) {
+    w.lo[k] = std::max(a.lo[k], b.lo[k]);
+    w.n[k] = std::min(a.lo[k] + a.n[k], b.lo[k] + b.n[k]) - w.lo[k];
+  }
+  return w;
+}
+
+Window grown(const Window& a, std::int64_t by) {
+  Window w = a;
+  for (std::size_t k = 0; k < 3; ++k) {
+    w.lo[k] -= by;
+    w.n[k] += 2 * by;
+  }
+  return w;
+}
+
+// The grid geometry the build steps share.
+struct Grid {
+  Eigen::Vector3d origin;
+  std::array<std::int64_t, 3> size;
+  double s;  // cell edge
+  double h;  // half the cell diagonal
+  [[nodiscard]] Window all() const { return {{0, 0, 0}, size}; }
+  [[nodiscard]] Eigen::Vector3d centre(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return origin + s * Eigen::Vector3d(static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5,
+                                        static_cast<double>(k) + 0.5);
+  }
+  // The cells whose centres c satisfy box.min - h <= c <= box.max + h, clamped to the grid
+  // (conservative: a cell within h of the box is always in it).
+  [[nodiscard]] Window near(const Eigen::AlignedBox3d& box) const {
+    Window w;
     for (int a = 0; a < 3; ++a) {
-      const auto n = size_[static_cast<std::size_t>(a)];
-      // Centres c = origin + (i + 0.5) s with box.min - h <= c <= box.max + h.
-      lo[static_cast<std::size_t>(a)] = std::clamp<std::int64_t>(
-          static_cast<std::int64_t>(std::floor((box.min()[a] - h - origin_[a]) / s - 0.5)), 0,
-          n - 1);
-      hi[static_cast<std::size_t>(a)] = std::clamp<std::int64_t>(
-          static_cast<std::int64_t>(std::ceil((box.max()[a] + h - origin_[a]) / s - 0.5)), 0,
-          n - 1);
+      const auto k = static_cast<std::size_t>(a);
+      const auto lo = std::clamp<std::int64_t>(
+          static_cast<std::int64_t>(std::floor((box.min()[a] - h - origin[a]) / s - 0.5)), 0,
+          size[k] - 1);
+      const auto hi = std::clamp<std::int64_t>(
+          static_cast<std::int64_t>(std::ceil((box.max()[a] + h - origin[a]) / s - 0.5)), 0,
+          size[k] - 1);
+      w.lo[k] = lo;
+      w.n[k] = hi - lo + 1;
     }
-    for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
-      for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
-        for (std::int64_t i = lo[0]; i <= hi[0]; ++i) {
-          float& cell = cells_[static_cast<std::size_t>((k * ny + j) * nx + i)];
+    return w;
+  }
+};
+
+// Marks (sets to 0) the cells of `clip` whose centres lie within h of an obstacle; `g` holds the
+// cells of `win` (x fastest), clip inside win.
+void mark(std::vector<float>& g, const Window& win, const Window& clip, const Grid& grid,
+          const FieldObstacles& obstacles) {
+  const double h2 = grid.h * grid.h;
+  auto visit = [&](const Eigen::AlignedBox3d& box, const auto& within) {
+    const Window w = intersect(grid.near(box), clip);
+    if (w.empty()) return;
+    for (std::int64_t k = w.lo[2]; k < w.lo[2] + w.n[2]; ++k) {
+      for (std::int64_t j = w.lo[1]; j < w.lo[1] + w.n[1]; ++j) {
+        for (std::int64_t i = w.lo[0]; i < w.lo[0] + w.n[0]; ++i) {
+          float& cell = g[static_cast<std::size_t>(
+              ((k - win.lo[2]) * win.n[1] + (j - win.lo[1])) * win.n[0] + (i - win.lo[0]))];
           if (cell == 0.0f) continue;
-          const Eigen::Vector3d c = origin_ + s * Eigen::Vector3d(static_cast<double>(i) + 0.5,
-                                                                  static_cast<double>(j) + 0.5,
-                                                                  static_cast<double>(k) + 0.5);
-          if (within(c)) cell = 0.0f;
+          if (within(grid.centre(i, j, k))) cell = 0.0f;
         }
       }
     }
   };
-  const double h2 = h * h;
   for (const auto* mesh : obstacles.meshes) {
     for (std::size_t f = 0; f < mesh->triangles.size(); ++f) {
       const Eigen::Vector3d &a = mesh->corner(f, 0), &b = mesh->corner(f, 1),
@@ -271,33 +313,114 @@ DistanceField::DistanceField(const FieldObstacles& obstacles, const Options& opt
       Eigen::AlignedBox3d box(a);
       box.extend(b);
       box.extend(c);
-      mark(box, [&](const Eigen::Vector3d& p) {
+      visit(box, [&](const Eigen::Vector3d& p) {
         return squared_distance_to_triangle(p, a, b, c) <= h2;
       });
     }
   }
   for (const auto& box : obstacles.boxes) {
-    mark(box, [&](const Eigen::Vector3d& p) {
+    visit(box, [&](const Eigen::Vector3d& p) {
       return (box.min() - p).cwiseMax(p - box.max()).cwiseMax(0.0).squaredNorm() <= h2;
     });
   }
+}
 
+// The stored value of a cell from its squared transform distance in cell units: the same
+// expression for a full build and a local update, so that both give the same bits.
+float stored_value(float squared, const Grid& grid, double max_distance) {
+  const double d = std::min(grid.s * std::sqrt(static_cast<double>(squared)), max_distance);
+  return round_down(d - grid.h - kRoundingMargin);
+}
+
+}  // namespace
+
+DistanceField::DistanceField(const FieldObstacles& obstacles, const Options& options) {
+  const Layout l = layout_of(obstacles, options);
+  fingerprint_ = fingerprint(obstacles, options);
+  resolution_ = options.resolution;
+  padding_ = options.padding;
+  max_distance_ = options.max_distance;
+  obstacles_box_ = l.obstacles;
+  if (l.obstacles.isEmpty()) return;
+  origin_ = l.origin;
+  size_ = l.size;
+  const Grid grid{origin_, size_, resolution_, 0.5 * std::sqrt(3.0) * resolution_};
+  cells_.assign(static_cast<std::size_t>(grid.all().count()), 1e30f);
+  mark(cells_, grid.all(), grid.all(), grid, obstacles);
   for (int axis = 0; axis < 3; ++axis) transform_axis(cells_, size_, axis);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells_.size(), 1 << 16),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-                      for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                        const double d = s * std::sqrt(static_cast<double>(cells_[i]));
-                        cells_[i] = round_down(d - h - kRoundingMargin);
-                      }
+                      for (std::size_t i = range.begin(); i != range.end(); ++i)
+                        cells_[i] = stored_value(cells_[i], grid, max_distance_);
                     });
 }
 
+DistanceField DistanceField::updated(const FieldObstacles& now,
+                                     const std::vector<Eigen::AlignedBox3d>& changed,
+                                     const Options& options, UpdateStats* stats) const {
+  const Layout l = layout_of(now, options);
+  const Grid grid{origin_, size_, resolution_, 0.5 * std::sqrt(3.0) * resolution_};
+  // Marks are read back from the stored values: unmarked cells must store a positive value.
+  const bool local =
+      !cells_.empty() && std::isfinite(options.max_distance) && options.resolution == resolution_ &&
+      options.padding == padding_ && options.max_distance == max_distance_ &&
+      grid.s - grid.h - kRoundingMargin > 0 && !l.obstacles.isEmpty() && l.origin == origin_ &&
+      l.size == size_ && l.obstacles.min() == obstacles_box_.min() &&
+      l.obstacles.max() == obstacles_box_.max();
+  if (stats) *stats = {};
+  if (!local) {
+    DistanceField fresh(now, options);
+    if (stats) stats->cells_computed = stats->cells_written = fresh.cells_.size();
+    return fresh;
+  }
+  DistanceField out = *this;
+  out.fingerprint_ = fingerprint(now, options);
+  if (stats) stats->local = true;
+  const auto m = static_cast<std::int64_t>(std::ceil(max_distance_ / grid.s));
+  std::vector<float> g;
+  for (const auto& box : changed) {
+    if (box.isEmpty()) continue;
+    const Window r = grid.near(box);  // cells whose mark may have changed
+    const Window written = intersect(grown(r, m), grid.all());
+    const Window win = intersect(grown(r, 2 * m), grid.all());
+    g.assign(static_cast<std::size_t>(win.count()), 1e30f);
+    for (std::int64_t k = 0; k < win.n[2]; ++k) {
+      for (std::int64_t j = 0; j < win.n[1]; ++j) {
+        for (std::int64_t i = 0; i < win.n[0]; ++i) {
+          const std::int64_t gi = i + win.lo[0], gj = j + win.lo[1], gk = k + win.lo[2];
+          const bool in_r = gi >= r.lo[0] && gi < r.lo[0] + r.n[0] && gj >= r.lo[1] &&
+                            gj < r.lo[1] + r.n[1] && gk >= r.lo[2] && gk < r.lo[2] + r.n[2];
+          if (in_r) continue;  // marked anew below
+          if (out.cells_[static_cast<std::size_t>((gk * size_[1] + gj) * size_[0] + gi)] < 0)
+            g[static_cast<std::size_t>((k * win.n[1] + j) * win.n[0] + i)] = 0.0f;
+        }
+      }
+    }
+    mark(g, win, r, grid, now);
+    for (int axis = 0; axis < 3; ++axis) transform_axis(g, win.n, axis);
+    for (std::int64_t k = written.lo[2]; k < written.lo[2] + written.n[2]; ++k) {
+      for (std::int64_t j = written.lo[1]; j < written.lo[1] + written.n[1]; ++j) {
+        for (std::int64_t i = written.lo[0]; i < written.lo[0] + written.n[0]; ++i) {
+          const float squared = g[static_cast<std::size_t>(
+              ((k - win.lo[2]) * win.n[1] + (j - win.lo[1])) * win.n[0] + (i - win.lo[0]))];
+          out.cells_[static_cast<std::size_t>((k * size_[1] + j) * size_[0] + i)] =
+              stored_value(squared, grid, max_distance_);
+        }
+      }
+    }
+    if (stats) {
+      stats->cells_computed += static_cast<std::uint64_t>(win.count());
+      stats->cells_written += static_cast<std::uint64_t>(written.count());
+    }
+  }
+  return out;
+}
+
 void DistanceField::write(std::ostream& out) const {
-  detail::Writer w;
-  for (const char c : kMagic) w.pod(c);
-  w.pod(kVersion);
-  w.pod(fingerprint_);
+  detail::CheckedWriter w(out, kMagic, kVersion, fingerprint_);
   w.pod(resolution_);
+  w.pod(padding_);
+  w.pod(max_distance_);
   for (int a = 0; a < 3; ++a) w.pod(origin_[a]);
   for (const auto n : size_) w.pod(n);
   const bool empty_box = obstacles_box_.isEmpty();
@@ -305,75 +428,47 @@ void DistanceField::write(std::ostream& out) const {
   for (int a = 0; a < 3; ++a) w.pod(empty_box ? 0.0 : obstacles_box_.min()[a]);
   for (int a = 0; a < 3; ++a) w.pod(empty_box ? 0.0 : obstacles_box_.max()[a]);
   w.pod(static_cast<std::uint64_t>(cells_.size()));
-  detail::Hasher h;
-  h.bytes(w.buffer().data(), w.buffer().size());
-  h.bytes(cells_.data(), cells_.size() * sizeof(float));
-  out.write(w.buffer().data(), static_cast<std::streamsize>(w.buffer().size()));
-  out.write(reinterpret_cast<const char*>(cells_.data()),
-            static_cast<std::streamsize>(cells_.size() * sizeof(float)));
-  const std::uint64_t checksum = h.value();
-  out.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
+  w.bytes(cells_.data(), cells_.size() * sizeof(float));
+  w.finish();
 }
 
 DistanceField DistanceField::read(std::istream& in, const std::string& source,
                                   std::uint64_t expected) {
-  auto fail = [&](const std::string& why) -> InputError {
-    return InputError(source + ": distance field " + why);
-  };
-  detail::Hasher h;
-  auto get = [&](auto& v) {
-    if (!in.read(reinterpret_cast<char*>(&v), sizeof v)) throw fail("is truncated");
-    h.pod(v);
-  };
-  char magic[8];
-  for (char& c : magic) get(c);
-  if (!std::equal(std::begin(magic), std::end(magic), std::begin(kMagic)))
-    throw fail("file has the wrong magic (not a sightline distance field)");
-  std::uint32_t version = 0;
-  get(version);
-  if (version != kVersion) {
-    throw fail("has format version " + std::to_string(version) + ", this build reads " +
-               std::to_string(kVersion));
-  }
+  detail::CheckedReader r(in, source, "distance field", kMagic, kVersion, expected);
   DistanceField field;
-  get(field.fingerprint_);
-  if (field.fingerprint_ != expected)
-    throw fail("is stale: its fingerprint does not match the obstacles and options now");
-  get(field.resolution_);
-  for (int a = 0; a < 3; ++a) get(field.origin_[a]);
-  for (auto& n : field.size_) get(n);
-  std::uint8_t has_box = 0;
-  get(has_box);
+  field.fingerprint_ = r.fingerprint();
+  r.get(field.resolution_);
+  r.get(field.padding_);
+  r.get(field.max_distance_);
+  for (int a = 0; a < 3; ++a) r.get(field.origin_[a]);
+  for (auto& n : field.size_) r.get(n);
+  const auto has_box = r.pod<std::uint8_t>();
   Eigen::Vector3d lo, hi;
-  for (int a = 0; a < 3; ++a) get(lo[a]);
-  for (int a = 0; a < 3; ++a) get(hi[a]);
+  for (int a = 0; a < 3; ++a) r.get(lo[a]);
+  for (int a = 0; a < 3; ++a) r.get(hi[a]);
   if (has_box != 0) field.obstacles_box_ = Eigen::AlignedBox3d(lo, hi);
-  std::uint64_t count = 0;
-  get(count);
-  if (!std::isfinite(field.resolution_) || field.resolution_ <= 0)
-    throw fail("has a resolution that is not finite and positive");
+  const auto count = r.pod<std::uint64_t>();
+  try {
+    check_options({.resolution = field.resolution_,
+                   .padding = field.padding_,
+                   .max_distance = field.max_distance_});
+  } catch (const InputError& e) {
+    throw r.fail(std::string("has bad options (") + e.what() + ")");
+  }
+  if (!field.origin_.allFinite() || !lo.allFinite() || !hi.allFinite())
+    throw r.fail("has a coordinate that is not finite");
   std::uint64_t cells = 1;
   for (const auto n : field.size_) {
-    if (n < 0 || n > (std::int64_t{1} << 20)) throw fail("has an impossible grid size");
+    if (n < 0 || n > (std::int64_t{1} << 20)) throw r.fail("has an impossible grid size");
     cells *= static_cast<std::uint64_t>(n);
   }
-  if (cells != count || (count > 0 && has_box == 0)) throw fail("has inconsistent sizes");
+  if (cells != count || (count > 0 && has_box == 0)) throw r.fail("has inconsistent sizes");
   // The cells must be in the stream before they are allocated.
-  const auto here = in.tellg();
-  in.seekg(0, std::ios::end);
-  const auto end = in.tellg();
-  in.seekg(here);
-  if (here < 0 || end < here ||
-      static_cast<std::uint64_t>(end - here) != count * sizeof(float) + sizeof(std::uint64_t))
-    throw fail("has a size that does not match its grid");
+  if (r.body_left() != count * sizeof(float))
+    throw r.fail("has a size that does not match its grid");
   field.cells_.resize(count);
-  if (!in.read(reinterpret_cast<char*>(field.cells_.data()),
-               static_cast<std::streamsize>(count * sizeof(float))))
-    throw fail("is truncated");
-  h.bytes(field.cells_.data(), count * sizeof(float));
-  std::uint64_t checksum = 0;
-  if (!in.read(reinterpret_cast<char*>(&checksum), sizeof checksum)) throw fail("is truncated");
-  if (checksum != h.value()) throw fail("checksum does not match (the file is damaged)");
+  r.bytes(field.cells_.data(), count * sizeof(float));
+  r.finish();
   return field;
 }
 

@@ -317,15 +317,23 @@ MotionVisibility reversed(const MotionVisibility& motion) {
   return out;
 }
 
-double longest_loss(const std::vector<MotionVisibility>& path) {
-  double best = 0.0, run = 0.0;
-  for (const auto& motion : path) {
-    for (const auto& s : motion.segments) {
-      run = is_visible(s.label) ? 0.0 : run + s.arc_length;
-      best = std::max(best, run);
-    }
+LossRun continue_loss(LossRun run, const MotionVisibility& motion, Traversal traversal) {
+  const auto step = [&run](const LabelledSegment& s) {
+    run.current = is_visible(s.label) ? 0.0 : run.current + s.arc_length;
+    run.longest = std::max(run.longest, run.current);
+  };
+  if (traversal == Traversal::forward) {
+    std::for_each(motion.segments.begin(), motion.segments.end(), step);
+  } else {
+    std::for_each(motion.segments.rbegin(), motion.segments.rend(), step);
   }
-  return best;
+  return run;
+}
+
+double longest_loss(const std::vector<MotionVisibility>& path) {
+  LossRun run;
+  for (const auto& motion : path) run = continue_loss(run, motion);
+  return run.longest;
 }
 
 }  // namespace sightline::planning

@@ -113,12 +113,26 @@ QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
         a.path = shortest_plan(connected, robot, target, start, goal, options.weigh);
       }
       break;
+    case Planner::constrained: {
+      EdgeVisibilityCache cache(connected, robot, target, options.weigh.motion);
+      if (use_weights) cache.seed(*edges);
+      a.path = constrained_plan(connected, cache, start, goal,
+                                {.motion = options.weigh.motion,
+                                 .psi_max = options.psi_max,
+                                 .cost = options.constrained_cost,
+                                 .max_labels = options.max_labels,
+                                 .cancelled = options.weigh.cancelled})
+                   .path;
+      a.path.evaluated_edges += evaluated;
+      break;
+    }
   }
   ShortcutOptions shortcut = options.shortcut;
   shortcut.motion = options.weigh.motion;
-  shortcut.psi_max = options.planner == Planner::dynamic_visibility
-                         ? options.psi_max
-                         : std::numeric_limits<double>::infinity();
+  shortcut.psi_max =
+      options.planner == Planner::dynamic_visibility || options.planner == Planner::constrained
+          ? options.psi_max
+          : std::numeric_limits<double>::infinity();
   shortcut.cancelled = options.weigh.cancelled;
   auto shortened = shortcut_path(connected, robot, checker, target, a.path, shortcut);
   a.path = std::move(shortened.path);

@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "binary_io.hpp"
 #include "sightline/geometry/atomic_file.hpp"
@@ -272,6 +273,33 @@ bool is_local_motion(const RobotModel& robot, const LocalEdgeOptions& options,
          options.max_arc_ratio * chord + options.arc_slack;
 }
 
+namespace {
+
+// Union-find over node indices (path halving), for components and the local rule's bridges.
+class DisjointSets {
+ public:
+  explicit DisjointSets(std::size_t n) : parent_(n) {
+    std::iota(parent_.begin(), parent_.end(), 0u);
+  }
+  std::uint32_t find(std::uint32_t x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  // Whether a and b were apart (and now are joined).
+  bool join(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    parent_[a] = b;
+    return true;
+  }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+}  // namespace
+
 Roadmap::Roadmap(RoadmapParameters parameters, RoadmapProvenance provenance,
                  std::vector<RoadmapNode> nodes, std::vector<RoadmapEdge> edges)
     : parameters_(std::move(parameters)),
@@ -296,18 +324,13 @@ std::uint64_t Roadmap::fingerprint() const {
 }
 
 std::vector<std::vector<std::uint32_t>> Roadmap::components() const {
-  std::vector<std::uint32_t> parent(nodes_.size());
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const auto& e : edges_) parent[find(e.a)] = find(e.b);
+  DisjointSets sets(nodes_.size());
+  for (const auto& e : edges_) sets.join(e.a, e.b);
   constexpr auto kNone = std::numeric_limits<std::size_t>::max();
   std::vector<std::size_t> part_of_root(nodes_.size(), kNone);
   std::vector<std::vector<std::uint32_t>> parts;
   for (std::uint32_t i = 0; i < nodes_.size(); ++i) {
-    std::size_t& part = part_of_root[find(i)];
+    std::size_t& part = part_of_root[sets.find(i)];
     if (part == kNone) {
       part = parts.size();
       parts.emplace_back();
@@ -529,6 +552,7 @@ void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
                       const std::vector<RoadmapNode>& nodes, NodeIndex& index,
                       const RoadmapBuildOptions& options, Report& report,
                       std::set<std::pair<std::uint32_t, std::uint32_t>>& candidates,
+                      std::vector<std::pair<std::uint32_t, std::uint32_t>>& others,
                       RoadmapStats& stats) {
   check_local_options(p.local);
   const std::size_t wanted = p.k * p.local.candidates;
@@ -567,6 +591,70 @@ void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
     for (std::uint32_t j : kept[i]) candidates.emplace(std::min(i, j), std::max(i, j));
     stats.rejected_nonlocal += rejected[i];
   }
+  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+    for (std::uint32_t j : near[i]) {
+      const std::pair pair{std::min(i, j), std::max(i, j)};
+      if (!candidates.contains(pair)) others.push_back(pair);
+    }
+  }
+}
+
+// The local rule can leave parts of a roadmap that only longer motions join (another inverse
+// kinematics branch, a sparsely sampled region). Bridges join them: the other task-space
+// candidates in order of joint-space length, each kept when it joins two components and its
+// motion is free (Kruskal's rule), so the roadmap is as connected as all its candidates (a
+// superset of the task rule's) would make it, with the shortest joining motions. Checked in
+// parallel in batches of a fixed size and applied in order: the result is independent of the
+// thread count.
+void add_bridges(const RobotModel& robot, const CollisionChecker& checker,
+                 const std::vector<RoadmapNode>& nodes,
+                 std::vector<std::pair<std::uint32_t, std::uint32_t>> others,
+                 const RoadmapBuildOptions& options, tbb::task_arena& arena,
+                 std::vector<RoadmapEdge>& edges, RoadmapStats& stats) {
+  DisjointSets sets(nodes.size());
+  std::size_t parts = nodes.size();
+  for (const auto& e : edges) parts -= sets.join(e.a, e.b) ? 1 : 0;
+  std::sort(others.begin(), others.end());
+  others.erase(std::unique(others.begin(), others.end()), others.end());
+  std::vector<RoadmapEdge> pool;
+  for (const auto& [a, b] : others) {
+    if (sets.find(a) != sets.find(b))
+      pool.push_back({a, b, robot.joint_distance(nodes[a].q, nodes[b].q)});
+  }
+  std::sort(pool.begin(), pool.end(), [](const RoadmapEdge& x, const RoadmapEdge& y) {
+    return std::tie(x.joint_length, x.a, x.b) < std::tie(y.joint_length, y.a, y.b);
+  });
+  constexpr std::size_t kBatch = 256;
+  std::vector<const RoadmapEdge*> batch;
+  std::vector<char> free;
+  for (std::size_t next = 0; parts > 1 && next < pool.size();) {
+    batch.clear();
+    for (; batch.size() < kBatch && next < pool.size(); ++next) {
+      if (sets.find(pool[next].a) != sets.find(pool[next].b)) batch.push_back(&pool[next]);
+    }
+    free.assign(batch.size(), 0);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t i) {
+        throw_if_cancelled(options.cancelled);
+        const auto& qa = nodes[batch[i]->a].q;
+        free[i] =
+            checker.check_motion(qa, robot.nearest_equivalent(qa, nodes[batch[i]->b].q)).collision
+                ? 0
+                : 1;
+      });
+    });
+    stats.bridge_checks += batch.size();
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      if (free[i] && sets.join(batch[i]->a, batch[i]->b)) {
+        edges.push_back(*batch[i]);
+        ++stats.bridge_edges;
+        --parts;
+      }
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const RoadmapEdge& x, const RoadmapEdge& y) {
+    return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+  });
 }
 
 }  // namespace
@@ -639,8 +727,9 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   NodeIndex index(robot, p, nodes);
   index.add_all();
   std::set<std::pair<std::uint32_t, std::uint32_t>> candidates;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> others;  // the local rule's other candidates
   if (p.metric == NeighbourMetric::local) {
-    local_neighbours(robot, p, nodes, index, options, report, candidates, stats);
+    local_neighbours(robot, p, nodes, index, options, report, candidates, others, stats);
   } else {
     for (std::uint32_t i = 0; i < nodes.size(); ++i) {
       throw_if_cancelled(options.cancelled);
@@ -676,7 +765,6 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   tbb::task_arena arena(threads);
   arena.execute(
       [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 16), check_range); });
-  stats.collision_s = seconds_since(collision_start);
 
   std::vector<RoadmapEdge> edges;
   for (std::size_t e = 0; e < list.size(); ++e) {
@@ -687,6 +775,10 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
     const auto [a, b] = list[e];
     edges.push_back({a, b, robot.joint_distance(nodes[a].q, nodes[b].q)});
   }
+  if (p.metric == NeighbourMetric::local) {
+    add_bridges(robot, checker, nodes, std::move(others), options, arena, edges, stats);
+  }
+  stats.collision_s = seconds_since(collision_start);
   RoadmapParameters stored = p;
   Roadmap roadmap(stored, roadmap_provenance(robot, environment), std::move(nodes),
                   std::move(edges));

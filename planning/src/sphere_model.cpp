@@ -163,8 +163,9 @@ void hash_robot(detail::Hasher& h, const RobotModel& robot, const SphereCoverOpt
   }
 }
 
-// The link-frame meshes of every link's shapes (empty for primitives).
-std::vector<std::vector<geometry::TriangleMesh>> link_meshes(const RobotModel& robot) {
+}  // namespace
+
+std::vector<std::vector<geometry::TriangleMesh>> read_link_meshes(const RobotModel& robot) {
   std::vector<std::vector<geometry::TriangleMesh>> out(robot.links().size());
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
     for (const auto& shape : robot.links()[l].collision) {
@@ -178,8 +179,6 @@ std::vector<std::vector<geometry::TriangleMesh>> link_meshes(const RobotModel& r
   }
   return out;
 }
-
-}  // namespace
 
 LinkSpheres cover_shape(const CollisionShape& shape, const geometry::TriangleMesh& mesh_L,
                         const SphereCoverOptions& options) {
@@ -213,30 +212,48 @@ LinkSpheres cover_link(const std::vector<CollisionShape>& shapes,
   return out;
 }
 
+namespace {
+void check_meshes(const RobotModel& robot, const LinkMeshes& meshes_L) {
+  bool ok = meshes_L.size() == robot.links().size();
+  for (std::size_t l = 0; ok && l < meshes_L.size(); ++l)
+    ok = meshes_L[l].size() == robot.links()[l].collision.size();
+  if (!ok)
+    throw InputError("sphere model: one mesh (possibly empty) per collision shape is needed");
+}
+}  // namespace
+
+SphereModel make_sphere_model(const RobotModel& robot, const LinkMeshes& meshes_L,
+                              const SphereCoverOptions& options) {
+  check_options(options);
+  check_meshes(robot, meshes_L);
+  SphereModel model;
+  model.fingerprint = sphere_model_fingerprint(robot, meshes_L, options);
+  for (std::size_t l = 0; l < robot.links().size(); ++l)
+    model.links.push_back(cover_link(robot.links()[l].collision, meshes_L[l], options));
+  return model;
+}
+
 SphereModel make_sphere_model(const RobotModel& robot, const SphereCoverOptions& options) {
   check_options(options);
-  const auto meshes = link_meshes(robot);
-  SphereModel model;
+  return make_sphere_model(robot, read_link_meshes(robot), options);
+}
+
+std::uint64_t sphere_model_fingerprint(const RobotModel& robot, const LinkMeshes& meshes_L,
+                                       const SphereCoverOptions& options) {
+  check_options(options);
+  check_meshes(robot, meshes_L);
   detail::Hasher h;
-  hash_robot(h, robot, options, meshes);
-  model.fingerprint = h.value();
-  for (std::size_t l = 0; l < robot.links().size(); ++l)
-    model.links.push_back(cover_link(robot.links()[l].collision, meshes[l], options));
-  return model;
+  hash_robot(h, robot, options, meshes_L);
+  return h.value();
 }
 
 std::uint64_t sphere_model_fingerprint(const RobotModel& robot, const SphereCoverOptions& options) {
   check_options(options);
-  detail::Hasher h;
-  hash_robot(h, robot, options, link_meshes(robot));
-  return h.value();
+  return sphere_model_fingerprint(robot, read_link_meshes(robot), options);
 }
 
 void write_sphere_model(std::ostream& out, const SphereModel& model) {
-  detail::Writer w;
-  for (const char c : kMagic) w.pod(c);
-  w.pod(kVersion);
-  w.pod(model.fingerprint);
+  detail::CheckedWriter w(out, kMagic, kVersion, model.fingerprint);
   w.pod(static_cast<std::uint64_t>(model.links.size()));
   for (const auto& link : model.links) {
     w.pod(link.inflation);
@@ -246,55 +263,36 @@ void write_sphere_model(std::ostream& out, const SphereModel& model) {
       w.pod(s.radius);
     }
   }
-  detail::Hasher h;
-  h.bytes(w.buffer().data(), w.buffer().size());
-  w.pod(h.value());
-  out.write(w.buffer().data(), static_cast<std::streamsize>(w.buffer().size()));
+  w.finish();
 }
 
 SphereModel read_sphere_model(std::istream& in, const std::string& source, std::uint64_t expected) {
-  auto fail = [&](const std::string& why) -> InputError {
-    return InputError(source + ": sphere model " + why);
-  };
-  detail::Hasher h;
-  auto get = [&](auto& v) {
-    if (!in.read(reinterpret_cast<char*>(&v), sizeof v)) throw fail("is truncated");
-    h.pod(v);
-  };
-  char magic[8];
-  for (char& c : magic) get(c);
-  if (!std::equal(std::begin(magic), std::end(magic), std::begin(kMagic)))
-    throw fail("file has the wrong magic (not a sightline sphere model)");
-  std::uint32_t version = 0;
-  get(version);
-  if (version != kVersion) throw fail("has format version " + std::to_string(version));
+  detail::CheckedReader r(in, source, "sphere model", kMagic, kVersion, expected);
   SphereModel model;
-  get(model.fingerprint);
-  if (model.fingerprint != expected)
-    throw fail("is stale: its fingerprint does not match the robot and options now");
-  std::uint64_t links = 0;
-  get(links);
-  if (links > 100000) throw fail("has an impossible link count");
+  model.fingerprint = r.fingerprint();
+  const auto links = r.pod<std::uint64_t>();
+  // Each link takes at least 16 bytes, each sphere 32: the counts are checked against the file
+  // before anything is allocated for them.
+  if (links > r.body_left() / 16) throw r.fail("has an impossible link count");
   for (std::uint64_t l = 0; l < links; ++l) {
     LinkSpheres link;
-    get(link.inflation);
-    std::uint64_t n = 0;
-    get(n);
-    if (n > 1000000) throw fail("has an impossible sphere count");
+    r.get(link.inflation);
+    const auto n = r.pod<std::uint64_t>();
+    if (n > r.body_left() / 32) throw r.fail("has an impossible sphere count");
+    if (!std::isfinite(link.inflation) || link.inflation < 0)
+      throw r.fail("has an inflation that is not finite and non-negative");
+    link.spheres.reserve(n);
     for (std::uint64_t i = 0; i < n; ++i) {
       Sphere s;
-      for (int a = 0; a < 3; ++a) get(s.p_LC[a]);
-      get(s.radius);
+      for (int a = 0; a < 3; ++a) r.get(s.p_LC[a]);
+      r.get(s.radius);
       if (!s.p_LC.allFinite() || !std::isfinite(s.radius) || s.radius < 0)
-        throw fail("has a sphere that is not finite");
+        throw r.fail("has a sphere that is not finite");
       link.spheres.push_back(s);
     }
     model.links.push_back(std::move(link));
   }
-  const std::uint64_t computed = h.value();
-  std::uint64_t checksum = 0;
-  if (!in.read(reinterpret_cast<char*>(&checksum), sizeof checksum)) throw fail("is truncated");
-  if (checksum != computed) throw fail("checksum does not match (the file is damaged)");
+  r.finish();
   return model;
 }
 

@@ -279,6 +279,34 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
   // The visibility-aware path is never worse on the mixed weight than the shortest one.
   EXPECT_LE(paths["static"]["weight"].get<double>(),
             paths["shortest"]["weight"].get<double>() + 1e-9);
+  // The exact constrained planner with no effective psi bound is the static planner on the same
+  // weights file (none evaluated again); with a bound its path keeps it, or it proves none can.
+  for (const char* planner : {"static", "constrained"}) {
+    r = run(base + "--planner " + planner + " --psi-max 1000 --no-shortcut -o " +
+            out(std::string("unbounded_") + planner + ".json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto unbounded = [&](const char* planner) {
+    return nlohmann::json::parse(slurp(dir_.file(std::string("unbounded_") + planner + ".json")));
+  };
+  EXPECT_EQ(unbounded("constrained")["status"], "success");
+  EXPECT_NEAR(unbounded("constrained")["weight"].get<double>(),
+              unbounded("static")["weight"].get<double>(), 1e-12);
+  EXPECT_EQ(unbounded("constrained")["evaluated_edges"], 0);
+  r = run(base + "--planner constrained --psi-max 0.01 -o " + out("bounded.json"));
+  const auto bounded = nlohmann::json::parse(slurp(dir_.file("bounded.json")));
+  if (bounded["status"] == "success") {
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_LE(bounded["psi"].get<double>(), 0.01);
+  } else {
+    EXPECT_EQ(bounded["status"], "infeasible");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("no path of the roadmap keeps every loss of sight within --psi-max"),
+              std::string::npos)
+        << r.err;
+  }
+  for (const char* f : {"unbounded_static.json", "unbounded_constrained.json", "bounded.json"})
+    std::filesystem::remove(dir_.file(f));
   // From an arbitrary configuration, connected into the roadmap.
   r = run(plan_on_cell() +
           "--target 0.02,0.01,1.8 --start 0,0,0,0,0,0 --goal-node 40 --planner dynamic -o " +

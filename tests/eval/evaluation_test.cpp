@@ -36,8 +36,9 @@ std::map<std::string, std::string> files_below(const std::filesystem::path& dir)
   return out;
 }
 
-// The exp3 workcell with a 60-node roadmap and four queries, in `dir`.
-Experiment tiny_experiment(const test::TempDir& dir) {
+// The exp3 workcell with a 60-node roadmap and `queries` queries, in `dir`.
+Experiment tiny_experiment(const test::TempDir& dir, const std::string& planner = "{kind: static}",
+                           int queries = 4) {
   const auto robots = kDatasets / "robots" / "crs_a465";
   const auto scene = kDatasets / "exp3_s_channel" / "scene";
   const std::string yaml =
@@ -50,9 +51,12 @@ Experiment tiny_experiment(const test::TempDir& dir) {
       (scene / "pillar.ply").string() + "\"}\n" +
       "roadmap: {nodes: 60, k: 6, neighbours: task, screen: fov, seed: 1}\n"
       "visibility: {field_of_view: true, epsilon: 0.01, merge: 0.01, lambda: 0.99}\n"
-      "planner: {kind: static}\n"
+      "planner: " +
+      planner +
+      "\n"
       "trials:\n  - name: \"four queries\"\n    occluders: [{id: panel, mesh: \"" +
-      (scene / "panel.ply").string() + "\"}]\n    queries: 4\n    seed: 7\n";
+      (scene / "panel.ply").string() + "\"}]\n    queries: " + std::to_string(queries) +
+      "\n    seed: 7\n";
   return read_experiment(dir.write("experiment.yaml", yaml));
 }
 
@@ -126,8 +130,11 @@ TEST_F(EvaluateTiny, ResultsAreConsistent) {
       EXPECT_GE(p->w_occ, 0.0);
       EXPECT_LE(p->psi, p->w_occ + 1e-12);
     }
-    // The shortest path is shortest in joint space.
-    EXPECT_LE(q.shortest.w_dist, q.aware.w_dist + 1e-9);
+    // The shortest path is shortest in joint space (among roadmap paths: the aware path's
+    // shortcuts may leave the roadmap, so only without them).
+    if (!r.shortcut) {
+      EXPECT_LE(q.shortest.w_dist, q.aware.w_dist + 1e-9);
+    }
     aware.push_back(q.aware.w_occ);
     shortest.push_back(q.shortest.w_occ);
   }
@@ -137,6 +144,97 @@ TEST_F(EvaluateTiny, ResultsAreConsistent) {
   EXPECT_DOUBLE_EQ(t.shortest_penalty.mean, summarise(shortest).mean);
   EXPECT_DOUBLE_EQ(t.test.difference.mean, paired_t_test(shortest, aware).difference.mean);
   EXPECT_EQ(t.test.defined, paired_t_test(shortest, aware).defined);
+}
+
+// The exact constrained planner beside the static one: on the static planner's weights (none
+// evaluated again), never a lower mixed weight than the unconstrained optimum, the same weight
+// whenever the static path already keeps psi <= psi_max, and psi <= psi_max when it succeeds.
+TEST(EvaluateConstrained, AgreesWithTheStaticPlanner) {
+  const test::TempDir dir;
+  Experiment x = tiny_experiment(dir);
+  EvaluationOptions options = options_for(dir.path() / "out", dir.path() / "cache");
+  options.constrained = true;
+  options.shortcut = false;  // the planners' own optima
+  options.pictures = false;
+  const double lambda = x.visibility.lambda;
+  const auto weight = [&](const PathRecord& p) {
+    return (1.0 - lambda) * p.w_dist + lambda * p.w_occ;
+  };
+  std::size_t equal = 0, bounded = 0;
+  for (double psi_max : {1e3, 0.05, 0.01}) {
+    SCOPED_TRACE("psi_max " + std::to_string(psi_max));
+    x.psi_max = psi_max;
+    const EvaluationResult r = evaluate(x, options);
+    ASSERT_EQ(r.trials.size(), 1u);
+    const TrialResult& t = r.trials[0];
+    ASSERT_TRUE(t.constrained);
+    for (const auto& q : t.queries) {
+      ASSERT_TRUE(q.constrained);
+      const PathRecord& c = *q.constrained;
+      EXPECT_EQ(c.evaluated_edges, 0u);
+      if (c.status != planning::PlanStatus::success) {
+        EXPECT_EQ(c.status, planning::PlanStatus::infeasible);
+        EXPECT_GT(q.aware.psi, psi_max);  // else the static path would be a feasible one
+        ++bounded;
+        continue;
+      }
+      EXPECT_EQ(c.nodes.front(), q.start);
+      EXPECT_EQ(c.nodes.back(), q.goal);
+      EXPECT_LE(c.psi, psi_max);
+      EXPECT_GE(weight(c), weight(q.aware) - 1e-9);
+      if (q.aware.psi <= psi_max) {
+        EXPECT_NEAR(weight(c), weight(q.aware), 1e-9);
+        ++equal;
+      } else {
+        ++bounded;
+      }
+    }
+    const auto& c = *t.constrained;
+    EXPECT_EQ(c.success + c.infeasible + c.search_limit + c.no_path, t.queries.size());
+    const auto json = nlohmann::json::parse(read(dir.path() / "out" / "results.json"));
+    EXPECT_EQ(json.at("trials").at(0).at("constrained").at("outcomes").at("success"), c.success);
+    EXPECT_TRUE(json.at("trials").at(0).at("queries").at(0).contains("constrained"));
+    EXPECT_NE(read(dir.path() / "out" / "report.md").find("| Exact psi-constrained planner |"),
+              std::string::npos);
+  }
+  EXPECT_GE(equal, 4u);    // psi_max 1e3: every query
+  EXPECT_GT(bounded, 0u);  // the bound changed some answer (a longer path, or none)
+}
+
+// Over every query of a run, static and dynamic: the shortcuts never make a visibility-aware path
+// lose more sight or break the dynamic planner's psi bound, never lengthen it, and leave the
+// shortest-path baseline as planned.
+TEST(EvaluateShortcuts, NeverLoseSightOnAnyQuery) {
+  std::size_t shortened = 0;
+  for (const char* planner : {"{kind: static}", "{kind: dynamic, psi_max: 0.02}"}) {
+    SCOPED_TRACE(planner);
+    const test::TempDir dir;
+    const Experiment x = tiny_experiment(dir, planner, 12);
+    EvaluationOptions options = options_for(dir.path() / "out", dir.path() / "cache");
+    options.pictures = false;
+    const EvaluationResult with = evaluate(x, options);
+    options.shortcut = false;
+    const EvaluationResult without = evaluate(x, options);
+    EXPECT_EQ(with.neighbours, "local");  // the experiment's task rule runs as local
+    ASSERT_EQ(with.trials.size(), 1u);
+    const auto& a = with.trials[0].queries;
+    const auto& b = without.trials[0].queries;
+    ASSERT_EQ(a.size(), 12u);
+    ASSERT_EQ(b.size(), a.size());
+    for (std::size_t q = 0; q < a.size(); ++q) {
+      SCOPED_TRACE("query " + std::to_string(q));
+      EXPECT_EQ(a[q].shortest.nodes, b[q].shortest.nodes);
+      EXPECT_EQ(a[q].shortest.w_occ, b[q].shortest.w_occ);
+      EXPECT_EQ(a[q].aware.status, b[q].aware.status);
+      EXPECT_LE(a[q].aware.w_occ, b[q].aware.w_occ + 1e-12);
+      EXPECT_LE(a[q].aware.w_dist, b[q].aware.w_dist + 1e-12);
+      if (with.dynamic && b[q].aware.status == planning::PlanStatus::success) {
+        EXPECT_LE(a[q].aware.psi, std::max(x.psi_max, b[q].aware.psi) + 1e-12);
+      }
+      if (a[q].aware.nodes.size() < b[q].aware.nodes.size()) ++shortened;
+    }
+  }
+  EXPECT_GT(shortened, 0u) << "no path was shortened: the test shows nothing";
 }
 
 TEST_F(EvaluateTiny, WrittenFilesAgreeWithTheResult) {

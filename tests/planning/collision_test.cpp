@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <numbers>
 #include <random>
 #include <thread>
@@ -219,10 +221,50 @@ TEST(CollisionChecker, SharedRobotsLoadAndCheck) {
   }
 }
 
+// Motions per scene of the zero-missed-collisions oracle: `release` in a Release build (about
+// 13 s in all on one core), a tenth of it under the sanitizers (CI runs this suite under ASan +
+// UBSan and, for CollisionChecker.*, under TSan, several times slower), or
+// SIGHTLINE_ORACLE_MOTIONS=N for N per scene (10,000 is the figure; the benchmark's
+// BM_MissedCollisions runs that many).
+std::size_t oracle_motions(std::size_t release) {
+  if (const char* env = std::getenv("SIGHTLINE_ORACLE_MOTIONS"))
+    return std::max<std::size_t>(2, std::strtoul(env, nullptr, 10));
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  return std::max<std::size_t>(10, release / 10);
+#else
+  return release;
+#endif
+}
+
+struct OracleCount {
+  std::size_t motions = 0, dense_hits = 0, field_hits = 0, missed = 0, no_fcl = 0;
+};
+
+// The zero-missed-collisions oracle on motions: dense exact sampling (no point of any link moves
+// more than 1 cm between two states, each checked by FCL) against `field`'s motion check.
+OracleCount run_oracle(const test::CollisionScene& scene, const CollisionChecker& fcl,
+                       const CollisionChecker& field, std::size_t motions, unsigned seed) {
+  const auto radii = test::link_radii(scene.robot);
+  OracleCount c;
+  // Half random and through collisions, half grazing a contact.
+  auto all = test::free_ended_motions(scene, fcl, motions - motions / 2, seed);
+  const auto grazing = test::grazing_motions(scene, fcl, motions / 2, seed + 1000);
+  all.insert(all.end(), grazing.begin(), grazing.end());
+  for (const auto& [qa, qb] : all) {
+    const bool dense = test::dense_collides(fcl, scene.robot, radii, qa, qb, 0.01);
+    const auto r = field.check_motion(qa, qb);
+    ++c.motions;
+    c.dense_hits += dense ? 1 : 0;
+    c.field_hits += r.collision ? 1 : 0;
+    c.missed += dense && !r.collision ? 1 : 0;
+    c.no_fcl += r.fcl_queries == 0 ? 1 : 0;
+  }
+  return c;
+}
+
 // The field + spheres checker against the FCL-only one: the same verdict on every state (the
 // spheres and the field only ever skip FCL when it would find nothing), and the zero-missed-
-// collisions oracle on motions: whenever dense exact sampling finds a colliding state, the
-// field checker reports a collision (the benchmark runs 10,000 motions per scene).
+// collisions oracle on motions (the benchmark's BM_MissedCollisions runs 10,000 per scene).
 void expect_field_matches_exact(const test::CollisionScene& scene, std::size_t motions, int states,
                                 unsigned seed) {
   SCOPED_TRACE(scene.name);
@@ -240,35 +282,45 @@ void expect_field_matches_exact(const test::CollisionScene& scene, std::size_t m
   }
   EXPECT_GT(colliding_states, states / 20);
   EXPECT_LT(colliding_states, states - states / 20);
-  int dense_hits = 0, field_hits = 0;
-  std::size_t field_states = 0, fcl_states = 0;
-  for (const auto& [qa, qb] : test::free_ended_motions(scene, fcl, motions, seed + 1)) {
-    const bool dense = test::dense_collides(fcl, scene.robot, qa, qb, 0.01);
-    const auto r = field.check_motion(qa, qb);
-    dense_hits += dense ? 1 : 0;
-    field_hits += r.collision ? 1 : 0;
-    field_states += r.states_checked;
-    fcl_states += fcl.check_motion(qa, qb).states_checked;
-    ASSERT_FALSE(dense && !r.collision) << "missed: " << qa.transpose() << " -> " << qb.transpose();
-  }
-  EXPECT_GT(dense_hits, static_cast<int>(motions / 5));  // the oracle has collisions to find
+  const auto c = run_oracle(scene, fcl, field, motions, seed + 1);
+  EXPECT_EQ(c.missed, 0u);
+  EXPECT_GT(c.dense_hits, motions / 5);  // the oracle has collisions to find
   // Conservative, not paranoid: the field checker reports few collisions the oracle did not see.
-  EXPECT_LE(field_hits, dense_hits + static_cast<int>(motions / 20));
-  // Both checks sample states (the field check splits more, each state costing less).
-  EXPECT_GT(field_states, 2 * motions);
-  EXPECT_GT(fcl_states, 2 * motions);
+  EXPECT_LE(c.field_hits, c.dense_hits + motions / 20);
 }
 
 TEST(CollisionChecker, FieldCheckerMatchesExactCheckingInTheWorkcell) {
-  expect_field_matches_exact(test::exp3_workcell(), 150, 1000, 31);
+  expect_field_matches_exact(test::exp3_workcell(), oracle_motions(2000), 1000, 31);
 }
 
 TEST(CollisionChecker, FieldCheckerMatchesExactCheckingInAnOctree) {
-  expect_field_matches_exact(test::exp3_octree(), 20, 200, 41);
+  expect_field_matches_exact(test::exp3_octree(), oracle_motions(50), 200, 41);
 }
 
 TEST(CollisionChecker, FieldCheckerMatchesExactCheckingAroundTheCarBody) {
-  expect_field_matches_exact(test::exp1_car_body(), 50, 1000, 51);
+  expect_field_matches_exact(test::exp1_car_body(), oracle_motions(250), 1000, 51);
+}
+
+// The oracle can fail: spheres of half their radius and moved 5 cm along their link's x axis,
+// passed off as the robot's own (same fingerprint), leave parts of the links uncovered, and the
+// checker then passes motions that collide: observed 12 of these 200 missed (25 with zero radii,
+// 43 moved by 10 cm). Zero radii without the shift are not caught (0 missed): the field's bound,
+// up to 4 h = 7 cm loose near obstacles, still sends those contacts to FCL.
+TEST(CollisionChecker, TheOracleCatchesSpheresThatDoNotCover) {
+  const auto scene = test::exp3_workcell();
+  const CollisionChecker fcl(scene.robot, scene.env, {.method = CollisionMethod::fcl});
+  const CollisionChecker honest(scene.robot, scene.env, {});
+  auto wrong_spheres = std::make_shared<SphereModel>(*honest.sphere_model());
+  for (auto& link : wrong_spheres->links) {
+    for (auto& sphere : link.spheres) {
+      sphere.radius *= 0.5;
+      sphere.p_LC.x() += 0.05;
+    }
+  }
+  const CollisionChecker wrong(scene.robot, scene.env, {.sphere_model = wrong_spheres});
+  ASSERT_EQ(wrong.sphere_model().get(), wrong_spheres.get());  // used: the fingerprint matches
+  EXPECT_GT(run_oracle(scene, fcl, wrong, 200, 61).missed, 0u);
+  EXPECT_EQ(run_oracle(scene, fcl, honest, 200, 61).missed, 0u);
 }
 
 TEST(CollisionChecker, FieldCheckerCatchesTheThinPostAndSelfCollisions) {

@@ -158,3 +158,102 @@ TEST(DistanceField, RoundTripAndStaleOrDamagedFilesAreRefused) {
 
 }  // namespace
 }  // namespace sightline::planning
+
+namespace sightline::planning {
+namespace {
+
+std::string bytes_of(const DistanceField& field) {
+  std::ostringstream out;
+  field.write(out);
+  return out.str();
+}
+
+// Local updates against full rebuilds: random scenes inside a fixed frame (two corner boxes
+// that keep the grid), random changes (boxes removed, added, moved; a mesh moved), the changed
+// primitives' boxes given; the updated field is the rebuilt one bit for bit. A change whose box
+// is left out is caught (the fields differ), and a change that grows the obstacles' bounding box
+// falls back to a full build.
+TEST(DistanceField, LocalUpdatesEqualFullRebuildsBitForBit) {
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> u(-0.5, 0.45), s(0.02, 0.15);
+  const DistanceField::Options options{.resolution = 0.04, .padding = 0.1, .max_distance = 0.2};
+  int local = 0, missed_change_caught = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    SCOPED_TRACE(trial);
+    RandomScene scene = random_scene(rng);
+    scene.boxes.emplace_back(Vector3d::Constant(-0.7), Vector3d::Constant(-0.68));
+    scene.boxes.emplace_back(Vector3d::Constant(0.68), Vector3d::Constant(0.7));
+    const DistanceField before(obstacles_of(scene.meshes, scene.boxes), options);
+    std::vector<Eigen::AlignedBox3d> changed;
+    RandomScene after = scene;
+    // Remove one box, move another, add one; every third trial also move a mesh.
+    changed.push_back(after.boxes[0]);
+    after.boxes.erase(after.boxes.begin());
+    changed.push_back(after.boxes[1]);
+    after.boxes[1].translate(Vector3d(s(rng), -s(rng), s(rng)) * 0.5);
+    changed.push_back(after.boxes[1]);
+    const Vector3d lo(u(rng), u(rng), u(rng));
+    after.boxes.emplace_back(lo, lo + Vector3d(s(rng), s(rng), s(rng)));
+    changed.push_back(after.boxes.back());
+    if (trial % 3 == 0) {
+      auto& mesh = after.meshes[1];
+      Eigen::AlignedBox3d was;
+      for (const auto& v : mesh.vertices) was.extend(v);
+      changed.push_back(was);
+      for (auto& v : mesh.vertices) v += Vector3d(0.03, 0.02, -0.01);
+      Eigen::AlignedBox3d now;
+      for (const auto& v : mesh.vertices) now.extend(v);
+      changed.push_back(now);
+    }
+    const auto now = obstacles_of(after.meshes, after.boxes);
+    DistanceField::UpdateStats stats;
+    const DistanceField updated = before.updated(now, changed, options, &stats);
+    const DistanceField rebuilt(now, options);
+    local += stats.local ? 1 : 0;
+    EXPECT_EQ(updated.fingerprint(), rebuilt.fingerprint());
+    EXPECT_TRUE(bytes_of(updated) == bytes_of(rebuilt));
+    // Leaving out the added box: the update cannot know, and the fields differ.
+    std::vector<Eigen::AlignedBox3d> partial(changed.begin(), changed.begin() + 3);
+    missed_change_caught +=
+        bytes_of(before.updated(now, partial, options)) != bytes_of(rebuilt) ? 1 : 0;
+  }
+  EXPECT_EQ(local, 12);
+  EXPECT_GE(missed_change_caught, 11);
+  // A box beyond the frame grows the grid: built anew, still the rebuilt field.
+  RandomScene scene = random_scene(rng);
+  const DistanceField before(obstacles_of(scene.meshes, scene.boxes), options);
+  scene.boxes.emplace_back(Vector3d::Constant(0.9), Vector3d::Constant(0.95));
+  DistanceField::UpdateStats stats;
+  const auto grown = before.updated(obstacles_of(scene.meshes, scene.boxes), {scene.boxes.back()},
+                                    options, &stats);
+  EXPECT_FALSE(stats.local);
+  EXPECT_TRUE(bytes_of(grown) ==
+              bytes_of(DistanceField(obstacles_of(scene.meshes, scene.boxes), options)));
+  // An unclamped field (the default) cannot be updated locally either.
+  const DistanceField unclamped(obstacles_of(scene.meshes, scene.boxes), {.resolution = 0.04});
+  (void)unclamped.updated(obstacles_of(scene.meshes, scene.boxes), {}, {.resolution = 0.04},
+                          &stats);
+  EXPECT_FALSE(stats.local);
+}
+
+TEST(DistanceField, ClampedFieldStaysALowerBoundAndBadMaxDistanceIsRefused) {
+  std::mt19937 rng(99);
+  const RandomScene scene = random_scene(rng);
+  const auto o = obstacles_of(scene.meshes, scene.boxes);
+  const DistanceField field(o, {.resolution = 0.04, .max_distance = 0.1});
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 1000; ++i) {
+    const Vector3d p(u(rng), u(rng), u(rng));
+    ASSERT_LE(field.lower_bound(p), exact_distance(p, scene.meshes, scene.boxes) + 1e-12);
+    if (field.grid_box().contains(p)) {
+      ASSERT_LE(field.lower_bound(p), 0.1);
+    }
+  }
+  for (const double m : {0.0, 0.01, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    EXPECT_THROWS_MESSAGE(DistanceField(o, {.resolution = 0.04, .max_distance = m}), InputError,
+                          "max_distance");
+  }
+}
+
+}  // namespace
+}  // namespace sightline::planning

@@ -163,8 +163,10 @@ TEST_F(PlannerTest, DynamicPlannerOutcomes) {
 }
 
 TEST_F(PlannerTest, DisconnectedAndInvalidQueries) {
-  // Two nodes far apart with k = 1 neighbours each: two components.
+  // Two nodes far apart with k = 1 neighbours each under the thesis's rule: two components (the
+  // local rule's bridges would join them).
   RoadmapBuildOptions options;
+  options.parameters.metric = NeighbourMetric::task_space;
   options.required = {Vector3d(-2, 0, 0.2), Vector3d(-1.9, 0, 0.2), Vector3d(2, 0, 0.2),
                       Vector3d(1.9, 0, 0.2)};
   options.parameters.nodes = 4;

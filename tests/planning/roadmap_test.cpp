@@ -8,8 +8,10 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "../support/expect_throws.hpp"
 #include "../support/robots.hpp"
@@ -578,8 +580,78 @@ TEST_F(RoadmapTest, LocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce) {
   EXPECT_EQ(roadmap.parameters().metric, NeighbourMetric::local);
   ASSERT_GT(roadmap.edges().size(), 150u);
   EXPECT_GT(result.stats.rejected_nonlocal, 0u) << "the rule should turn some candidates down";
+
+  // Brute force: of each node's candidates * k nearest by sensor position, the k nearest local
+  // ones, then the free ones among those pairs; the other candidates are the bridge pool.
+  const auto& nodes = roadmap.nodes();
+  auto free = [&](std::uint32_t a, std::uint32_t b) {
+    return !checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q))
+                .collision;
+  };
+  std::set<std::pair<std::uint32_t, std::uint32_t>> brute, pool;
+  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+    std::vector<std::pair<double, std::uint32_t>> all;
+    for (std::uint32_t j = 0; j < nodes.size(); ++j) {
+      if (j != i)
+        all.emplace_back(
+            node_distance(robot_, NeighbourMetric::task_space, 0.1, nodes[i], nodes[j]), j);
+    }
+    std::sort(all.begin(), all.end());
+    std::size_t taken = 0;
+    for (std::size_t n = 0; n < 6 * local.candidates; ++n) {
+      const std::uint32_t j = all[n].second;
+      const VectorXd& qa = nodes[std::min(i, j)].q;
+      const VectorXd qb = robot_.nearest_equivalent(qa, nodes[std::max(i, j)].q);
+      if (taken < 6 && is_local_motion(robot_, local, qa, qb)) {
+        ++taken;
+        brute.emplace(std::min(i, j), std::max(i, j));
+      } else {
+        pool.emplace(std::min(i, j), std::max(i, j));
+      }
+    }
+  }
+  EXPECT_EQ(result.stats.candidate_edges, brute.size());
+  std::set<std::pair<std::uint32_t, std::uint32_t>> expected;
+  std::vector<std::uint32_t> part(nodes.size());
+  std::iota(part.begin(), part.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (part[x] != x) x = part[x];
+    return x;
+  };
+  for (const auto& [a, b] : brute) {
+    if (free(a, b)) {
+      expected.emplace(a, b);
+      part[find(a)] = find(b);
+    }
+  }
+  // Bridges, one at a time (Kruskal): shortest joint motion first, kept when it joins two
+  // components and is free.
+  std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> order;
+  for (const auto& [a, b] : pool) {
+    if (!brute.count({a, b}))
+      order.emplace_back(robot_.joint_distance(nodes[a].q, nodes[b].q), a, b);
+  }
+  std::sort(order.begin(), order.end());
+  std::size_t bridges = 0;
+  for (const auto& [length, a, b] : order) {
+    if (find(a) == find(b) || !free(a, b)) continue;
+    part[find(a)] = find(b);
+    expected.emplace(a, b);
+    ++bridges;
+  }
+  EXPECT_GT(bridges, 0u) << "the case should need bridges";
+  EXPECT_EQ(result.stats.bridge_edges, bridges);
+  std::set<std::pair<std::uint32_t, std::uint32_t>> got;
+  for (const auto& e : roadmap.edges()) got.emplace(e.a, e.b);
+  EXPECT_EQ(got, expected);
+  std::size_t parts = 0;
+  for (std::uint32_t i = 0; i < nodes.size(); ++i) parts += find(i) == i ? 1 : 0;
+  EXPECT_EQ(roadmap.structure().components, parts);
+
+  // Every edge but the bridges is local, by a sampling 100 times finer than the rule's.
   double ratio_sum = 0.0;
   for (const auto& e : roadmap.edges()) {
+    if (!brute.count({e.a, e.b})) continue;
     const auto& a = roadmap.nodes()[e.a];
     const auto& b = roadmap.nodes()[e.b];
     const double chord = (b.X_WS.translation() - a.X_WS.translation()).norm();
@@ -590,42 +662,6 @@ TEST_F(RoadmapTest, LocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce) {
     if (chord > local.arc_slack) ratio_sum += arc / chord;
   }
   EXPECT_GT(ratio_sum, 0.0);
-
-  // Brute force: of each node's candidates * k nearest by sensor position, the k nearest local
-  // ones, then the free ones among those pairs.
-  const auto& nodes = roadmap.nodes();
-  std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
-  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
-    std::vector<std::pair<double, std::uint32_t>> all;
-    for (std::uint32_t j = 0; j < nodes.size(); ++j) {
-      if (j != i)
-        all.emplace_back(
-            node_distance(robot_, NeighbourMetric::task_space, 0.1, nodes[i], nodes[j]), j);
-    }
-    std::sort(all.begin(), all.end());
-    std::size_t taken = 0;
-    for (std::size_t n = 0; n < 6 * local.candidates && taken < 6; ++n) {
-      const std::uint32_t j = all[n].second;
-      const VectorXd& qa = nodes[std::min(i, j)].q;
-      const VectorXd qb = robot_.nearest_equivalent(qa, nodes[std::max(i, j)].q);
-      if (!is_local_motion(robot_, local, qa, qb)) continue;
-      ++taken;
-      brute.emplace(std::min(i, j), std::max(i, j));
-    }
-  }
-  EXPECT_EQ(result.stats.candidate_edges, brute.size());
-  std::set<std::pair<std::uint32_t, std::uint32_t>> kept;
-  for (const auto& e : roadmap.edges()) {
-    EXPECT_TRUE(brute.count({e.a, e.b})) << e.a << "-" << e.b << " is not a brute-force pair";
-    kept.emplace(e.a, e.b);
-  }
-  for (const auto& [a, b] : brute) {
-    if (!kept.count({a, b})) {
-      EXPECT_TRUE(
-          checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q))
-              .collision);
-    }
-  }
 
   // The thesis's rule on the same nodes joins far longer motions.
   const auto task = build(150, 6, NeighbourMetric::task_space, 2, 5);

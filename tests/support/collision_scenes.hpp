@@ -163,14 +163,79 @@ inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> free_ended_motio
   return out;
 }
 
-// Dense exact sampling: states spaced so that no point of the robot moves more than `spacing`
-// between two of them (the worst-case bound over all links), each checked by `exact`.
+// Motions that graze a contact, where a bound that is too loose would miss: from a random free
+// state towards a random colliding one, bisected (30 steps) to the free edge q* of the contact;
+// then a motion through q* along a random direction (each joint by up to `reach` rad either
+// way), its ends free. Some touch, barely; some pass by.
+inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> grazing_motions(
+    const CollisionScene& scene, const planning::CollisionChecker& exact, std::size_t count,
+    unsigned seed, double reach = 0.15) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> step(-reach, reach);
+  auto clamp = [&](Eigen::VectorXd q) {
+    for (std::size_t j = 0; j < scene.robot.dof(); ++j) {
+      const auto& joint = scene.robot.joints()[j];
+      auto& v = q[static_cast<Eigen::Index>(j)];
+      v = std::clamp(v, joint.lower, joint.upper);
+    }
+    return q;
+  };
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> out;
+  Eigen::VectorXd free_q, hit_q;
+  while (out.size() < count) {
+    const Eigen::VectorXd q = random_configuration(scene.robot, rng);
+    const bool hit = exact.check(q).collision;
+    (hit ? hit_q : free_q) = q;
+    if (free_q.size() == 0 || hit_q.size() == 0 || !hit) continue;
+    double lo = 0.0, hi = 1.0;  // free at lo, colliding at hi
+    for (int i = 0; i < 30; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (exact.check((1 - mid) * free_q + mid * hit_q).collision ? hi : lo) = mid;
+    }
+    const Eigen::VectorXd edge = (1 - lo) * free_q + lo * hit_q;
+    Eigen::VectorXd d(edge.size());
+    for (Eigen::Index j = 0; j < d.size(); ++j) d[j] = step(rng);
+    const Eigen::VectorXd qa = clamp(edge - d), qb = clamp(edge + d);
+    if (exact.check(qa).collision || exact.check(qb).collision) continue;
+    out.emplace_back(qa, qb);
+  }
+  return out;
+}
+
+// Every link's bounding radius about its own origin, from its collision shapes (the meshes read
+// here, independently of the checker): what the dense oracle's spacing is computed from.
+inline std::vector<double> link_radii(const planning::RobotModel& robot) {
+  std::vector<double> out;
+  for (const auto& link : robot.links()) {
+    double r = 0.0;
+    for (const auto& shape : link.collision) {
+      using Kind = planning::CollisionShape::Kind;
+      double own = 0.0;  // about the shape's origin
+      if (shape.kind == Kind::box) own = 0.5 * shape.size.norm();
+      if (shape.kind == Kind::cylinder) own = std::hypot(shape.size.x(), 0.5 * shape.size.y());
+      if (shape.kind == Kind::sphere) own = shape.size.x();
+      if (shape.kind == Kind::mesh) {
+        for (const auto& v : geometry::read_mesh(shape.mesh_file).mesh.vertices)
+          own = std::max(own, shape.mesh_scale.cwiseProduct(v).norm());
+      }
+      r = std::max(r, shape.X_LG.translation().norm() + own);
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+// Dense exact sampling: states spaced so that no point of any link moves more than `spacing`
+// between two of them (link_displacement_bound at the link's radius from link_radii), each
+// checked by `exact`.
 inline bool dense_collides(const planning::CollisionChecker& exact,
-                           const planning::RobotModel& robot, const Eigen::VectorXd& qa,
-                           const Eigen::VectorXd& qb, double spacing) {
+                           const planning::RobotModel& robot, const std::vector<double>& radii,
+                           const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double spacing) {
   double moved = 0.0;
-  for (std::size_t l = 0; l < robot.links().size(); ++l)
-    moved = std::max(moved, robot.link_displacement_bound(l, 2.0, qa, qb));
+  for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    if (!robot.links()[l].collision.empty())
+      moved = std::max(moved, robot.link_displacement_bound(l, radii[l], qa, qb));
+  }
   const int n = std::max(2, static_cast<int>(std::ceil(moved / spacing)));
   for (int i = 0; i <= n; ++i) {
     const double t = double(i) / n;

@@ -80,9 +80,21 @@ void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
       .add_option("--start", a.start, "Start configuration Q1,Q2,... (connected into the roadmap)")
       ->excludes(x.start_option);
   command.add_option("--goal", a.goal, "Goal configuration Q1,Q2,...")->excludes(x.goal_option);
-  add_choice(command, "--planner", a.query.planner, "static, dynamic or shortest");
-  command.add_option("--psi-max", a.query.psi_max, "Dynamic: longest acceptable loss of sight [m]")
+  add_choice(command, "--planner", a.query.planner,
+             "static, dynamic, shortest or constrained (exact: least cost with psi <= --psi-max)");
+  command
+      .add_option("--psi-max", a.query.psi_max,
+                  "Dynamic and constrained: longest acceptable loss of sight [m]")
       ->check(kNonNegative)
+      ->capture_default_str();
+  add_choice(command, "--constrained-cost", a.query.constrained_cost,
+             {{"weight", planning::PathCriterion::weight},
+              {"length", planning::PathCriterion::joint_length}},
+             "Constrained: minimise weight (the static planner's) or length");
+  command
+      .add_option("--max-labels", a.query.max_labels,
+                  "Constrained: label budget (then status search_limit)")
+      ->check(whole_number(1, geometry::kMaxCount))
       ->capture_default_str();
   command.add_option("--iterations", a.query.iterations, "Dynamic: iteration limit")
       ->check(whole_number(1, geometry::kMaxCount))

@@ -233,12 +233,23 @@ void add_eval_command(CLI::App& app, Commands& commands) {
   command->add_flag("--ground-truth", o->args.evaluation.ground_truth,
                     "Occluders from the dataset's meshes instead of its scans");
   command->add_flag("--no-pictures", o->no_pictures, "Skip the pictures (SVG plots, PNG frames)");
-  auto* neighbours_option = add_choice(*command, "--neighbours", o->neighbours,
-                                       "Neighbour rule instead of the experiment's: local, task "
-                                       "(the thesis's), pose or joint");
+  auto* neighbours_option =
+      add_choice(*command, "--neighbours", o->neighbours,
+                 "Neighbour rule instead of the experiment's (its task rule runs as "
+                 "local): local, task, pose or joint");
   command->add_flag("--no-shortcut", o->no_shortcut, "Keep the planners' paths as they are");
+  command->add_flag("--constrained", o->args.evaluation.constrained,
+                    "Also answer every query with the exact psi-constrained planner, reported "
+                    "beside the experiment's planner");
+  add_choice(*command, "--constrained-cost", o->args.evaluation.constrained_cost,
+             {{"weight", planning::PathCriterion::weight},
+              {"length", planning::PathCriterion::joint_length}},
+             "What the constrained planner minimises: weight (the static planner's) or length");
+  command->add_flag("--constrained-cache-per-query", o->args.evaluation.constrained_cache_per_query,
+                    "Constrained planner: a fresh edge cache per query, not per trial");
   command->add_flag("--thesis", o->thesis,
-                    "The thesis's mode: task-space neighbours and no shortcutting");
+                    "The thesis's mode: each experiment's own neighbour rule (its "
+                    "experiment.yaml: task or joint) and no shortcutting");
   command->add_option("--threads", o->args.evaluation.threads, "Threads (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command->add_flag("--json", o->args.json, "Print a JSON summary");
@@ -248,7 +259,8 @@ void add_eval_command(CLI::App& app, Commands& commands) {
                         if (*neighbours_option) o->args.evaluation.neighbours = o->neighbours;
                         o->args.evaluation.shortcut = !o->no_shortcut;
                         if (o->thesis) {
-                          o->args.evaluation.neighbours = planning::NeighbourMetric::task_space;
+                          o->args.evaluation.neighbours.reset();
+                          o->args.evaluation.thesis_rules = true;
                           o->args.evaluation.shortcut = false;
                         }
                         o->args.evaluation.pictures = !o->no_pictures;

@@ -206,8 +206,17 @@ int write_answer(const PlanArguments& args, const LoadedRobot& robot,
         << " s out of sight)\nwrote " << args.out.string() << '\n';
     if (!args.trajectory_csv.empty()) out << "wrote " << args.trajectory_csv.string() << '\n';
   }
-  if (path.status != planning::PlanStatus::no_path) return 0;
   // An answer, not an error: the path file says so too; one line for whoever reads the terminal.
+  if (path.status == planning::PlanStatus::infeasible ||
+      (path.status == planning::PlanStatus::search_limit && path.nodes.empty())) {
+    diagnostics << "sightline: no path: "
+                << (path.status == planning::PlanStatus::infeasible
+                        ? "no path of the roadmap keeps every loss of sight within --psi-max"
+                        : "the constrained search's label budget ran out before finding a path")
+                << " (wrote " << args.out.string() << ")\n";
+    return 1;
+  }
+  if (path.status != planning::PlanStatus::no_path) return 0;
   diagnostics
       << "sightline: no path: start and goal are in different components of the roadmap (wrote "
       << args.out.string() << ")\n";

@@ -18,6 +18,7 @@
 #include "sightline/cli/interrupt.hpp"
 #include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
+#include "sightline/files/sphere_cache.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
@@ -108,8 +109,11 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
   env.field = read_scene_field(args.scene);  // used only if it is of these obstacles
   const planning::CollisionChecker checker(
       robot.model, env,
-      {.allowed_pairs = robot.mount.allowed_collisions, .method = args.collision});
+      {.allowed_pairs = robot.mount.allowed_collisions,
+       .method = args.collision,
+       .sphere_model = cached_spheres(robot.model, args.collision)});
   save_scene_field(args.scene, checker);
+  save_sphere_cache(checker);
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
   planning::save_roadmap(args.out, result.roadmap);
   const auto& s = result.stats;
@@ -122,8 +126,10 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
                     {"screened_out", s.rejected_screen}};
     j["candidate_edges"] = s.candidate_edges;
     j["rejected_edges"] = s.rejected_edges;
-    if (result.roadmap.parameters().metric == planning::NeighbourMetric::local)
+    if (result.roadmap.parameters().metric == planning::NeighbourMetric::local) {
       j["rejected_nonlocal"] = s.rejected_nonlocal;
+      j["bridges"] = {{"checked", s.bridge_checks}, {"kept", s.bridge_edges}};
+    }
     j["time_s"] = {{"sampling", s.sampling_s},
                    {"neighbours", s.neighbours_s},
                    {"collision", s.collision_s},
@@ -134,8 +140,12 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
   print_structure(out, s);
   out << "samples: " << s.samples << " (" << s.rejected_collision << " in collision, "
       << s.rejected_screen << " screened out); candidate edges: " << s.candidate_edges << " ("
-      << s.rejected_edges << " in collision)\n"
-      << "time: sampling " << s.sampling_s << " s, neighbours " << s.neighbours_s
+      << s.rejected_edges << " in collision)\n";
+  if (result.roadmap.parameters().metric == planning::NeighbourMetric::local) {
+    out << "local rule: " << s.rejected_nonlocal << " candidates not local; " << s.bridge_edges
+        << " bridges joining components (" << s.bridge_checks << " checked)\n";
+  }
+  out << "time: sampling " << s.sampling_s << " s, neighbours " << s.neighbours_s
       << " s, collision " << s.collision_s << " s, total " << s.total_s << " s\nwrote "
       << args.out.string() << '\n';
   return 0;
@@ -189,8 +199,8 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
       ->check(whole_number(0, geometry::kMaxCount))
       ->capture_default_str();
   add_choice(*build, "--neighbours", parameters.metric,
-             "Neighbour metric: task (the thesis's), local (task-space, local motions only), "
-             "pose or joint");
+             "Neighbour metric: local (the default: task-space neighbours, local motions, "
+             "bridges between components), task (the thesis's), pose or joint");
   build
       ->add_option("--local-candidates", parameters.local.candidates,
                    "local: task-space candidates per node, as a multiple of k")

@@ -16,6 +16,7 @@
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/frustum.hpp"
 #include "sightline/geometry/mesh_io.hpp"
+#include "sightline/planning/constrained.hpp"
 #include "sightline/planning/edge_weights.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
@@ -149,6 +150,8 @@ void summarise_trial(TrialResult& t) {
         ++t.no_candidates;
         break;
       case planning::PlanStatus::no_path:
+      case planning::PlanStatus::infeasible:  // neither is the dynamic planner's
+      case planning::PlanStatus::search_limit:
         ++t.no_path;
         break;
     }
@@ -168,6 +171,55 @@ void summarise_trial(TrialResult& t) {
   t.aware_iterations = summarise(iterations);
   t.aware_seconds = summarise(seconds);
   t.test = paired_t_test(shortest_penalty, aware_penalty);
+}
+
+ConstrainedSummary summarise_constrained(const TrialResult& t) {
+  ConstrainedSummary c;
+  std::vector<double> penalty, length, psi, seconds, all_seconds, evaluated;
+  for (const auto& q : t.queries) {
+    if (!q.constrained) continue;
+    const PathRecord& p = *q.constrained;
+    all_seconds.push_back(p.seconds);
+    evaluated.push_back(static_cast<double>(p.evaluated_edges));
+    switch (p.status) {
+      case planning::PlanStatus::success:
+        ++c.success;
+        if (q.aware.status == planning::PlanStatus::success) ++c.both;
+        penalty.push_back(p.w_occ);
+        length.push_back(p.w_dist);
+        psi.push_back(p.psi);
+        seconds.push_back(p.seconds);
+        break;
+      case planning::PlanStatus::infeasible:
+        ++c.infeasible;
+        break;
+      case planning::PlanStatus::search_limit:
+        ++c.search_limit;
+        break;
+      default:
+        ++c.no_path;
+        break;
+    }
+  }
+  c.penalty = summarise(penalty);
+  c.length = summarise(length);
+  c.psi = summarise(psi);
+  c.seconds = summarise(seconds);
+  c.all_seconds = summarise(all_seconds);
+  c.evaluated_edges = summarise(evaluated);
+  return c;
+}
+
+// The local rule keeps the task rule's neighbours and joins only local motions, so it replaces
+// it. The joint rule (experiments 1-2) already joins neighbours in joint space; on those 1000-node
+// roadmaps the local rule keeps a few edges per node and doubles experiment 1's penalty
+// (bench/RESULTS.md, session 8), so it stays.
+planning::NeighbourMetric neighbour_rule(const Experiment& x, const EvaluationOptions& options) {
+  if (options.neighbours) return *options.neighbours;
+  const auto rule = planning::parse_neighbour_metric(x.roadmap.neighbours);
+  if (rule == planning::NeighbourMetric::task_space && !options.thesis_rules)
+    return planning::NeighbourMetric::local;
+  return rule;
 }
 
 }  // namespace
@@ -213,9 +265,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   planning::RoadmapBuildOptions build;
   build.parameters.nodes = options.quick ? x.quick.nodes : x.roadmap.nodes;
   build.parameters.k = options.quick ? x.quick.k : x.roadmap.k;
-  build.parameters.metric = options.neighbours
-                                ? *options.neighbours
-                                : planning::parse_neighbour_metric(x.roadmap.neighbours);
+  build.parameters.metric = neighbour_rule(x, options);
   build.parameters.seed = x.roadmap.seed;
   build.threads = options.threads;
   build.progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
@@ -361,8 +411,9 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
 
     planning::WeighOptions serial = weigh;
     serial.threads = 1;  // per-query timings on one core
-    // Every planner's path shortened the same way (the shortest path's psi must not grow; the
-    // dynamic planner's may grow up to psi_max), inside the timed region: it is the user's path.
+    // The visibility-aware paths shortened inside the timed region (it is the user's path; the
+    // dynamic planner's psi may grow up to psi_max). The shortest path, the baseline, stays as
+    // the thesis planned it: shortcuts that keep sight would make it partly visibility-aware.
     auto shortened = [&](planning::PlannedPath path, double psi_max) {
       if (!options.shortcut) return path;
       return planning::shortcut_path(
@@ -373,14 +424,17 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     // The samples are not kept: one a second is enough for the duration and time out of sight.
     const QualityContext quality{roadmap, robot.model, {.limits = limits, .sample_period = 1.0}};
     constexpr double kNoBound = std::numeric_limits<double>::infinity();
+    // The constrained planner's edges of this trial's scene, evaluated on first use (or the
+    // static planner's weights).
+    std::optional<planning::EdgeVisibilityCache> scene_edges;
     for (std::size_t q = 0; q < queries.size(); ++q) {
       progress("queries: " + trial.name, q, queries.size());
       const auto [s, g] = queries[q];
-      QueryRecord r{s, g, {}, {}};
+      QueryRecord r{s, g, {}, {}, std::nullopt};
       start = Clock::now();
       if (dynamic) {
-        const auto shortest = shortened(
-            planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial), kNoBound);
+        const auto shortest =
+            planning::shortest_plan(roadmap, robot.model, visibility, s, g, serial);
         r.shortest = record(shortest, seconds_since(start), quality);
         start = Clock::now();
         const auto aware = shortened(planning::dynamic_plan(roadmap, robot.model, visibility, s, g,
@@ -391,9 +445,8 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
                                      x.psi_max);
         r.aware = record(aware, seconds_since(start), quality);
       } else {
-        const auto shortest = shortened(
-            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length),
-            kNoBound);
+        const auto shortest =
+            planning::static_plan(roadmap, weights, s, g, planning::PathCriterion::joint_length);
         r.shortest = record(shortest, seconds_since(start), quality);
         start = Clock::now();
         const auto aware = shortened(
@@ -401,10 +454,26 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
             kNoBound);
         r.aware = record(aware, seconds_since(start), quality);
       }
+      if (options.constrained) {
+        if (!scene_edges || options.constrained_cache_per_query) {
+          scene_edges.emplace(roadmap, robot.model, visibility, weigh.motion);
+          if (!dynamic) scene_edges->seed(weights);
+        }
+        start = Clock::now();
+        const auto exact = shortened(planning::constrained_plan(roadmap, *scene_edges, s, g,
+                                                                {.motion = weigh.motion,
+                                                                 .psi_max = x.psi_max,
+                                                                 .cost = options.constrained_cost,
+                                                                 .cancelled = options.cancelled})
+                                         .path,
+                                     x.psi_max);
+        r.constrained = record(exact, seconds_since(start), quality);
+      }
       t.queries.push_back(std::move(r));
     }
     progress("queries: " + trial.name, queries.size(), queries.size());
     summarise_trial(t);
+    if (options.constrained) t.constrained = summarise_constrained(t);
     if (options.pictures) {
       draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary},
                           options, pictures);

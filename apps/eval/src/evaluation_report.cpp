@@ -99,6 +99,36 @@ void quality_table(std::ostream& md, const TrialResult& t, const std::string& aw
         "mount file's acceleration limits.\n\n";
 }
 
+// The exact psi-constrained planner beside the experiment's own planner and the thesis's.
+void constrained_table(std::ostream& md, const TrialResult& t, const std::string& aware_name) {
+  const ConstrainedSummary& c = *t.constrained;
+  const auto& f = t.thesis;
+  double aware_s = 0.0, aware_edges = 0.0;
+  for (const auto& q : t.queries) {
+    aware_s += q.aware.seconds;
+    aware_edges += static_cast<double>(q.aware.evaluated_edges);
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, t.queries.size()));
+  md << "| Exact psi-constrained planner | constrained | " << aware_name
+     << " | Thesis: " << aware_name << " |\n|---|---|---|---|\n"
+     << "| Success (psi <= psi_max) | " << c.success << " | " << t.success << " | "
+     << thesis(f, "outcomes.success") << " |\n"
+     << "| Proven infeasible (no such path in the roadmap) | " << c.infeasible << " | | |\n"
+     << "| Search limit | " << c.search_limit << " | | |\n"
+     << "| Penalty mean, successful [m] | " << number(c.penalty.mean) << " | "
+     << number(t.aware_penalty.mean) << " | " << thesis(f, "aware.penalty_mean") << " |\n"
+     << "| Penalty S.D. | " << number(c.penalty.sd) << " | " << number(t.aware_penalty.sd) << " | "
+     << thesis(f, "aware.penalty_sd") << " |\n"
+     << "| Length mean, successful [rad] | " << number(c.length.mean) << " | "
+     << number(t.aware_length.mean) << " | " << thesis(f, "aware.length_mean") << " |\n"
+     << "| psi mean, successful [m] | " << number(c.psi.mean) << " | "
+     << number(quality_means(t, true).psi) << " | |\n"
+     << "| Mean query time, every query | " << seconds(c.all_seconds.mean) << " | "
+     << seconds(aware_s / n) << " | " << thesis_seconds(f, "query_s") << " |\n"
+     << "| Edges evaluated per query | " << number(c.evaluated_edges.mean) << " | "
+     << number(aware_edges / n) << " | |\n\n";
+}
+
 void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult& t, bool dynamic) {
   const auto& f = t.thesis;
   md << "## " << t.name << "\n\n";
@@ -182,6 +212,7 @@ void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult
        << "| Mean query time | " << seconds(query) << " | " << thesis_seconds(f, "query_s")
        << " |\n\n";
   }
+  if (t.constrained) constrained_table(md, t, aware);
   quality_table(md, t, aware);
   for (const auto& p : t.pictures)
     md << "![" << p.filename().string() << "](" << p.generic_string() << ")\n\n";
@@ -228,6 +259,7 @@ nlohmann::json results_json(const EvaluationResult& r) {
                          {"goal", q.goal},
                          {"shortest", path_json(q.shortest)},
                          {"aware", path_json(q.aware)}});
+      if (q.constrained) queries.back()["constrained"] = path_json(*q.constrained);
     }
     const auto& test = t.test;
     nlohmann::json thesis = t.thesis.values;
@@ -276,6 +308,21 @@ nlohmann::json results_json(const EvaluationResult& r) {
                       {"thesis", thesis},
                       {"pictures", pictures},
                       {"queries", queries}});
+    if (t.constrained) {
+      const auto& c = *t.constrained;
+      trials.back()["constrained"] = {{"outcomes",
+                                       {{"success", c.success},
+                                        {"infeasible", c.infeasible},
+                                        {"search_limit", c.search_limit},
+                                        {"no_path", c.no_path}}},
+                                      {"both_success", c.both},
+                                      {"penalty", summary_json(c.penalty)},
+                                      {"length", summary_json(c.length)},
+                                      {"psi", summary_json(c.psi)},
+                                      {"seconds", summary_json(c.seconds)},
+                                      {"all_seconds", summary_json(c.all_seconds)},
+                                      {"evaluated_edges", summary_json(c.evaluated_edges)}};
+    }
   }
   return {{"name", r.name},
           {"title", r.title},
@@ -311,16 +358,19 @@ void write_outputs(EvaluationResult& r, const EvaluationOptions& options,
   md << "# " << r.title << "\n\n"
      << "Dataset `" << r.dataset.generic_string() << "`"
      << (r.quick ? ", quick run (small roadmap, few queries)" : "") << ". Roadmap: " << r.nodes
-     << " nodes, " << r.edges << " edges, k = " << r.k << ", " << r.neighbours
-     << "-space neighbours, node screen " << r.screen << ", " << r.components
-     << " components (largest " << r.largest_component << " nodes); "
+     << " nodes, " << r.edges << " edges, k = " << r.k << ", neighbour rule " << r.neighbours
+     << (r.neighbours == "local" ? " (task-space neighbours joined by local motions)" : "")
+     << ", node screen " << r.screen << ", " << r.components << " components (largest "
+     << r.largest_component << " nodes); "
      << (r.roadmap_reused ? "loaded from the cache" : "built in " + seconds(r.roadmap_s))
      << ". Its edges (" << r.edge_quality.measured << " measured) move the joints "
      << number(r.edge_quality.joint_length, 3) << " rad and the sensor "
      << number(r.edge_quality.sensor_arc, 3) << " m on average, "
      << number(r.edge_quality.arc_ratio, 3) << " times the straight line between its ends (at most "
      << number(r.edge_quality.max_arc_ratio, 3) << "). Paths "
-     << (r.shortcut ? "shortened by visibility-keeping shortcuts" : "as planned (no shortcuts)")
+     << (r.shortcut ? "of the visibility-aware planner shortened by visibility-keeping shortcuts "
+                      "(the shortest paths as planned)"
+                    : "as planned (no shortcuts)")
      << ". Penalties are the sensor's distance travelled without the target in sight [m]; lengths "
         "are joint-space "
         "[rad]. Whole run: "

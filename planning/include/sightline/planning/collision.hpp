@@ -24,7 +24,10 @@
 /// that they do not settle has the interval halved instead of asking FCL for distances (cheaper,
 /// and the bisection ends: the halves' motion bounds shrink while the clearances stay). States
 /// are still checked exactly (FCL for every link whose spheres touch the field's obstacles), so
-/// the guarantee is the FCL check's. CollisionMethod::fcl is the thesis's FCL-only check.
+/// the guarantee is the FCL check's. Links that no joint moves (the base and what is fixed to
+/// it) are checked against the environment once, by the constructor: their contact is the same
+/// in every state, and a motion whose ends are free keeps them free. CollisionMethod::fcl is the
+/// thesis's FCL-only check.
 
 #include <Eigen/Core>
 #include <memory>
@@ -95,6 +98,8 @@ class CollisionChecker {
     double tau = 0.0;  ///< where along the segment the collision was found
     Contact contact;
     std::size_t states_checked = 0;
+    /// FCL collide and distance calls made (0: settled by the spheres and the field alone).
+    std::size_t fcl_queries = 0;
   };
 
   /// Builds the collision geometry (meshes of the URDF read through geometry::read_mesh).
@@ -116,8 +121,10 @@ class CollisionChecker {
   /// one given in Environment::field (fingerprint matched) rather than built.
   [[nodiscard]] std::shared_ptr<const DistanceField> field() const;
   [[nodiscard]] bool field_reused() const;
-  /// The robot's spheres (null for CollisionMethod::fcl).
+  /// The robot's spheres (null for CollisionMethod::fcl), and whether they were the ones given
+  /// in Options::sphere_model (fingerprint matched) rather than made.
   [[nodiscard]] std::shared_ptr<const SphereModel> sphere_model() const;
+  [[nodiscard]] bool sphere_model_reused() const;
 
   /// The link pairs checked for self-collision.
   [[nodiscard]] std::vector<std::pair<std::string, std::string>> self_collision_pairs() const;

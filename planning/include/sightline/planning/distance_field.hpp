@@ -14,7 +14,8 @@
 ///    distance, visiting only the cells of each primitive's bounding box grown by h.
 /// 3. D(c) = min over marked centres m of |c - m|: the exact Euclidean distance transform
 ///    between cell centres (squared distances in cell units are integers, computed exactly).
-/// 4. Stored per cell: L(c) = D(c) - h - eps (eps = 1e-6 m covers rounding to float).
+/// 4. Stored per cell: L(c) = min(D(c), M) - h - eps (eps = 1e-6 m covers rounding to float;
+///    M = Options::max_distance, infinite by default). Clamping only lowers the bound.
 /// 5. Query: lb(p) = max(0, L(c) - |p - c|) for c the centre of the cell holding p; outside the
 ///    grid lb(p) = the distance from p to B.
 ///
@@ -59,6 +60,18 @@ class DistanceField {
     /// Refuse to build a grid needing more memory than this [bytes] (4 bytes per cell, during
     /// the build and after).
     std::uint64_t max_bytes = std::uint64_t{2} << 30;
+    /// [m] D(c) is clamped to this (stored: min(D(c), max_distance) - h - eps, still a lower
+    /// bound). Infinity (the default, session 7's field) keeps every distance; a finite value
+    /// (at least the resolution) makes local updates possible (updated()): a change then
+    /// affects only the cells within max_distance of it.
+    double max_distance = std::numeric_limits<double>::infinity();
+  };
+
+  /// What updated() did.
+  struct UpdateStats {
+    bool local = false;                ///< false: built anew (see updated())
+    std::uint64_t cells_computed = 0;  ///< cells of the transforms' windows
+    std::uint64_t cells_written = 0;   ///< cells whose value was replaced
   };
 
   /// An empty field: no obstacles, every lower bound infinite.
@@ -68,6 +81,22 @@ class DistanceField {
   /// resolution is not finite and positive, the padding negative or not finite, or the grid
   /// would need more than Options::max_bytes (before allocating; the message gives the size).
   DistanceField(const FieldObstacles& obstacles, const Options& options);
+
+  /// The field of the obstacles `now`, made from this one by recomputing only the cells a change
+  /// can affect. `changed` must hold the bounding box of every primitive (mesh triangle, box)
+  /// that was removed from or added to the obstacles since this field was built (a moved one is
+  /// both). Equal bit for bit to DistanceField(now, options) (tested), because with a finite
+  /// max_distance M a cell farther than M from every changed cell keeps its clamped value, and
+  /// the value of a cell within M of a change depends only on the marked cells within M of it:
+  /// per changed box, the cells within h of it (R) are marked anew, the transform runs over R
+  /// grown by 2M (marks outside R read back from the field: a cell is marked exactly when its
+  /// stored value is negative, as D is 0 there and at least one cell edge elsewhere), and only R
+  /// grown by M is written back. Built anew (stats->local false) when no local update is
+  /// possible: an infinite max_distance, other options than this field's, or another grid (the
+  /// obstacles' bounding box changed). Throws as the constructor does.
+  [[nodiscard]] DistanceField updated(const FieldObstacles& now,
+                                      const std::vector<Eigen::AlignedBox3d>& changed,
+                                      const Options& options, UpdateStats* stats = nullptr) const;
 
   /// A lower bound of the distance from p_W to the nearest obstacle [m] (infinity without
   /// obstacles). Thread-safe, allocation-free.
@@ -88,6 +117,7 @@ class DistanceField {
 
   [[nodiscard]] bool empty() const { return cells_.empty(); }
   [[nodiscard]] double resolution() const { return resolution_; }
+  [[nodiscard]] double max_distance() const { return max_distance_; }
   /// Cells along x, y, z.
   [[nodiscard]] const std::array<std::int64_t, 3>& size() const { return size_; }
   /// The grid's extent (the obstacles' bounding box grown by the padding).
@@ -103,7 +133,7 @@ class DistanceField {
                                                  const Options& options);
   [[nodiscard]] std::uint64_t fingerprint() const { return fingerprint_; }
 
-  /// Writes the field (magic, format version, fingerprint, grid, checksum).
+  /// Writes the field (magic, format version 2, fingerprint, options, grid, checksum).
   void write(std::ostream& out) const;
   /// Reads a field written by write(). Throws InputError naming `source` when the magic, the
   /// version, the sizes or the checksum are wrong, or when its fingerprint is not `expected`
@@ -121,6 +151,8 @@ class DistanceField {
   }
 
   double resolution_ = 0.0;
+  double padding_ = 0.0;
+  double max_distance_ = kInfinity;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();  // the grid's min corner
   std::array<std::int64_t, 3> size_{0, 0, 0};
   Eigen::AlignedBox3d obstacles_box_;

@@ -108,6 +108,19 @@ struct MotionVisibility {
 /// consecutive motions joined. Motions in traversal order (reverse those walked backwards).
 [[nodiscard]] double longest_loss(const std::vector<MotionVisibility>& path);
 
+/// The loss of sight along a path so far: psi, and the run still going on at its end.
+struct LossRun {
+  double longest = 0.0;  ///< [m]
+  double current = 0.0;  ///< [m]; 0 when the path ends in sight
+};
+/// Which way a motion qa -> qb is travelled.
+enum class Traversal { forward, backward };
+/// `run` extended by one motion (backward: as reversed(motion) would be): the step longest_loss
+/// folds over a path, so a search that grows paths motion by motion bounds bit for bit the psi
+/// that every planner reports.
+[[nodiscard]] LossRun continue_loss(LossRun run, const MotionVisibility& motion,
+                                    Traversal traversal = Traversal::forward);
+
 [[nodiscard]] bool is_visible(SegmentLabel label);
 inline constexpr std::pair<MotionVisibilityOptions::Evaluator, const char*> kEvaluatorNames[] = {
     {MotionVisibilityOptions::Evaluator::adaptive, "adaptive"},

@@ -50,13 +50,21 @@ enum class PlanStatus {
   iteration_limit,  ///< dynamic: limit reached; the path is the best seen
   no_candidates,    ///< dynamic: start and goal disconnected after rejections; best path seen
   no_path,          ///< start and goal are not connected in the roadmap
+  /// constrained (constrained.hpp): proven that no walk of the roadmap from start to goal keeps
+  /// every loss of sight <= psi_max (start and goal are connected); no path
+  infeasible,
+  /// constrained: the label or time budget ran out before the optimum or infeasibility was
+  /// proven; the best feasible path found (psi <= psi_max, not proven optimal) or none
+  search_limit,
 };
 
 inline constexpr std::pair<PlanStatus, const char*> kPlanStatusNames[] = {
     {PlanStatus::success, "success"},
     {PlanStatus::iteration_limit, "iteration_limit"},
     {PlanStatus::no_candidates, "no_candidates"},
-    {PlanStatus::no_path, "no_path"}};
+    {PlanStatus::no_path, "no_path"},
+    {PlanStatus::infeasible, "infeasible"},
+    {PlanStatus::search_limit, "search_limit"}};
 constexpr const auto& enum_names(PlanStatus) { return kPlanStatusNames; }
 [[nodiscard]] inline std::string_view to_string(PlanStatus status) { return enum_name(status); }
 

@@ -14,6 +14,7 @@
 
 #include "sightline/geometry/enum_names.hpp"
 #include "sightline/planning/collision.hpp"
+#include "sightline/planning/constrained.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/roadmap.hpp"
@@ -67,12 +68,15 @@ enum class Planner {
   static_visibility,   ///< Dijkstra on the precomputed mixed weight (static_plan)
   dynamic_visibility,  ///< Algorithm 7, visibility evaluated lazily (dynamic_plan)
   shortest_path,       ///< the joint-length baseline
+  /// the exact psi-constrained planner (constrained_plan), lazy unless weights are given
+  constrained,
 };
 
 inline constexpr std::pair<Planner, const char*> kPlannerNames[] = {
     {Planner::static_visibility, "static"},
     {Planner::dynamic_visibility, "dynamic"},
-    {Planner::shortest_path, "shortest"}};
+    {Planner::shortest_path, "shortest"},
+    {Planner::constrained, "constrained"}};
 constexpr const auto& enum_names(Planner) { return kPlannerNames; }
 [[nodiscard]] inline std::string_view to_string(Planner planner) { return enum_name(planner); }
 
@@ -82,8 +86,12 @@ struct PlanQueryOptions {
   /// and the threads, progress and cancel hook of the weighing (the dynamic planner polls the
   /// hook too).
   WeighOptions weigh;
-  double psi_max = DynamicOptions{}.psi_max;             ///< dynamic planner [m]
+  double psi_max = DynamicOptions{}.psi_max;             ///< dynamic and constrained [m]
   std::size_t iterations = DynamicOptions{}.iterations;  ///< dynamic planner
+  /// Constrained planner: what it minimises and its label budget (its psi_max, visibility
+  /// options and cancel hook are the fields above and below).
+  PathCriterion constrained_cost = ConstrainedOptions{}.cost;
+  std::size_t max_labels = ConstrainedOptions{}.max_labels;
   /// Shortcutting of the planner's path (shortcut.hpp), on by default; its visibility options,
   /// psi bound and cancel hook are taken from the fields above (weigh.motion, psi_max for the
   /// dynamic planner, weigh.cancelled), so only enabled, attempts and seed are read here.
@@ -102,7 +110,8 @@ struct QueryAnswer {
 /// Connects the query (connect_query) and answers it with options.planner. `weights` are the
 /// roadmap's edge weights (weigh_edges, in edge order) or null: the static planner needs them
 /// (InputError otherwise); the shortest-path baseline uses them when given (Dijkstra on joint
-/// length), else evaluates only its own path's edges; the dynamic planner does not use them.
+/// length), else evaluates only its own path's edges; the constrained planner uses them when
+/// given, else evaluates lazily; the dynamic planner does not use them.
 /// When they are used, the edges that connect configuration endpoints are weighed here
 /// (without progress calls). The path is then shortened (options.shortcut).
 [[nodiscard]] QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,

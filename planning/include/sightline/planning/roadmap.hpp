@@ -11,9 +11,11 @@
 /// branches whose straight joint-space motion swings the arm far to move the camera a little,
 /// so NeighbourMetric::local still ranks neighbours by the sensor's position but joins only
 /// local motions: of more task-space candidates than k, the k nearest whose joint motion is
-/// short and whose sensor arc stays close to the straight line (LocalEdgeOptions). The thesis's
-/// rule stays the default until the local rule is measured on experiments 1-4 at full size (on
-/// small roadmaps it leaves nodes unconnected).
+/// short and whose sensor arc stays close to the straight line (LocalEdgeOptions). Parts of the
+/// roadmap that only longer motions join (another branch, a sparse region) are joined by
+/// bridges, the shortest free ones among the other candidates, so a local roadmap is as
+/// connected as the candidates make it. It is the default; the thesis's rule is
+/// NeighbourMetric::task_space, unchanged (its roadmaps are byte for byte what they were).
 ///
 /// Construction is a batch PRM (Kavraki et al. 1996) with OMPL's GNAT nearest-neighbour
 /// structure under our metrics: all nodes are sampled first (seeded, serially), then each
@@ -86,7 +88,7 @@ struct LocalEdgeOptions {
 struct RoadmapParameters {
   std::size_t nodes = 1000;  ///< including the required nodes
   std::size_t k = 20;
-  NeighbourMetric metric = NeighbourMetric::task_space;
+  NeighbourMetric metric = NeighbourMetric::local;
   double orientation_weight = 0.1;  ///< [m/rad], for NeighbourMetric::sensor_pose
   std::uint64_t seed = 1;
   std::string screen = "none";  ///< a description of the node screen, for the record
@@ -182,6 +184,8 @@ struct RoadmapStats {
   std::size_t samples = 0, rejected_collision = 0, rejected_screen = 0;
   std::size_t candidate_edges = 0, rejected_edges = 0;
   std::size_t rejected_nonlocal = 0;  ///< NeighbourMetric::local: task-space candidates not local
+  /// NeighbourMetric::local: non-local candidates checked to join components, and those kept
+  std::size_t bridge_checks = 0, bridge_edges = 0;
   double sampling_s = 0.0, neighbours_s = 0.0, collision_s = 0.0, total_s = 0.0;
 };
 

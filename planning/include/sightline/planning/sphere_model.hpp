@@ -76,13 +76,28 @@ struct SphereModel {
   std::uint64_t fingerprint = 0;
 };
 
-/// Reads the collision meshes (geometry::read_mesh) and covers every link. Throws InputError
-/// for unreadable meshes.
+/// Every link's collision-shape meshes in the link frame (scaled and placed by the shape's
+/// origin), one per entry of Link::collision (empty for primitives), per entry of
+/// RobotModel::links().
+using LinkMeshes = std::vector<std::vector<geometry::TriangleMesh>>;
+
+/// Reads the collision meshes of every link (geometry::read_mesh) as LinkMeshes. Throws
+/// InputError or FileError for unreadable meshes.
+[[nodiscard]] LinkMeshes read_link_meshes(const RobotModel& robot);
+
+/// Covers every link. Reads the collision meshes (read_link_meshes) unless given them.
 [[nodiscard]] SphereModel make_sphere_model(const RobotModel& robot,
                                             const SphereCoverOptions& options);
+[[nodiscard]] SphereModel make_sphere_model(const RobotModel& robot, const LinkMeshes& meshes_L,
+                                            const SphereCoverOptions& options);
 
-/// The digest make_sphere_model would record for `robot` and `options` (reads the meshes).
+/// The digest make_sphere_model would record for `robot` and `options`: the links' names, their
+/// collision shapes (kinds, origins, sizes) and every mesh triangle, the options and the format
+/// version. Reads the meshes unless given them.
 [[nodiscard]] std::uint64_t sphere_model_fingerprint(const RobotModel& robot,
+                                                     const SphereCoverOptions& options);
+[[nodiscard]] std::uint64_t sphere_model_fingerprint(const RobotModel& robot,
+                                                     const LinkMeshes& meshes_L,
                                                      const SphereCoverOptions& options);
 
 /// Writes / reads a sphere model (magic, version, fingerprint, spheres, checksum). read throws

@@ -44,13 +44,25 @@ struct EvaluationOptions {
   bool quick = false;                  ///< the experiment's small `quick` parameters
   std::optional<std::size_t> queries;  ///< overrides every trial's query count
   bool ground_truth = false;           ///< occluders from the meshes, not from the scans
-  /// The roadmap's neighbour rule instead of the experiment's (e.g. the thesis's task rule).
+  /// The roadmap's neighbour rule; empty: the experiment's (`roadmap.neighbours` in its
+  /// experiment.yaml, the rule the thesis ran it with), its task rule replaced by the local rule
+  /// unless thesis_rules.
   std::optional<planning::NeighbourMetric> neighbours;
-  /// Shorten every path of both planners (planning/shortcut.hpp); off: the thesis's paths.
+  /// Empty `neighbours`: each experiment's rule exactly as the thesis ran it (eval --thesis).
+  bool thesis_rules = false;
+  /// Shorten the visibility-aware planner's paths (planning/shortcut.hpp); off: the thesis's
+  /// paths. The shortest-path baseline is never shortened.
   bool shortcut = true;
   bool pictures = true;
   std::size_t picture_queries = 3;  ///< queries drawn per trial
-  std::size_t threads = 0;          ///< 0: all cores
+  /// Also answer every query with the exact psi-constrained planner (planning/constrained.hpp)
+  /// under the experiment's psi_max, reported beside the experiment's own planner.
+  bool constrained = false;
+  planning::PathCriterion constrained_cost = planning::PathCriterion::weight;
+  /// The constrained planner's edge cache: per trial (one scene: later queries reuse the edges
+  /// earlier ones evaluated), or per query (like Algorithm 7's).
+  bool constrained_cache_per_query = false;
+  std::size_t threads = 0;  ///< 0: all cores
   /// Stage name, done, total; called often, from the calling thread. May be empty.
   std::function<void(std::string_view stage, std::size_t done, std::size_t total)> progress;
   /// Polled between and inside the stages (the CLI wires it to its signal flag); throws
@@ -75,6 +87,16 @@ struct PathRecord {
 struct QueryRecord {
   std::uint32_t start = 0, goal = 0;
   PathRecord shortest, aware;
+  std::optional<PathRecord> constrained;  ///< EvaluationOptions::constrained
+};
+
+/// The constrained planner's answers to one trial's queries.
+struct ConstrainedSummary {
+  std::size_t success = 0, infeasible = 0, search_limit = 0, no_path = 0;
+  /// Queries that this planner and the experiment's both answered with success.
+  std::size_t both = 0;
+  Summary penalty, length, psi, seconds;  ///< over its successes
+  Summary all_seconds, evaluated_edges;   ///< over every query
 };
 
 struct TrialResult {
@@ -93,7 +115,8 @@ struct TrialResult {
   std::size_t tested = 0;
   Summary aware_penalty, shortest_penalty, aware_length, shortest_length, aware_iterations,
       aware_seconds;
-  PairedTTest test;  ///< shortest penalty - aware penalty
+  std::optional<ConstrainedSummary> constrained;  ///< EvaluationOptions::constrained
+  PairedTTest test;                               ///< shortest penalty - aware penalty
   ThesisFigures thesis;
   std::vector<std::filesystem::path> pictures;  ///< relative to the output folder
 };
