@@ -128,6 +128,16 @@ inline Eigen::VectorXd random_configuration(const planning::RobotModel& robot, s
   return q;
 }
 
+// q with every joint clamped into its limits.
+inline Eigen::VectorXd within_limits(const planning::RobotModel& robot, Eigen::VectorXd q) {
+  for (std::size_t j = 0; j < robot.dof(); ++j) {
+    const auto& joint = robot.joints()[j];
+    auto& v = q[static_cast<Eigen::Index>(j)];
+    v = std::clamp(v, joint.lower, joint.upper);
+  }
+  return q;
+}
+
 // Motions whose two ends `exact` finds free, half of them random (each joint moved by up to
 // max_step from a random start, clamped to its limits) and half through a colliding
 // configuration (a random colliding state, the ends up to max_step away on either side along a
@@ -137,14 +147,7 @@ inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> free_ended_motio
     unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> step(-scene.max_step, scene.max_step), unit(0, 1);
-  auto clamp = [&](Eigen::VectorXd q) {
-    for (std::size_t j = 0; j < scene.robot.dof(); ++j) {
-      const auto& joint = scene.robot.joints()[j];
-      auto& v = q[static_cast<Eigen::Index>(j)];
-      v = std::clamp(v, joint.lower, joint.upper);
-    }
-    return q;
-  };
+  auto clamp = [&](Eigen::VectorXd q) { return within_limits(scene.robot, std::move(q)); };
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> out;
   while (out.size() < count) {
     const Eigen::VectorXd q = random_configuration(scene.robot, rng);
@@ -172,14 +175,7 @@ inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> grazing_motions(
     unsigned seed, double reach = 0.15) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> step(-reach, reach);
-  auto clamp = [&](Eigen::VectorXd q) {
-    for (std::size_t j = 0; j < scene.robot.dof(); ++j) {
-      const auto& joint = scene.robot.joints()[j];
-      auto& v = q[static_cast<Eigen::Index>(j)];
-      v = std::clamp(v, joint.lower, joint.upper);
-    }
-    return q;
-  };
+  auto clamp = [&](Eigen::VectorXd q) { return within_limits(scene.robot, std::move(q)); };
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> out;
   Eigen::VectorXd free_q, hit_q;
   while (out.size() < count) {
