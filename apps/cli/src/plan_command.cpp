@@ -15,7 +15,6 @@
 #include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
-#include "sightline/files/sphere_cache.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/planning/edge_weights.hpp"
@@ -93,14 +92,8 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   const planning::PlanQuery query = internal::plan_query(args, roadmap, robot);
   const std::vector<geometry::Occluder> occluders =
       occluders_of(args.meshes, args.scene, diagnostics);
-  env.field = read_scene_field(args.scene);  // used only if it is of these obstacles
-  const planning::CollisionChecker checker(
-      robot.model, env,
-      {.allowed_pairs = robot.mount.allowed_collisions,
-       .method = args.collision,
-       .sphere_model = cached_spheres(robot.model, args.collision)});
-  save_scene_field(args.scene, checker);
-  save_sphere_cache(checker);
+  const planning::CollisionChecker checker =
+      scene_checker(robot.model, env, robot.mount.allowed_collisions, args.collision, args.scene);
   const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
   const geometry::LineOfSightOracle oracle(occluders);
   const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};

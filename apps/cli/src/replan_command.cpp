@@ -15,7 +15,6 @@
 #include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
-#include "sightline/files/sphere_cache.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
@@ -119,14 +118,8 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
   }
   if (!plan.json) print_report(out, r);
 
-  env.field = read_scene_field(plan.scene);  // used only if it is of these obstacles
-  const planning::CollisionChecker checker(
-      robot.model, env,
-      {.allowed_pairs = robot.mount.allowed_collisions,
-       .method = plan.collision,
-       .sphere_model = cached_spheres(robot.model, plan.collision)});
-  save_scene_field(plan.scene, checker);
-  save_sphere_cache(checker);
+  const planning::CollisionChecker checker =
+      scene_checker(robot.model, env, robot.mount.allowed_collisions, plan.collision, plan.scene);
   const geometry::LineOfSightOracle oracle(after);
   const planning::VisibilityTarget visibility{&r.boundary, &oracle, 0, target};
   const auto begin = Clock::now();

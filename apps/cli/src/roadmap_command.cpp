@@ -18,7 +18,6 @@
 #include "sightline/cli/interrupt.hpp"
 #include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
-#include "sightline/files/sphere_cache.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
@@ -106,14 +105,8 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
     if (show) line.update(stage, done, total);
   };
   options.cancelled = interrupted;
-  env.field = read_scene_field(args.scene);  // used only if it is of these obstacles
-  const planning::CollisionChecker checker(
-      robot.model, env,
-      {.allowed_pairs = robot.mount.allowed_collisions,
-       .method = args.collision,
-       .sphere_model = cached_spheres(robot.model, args.collision)});
-  save_scene_field(args.scene, checker);
-  save_sphere_cache(checker);
+  const planning::CollisionChecker checker =
+      scene_checker(robot.model, env, robot.mount.allowed_collisions, args.collision, args.scene);
   const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
   planning::save_roadmap(args.out, result.roadmap);
   const auto& s = result.stats;

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 
+#include "sightline/files/sphere_cache.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
 
@@ -47,6 +48,20 @@ bool save_scene_field(const std::filesystem::path& scene,
   } catch (const InputError&) {
     return false;
   }
+}
+
+planning::CollisionChecker scene_checker(
+    const planning::RobotModel& robot, planning::Environment environment,
+    const std::vector<std::pair<std::string, std::string>>& allowed_pairs,
+    planning::CollisionMethod method, const std::filesystem::path& scene) {
+  environment.field = read_scene_field(scene);
+  planning::CollisionChecker checker(robot, std::move(environment),
+                                     {.allowed_pairs = allowed_pairs,
+                                      .method = method,
+                                      .sphere_model = cached_spheres(robot, method)});
+  save_scene_field(scene, checker);
+  save_sphere_cache(checker);
+  return checker;
 }
 
 }  // namespace sightline::apps

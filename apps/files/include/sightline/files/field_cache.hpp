@@ -13,6 +13,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sightline/planning/collision.hpp"
 
@@ -31,5 +34,13 @@ namespace sightline::apps {
 /// be written is not an error (the field is a cache): returns false.
 bool save_scene_field(const std::filesystem::path& scene,
                       const planning::CollisionChecker& checker);
+
+/// The collision checker of a command run on `scene` (may be empty): the scene folder's cached
+/// field (used only when it is of these obstacles) and the robot's cached spheres, each saved
+/// when the checker had to build it (a failed save is skipped).
+[[nodiscard]] planning::CollisionChecker scene_checker(
+    const planning::RobotModel& robot, planning::Environment environment,
+    const std::vector<std::pair<std::string, std::string>>& allowed_pairs,
+    planning::CollisionMethod method, const std::filesystem::path& scene);
 
 }  // namespace sightline::apps
