@@ -3,7 +3,6 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/segmentation/comparator.h>
-#include <pcl/segmentation/lccp_segmentation.h>
 #include <pcl/segmentation/organized_connected_component_segmentation.h>
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
 #include <pcl/segmentation/supervoxel_clustering.h>
@@ -16,6 +15,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <tuple>
 #include <unordered_map>
 
@@ -82,9 +82,42 @@ class ObjectComparator : public pcl::Comparator<pcl::PointXYZ> {
   float concave_cos_;
 };
 
-// Splits one connected component into its convex parts: supervoxels, then PCL's LCCP (locally
-// convex connected patches; parameters of PCL's LCCP example). Returns the part of each point
-// (parts numbered from 0, largest first); one part when LCCP cannot run.
+// The angle between two vectors [degrees] (0 when either is zero).
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double na = a.norm(), nb = b.norm();
+  if (na == 0.0 || nb == 0.0) return 0.0;
+  return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+}
+
+// LCCP's rule for one adjacency of two supervoxels (centroids c, unit normals n): S. C. Stein,
+// M. Schoeler, J. Papon and F. Woergoetter, "Object partitioning using local convexity" (CVPR
+// 2014), with PCL's constants: the smoothness check (no step between the patches beyond what
+// their bend and a tenth of a voxel explain), the sanity check (convexity is undefined where the
+// connection runs nearly along the bend's axis), and convex, or concave by less than the
+// tolerance.
+bool convex_connection(const Eigen::Vector3d& c_s, const Eigen::Vector3d& n_s,
+                       const Eigen::Vector3d& c_t, const Eigen::Vector3d& n_t, double tolerance_deg,
+                       double voxel, double seed) {
+  const double normal_angle = angle_deg(n_s, n_t);
+  const Eigen::Vector3d t_to_s = c_s - c_t;
+  const Eigen::Vector3d cross = n_s.cross(n_t);
+  const double step = std::min(std::abs(t_to_s.dot(n_s)), std::abs(t_to_s.dot(n_t)));
+  if (step > cross.norm() * seed + 0.1 * voxel) return false;
+  const double intersection = angle_deg(cross, t_to_s);
+  const double min_intersection = std::min(intersection, 180.0 - intersection);
+  if (min_intersection < 60.0 / (1.0 + std::exp(-0.25 * (normal_angle - 25.0)))) return false;
+  return angle_deg(t_to_s, n_s) - angle_deg(t_to_s, n_t) <= 0.0 || normal_angle < tolerance_deg;
+}
+
+// Splits one connected component into its convex parts: PCL's supervoxels, then LCCP's grouping
+// (parameters of PCL's LCCP example): supervoxels joined across convex connections, segments of
+// at most 3 supervoxels merged into their largest neighbour. The grouping is written here rather
+// than taken from pcl::LCCPSegmentation because that class keeps its graph in a boost
+// adjacency_list<setS, setS>, whose vertices it visits in the order of their heap addresses:
+// its small-segment merge depends on that order, so one scan split differently from one binary
+// or working directory to the next (CI counted 7 empty occluders on the tabletops where the run
+// before had 6). Here every step visits supervoxels and segments in label order. Returns the
+// part of each point (parts numbered from 0, largest first); one part when LCCP cannot run.
 std::vector<std::size_t> convex_parts(const Cloud& points, const SceneBuildOptions& o) {
   std::vector<std::size_t> part(points.size(), 0);
   if (points.size() < 50) return part;
@@ -114,17 +147,73 @@ std::vector<std::size_t> convex_parts(const Cloud& points, const SceneBuildOptio
   if (supervoxels.size() < 2) return part;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
   super.getSupervoxelAdjacency(adjacency);
-  pcl::LCCPSegmentation<pcl::PointXYZ> lccp;
-  lccp.setConcavityToleranceThreshold(static_cast<float>(o.concavity_tolerance_deg));
-  lccp.setSanityCheck(true);
-  lccp.setSmoothnessCheck(true, voxel, seed, 0.1f);
-  lccp.setKFactor(0);
-  lccp.setInputSupervoxels(supervoxels, adjacency);
-  lccp.setMinSegmentSize(3);
-  lccp.segment();
-  auto labeled = super.getLabeledCloud();
-  lccp.relabelCloud(*labeled);
+  // Union-find over the supervoxels' labels (std::map: label order), joined across convex
+  // connections; each segment is named by its smallest label.
+  std::map<std::uint32_t, std::uint32_t> parent;
+  for (const auto& [label, sv] : supervoxels) parent[label] = label;
+  const auto find = [&parent](std::uint32_t x) {
+    while (parent.at(x) != x) x = parent[x] = parent.at(parent.at(x));
+    return x;
+  };
+  const auto join = [&](std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  const auto centroid = [&](std::uint32_t l) {
+    return supervoxels.at(l)->centroid_.getVector3fMap().cast<double>().eval();
+  };
+  const auto normal = [&](std::uint32_t l) {
+    return supervoxels.at(l)->normal_.getNormalVector3fMap().cast<double>().normalized().eval();
+  };
+  std::set<std::pair<std::uint32_t, std::uint32_t>> edges;  // each adjacency once, a < b
+  for (const auto& [a, b] : adjacency) {
+    if (a != b && supervoxels.count(a) != 0 && supervoxels.count(b) != 0)
+      edges.emplace(std::min(a, b), std::max(a, b));
+  }
+  for (const auto& [a, b] : edges) {
+    if (convex_connection(centroid(a), normal(a), centroid(b), normal(b), o.concavity_tolerance_deg,
+                          voxel, seed))
+      join(a, b);
+  }
+  // Small segments (at most 3 supervoxels) into their largest neighbour (ties: the smaller name),
+  // in name order, one merge per target a round, until none is left that can merge.
+  constexpr std::size_t kMinSegment = 3;
+  for (bool merged = true; merged;) {
+    merged = false;
+    std::map<std::uint32_t, std::size_t> size;
+    for (const auto& [label, p] : parent) ++size[find(label)];
+    std::map<std::uint32_t, std::set<std::uint32_t>> neighbours;
+    for (const auto& [a, b] : edges) {
+      const std::uint32_t sa = find(a), sb = find(b);
+      if (sa == sb) continue;
+      neighbours[sa].insert(sb);
+      neighbours[sb].insert(sa);
+    }
+    std::set<std::uint32_t> absorbed;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> merges;  // (small, into)
+    for (const auto& [seg, n] : size) {
+      if (n > kMinSegment || neighbours[seg].empty() || absorbed.count(seg) != 0) continue;
+      std::uint32_t into = seg;
+      std::size_t into_size = n;
+      for (const std::uint32_t nb : neighbours[seg]) {
+        if (size[nb] > into_size || (size[nb] == into_size && into == seg)) {
+          into = nb;
+          into_size = size[nb];
+        }
+      }
+      if (into == seg || absorbed.count(into) != 0) continue;
+      absorbed.insert(seg);
+      merges.emplace_back(seg, into);
+    }
+    for (const auto& [small, into] : merges) {
+      parent[find(small)] = find(into);
+      merged = true;
+    }
+  }
+  auto labeled = super.getLabeledCloud();  // each point's supervoxel label, 0 for none
   if (labeled->size() != points.size()) return part;
+  for (auto& p : *labeled) p.label = parent.count(p.label) != 0 ? find(p.label) : 0;
   std::map<std::uint32_t, std::size_t> sizes;
   for (const auto& p : *labeled) ++sizes[p.label];
   std::vector<std::pair<std::size_t, std::uint32_t>> by_size;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <iostream>
 #include <map>
+#include <random>
 #include <vector>
 
 #include "perception_test_support.hpp"
@@ -241,6 +242,46 @@ TEST(RealScans, Office1RoomInFewOccludersWithItsWallsAndFloor) {
   EXPECT_TRUE(floor);
   EXPECT_TRUE(back_wall);
   EXPECT_TRUE(right_wall);
+}
+
+// The same scan segments the same whatever the heap looks like. PCL's LCCPSegmentation visited
+// the supervoxels in the order of their heap addresses (its boost graph keeps vertices in a
+// std::set of pointers), so one tabletop split differently in another binary or directory (CI
+// counted 7 empty occluders where the run before had 6). Here the heap is fragmented with blocks
+// of seeded random sizes between two builds of the same scans, which must come out identical.
+std::vector<std::pair<std::size_t, std::vector<double>>> signature(const BuiltScene& scene) {
+  std::vector<std::pair<std::size_t, std::vector<double>>> s;
+  for (const auto& object : scene.objects) {
+    const Eigen::AlignedBox3d b = box_of(object.occluder.mesh);
+    s.emplace_back(object.points, std::vector<double>{b.min().x(), b.min().y(), b.min().z(),
+                                                      b.max().x(), b.max().y(), b.max().z()});
+  }
+  return s;
+}
+
+TEST(RealScans, SegmentationDoesNotDependOnTheHeap) {
+  const auto dir = test::shared_scans_dir();
+  if (!dir) GTEST_SKIP() << "../shared/data is absent";
+  std::size_t scans = 0;
+  for (const int k : {33, 38, 5}) {
+    const auto file = *dir / "mosd_learn" / ("learn" + std::to_string(k) + ".pcd");
+    if (!std::filesystem::exists(file)) continue;
+    ++scans;
+    const Scan scan = load_pcd(file);
+    const auto first = signature(build_scene({scan}, SceneBuildOptions{}));
+    std::mt19937 rng(static_cast<std::uint32_t>(k));
+    std::vector<std::vector<char>> kept;
+    for (int round = 0; round < 3; ++round) {
+      std::vector<std::vector<char>> blocks;
+      for (int b = 0; b < 4000; ++b)
+        blocks.emplace_back(std::uniform_int_distribution<std::size_t>(8, 600)(rng), 'x');
+      for (std::size_t b = 0; b < blocks.size(); b += 2) kept.push_back(std::move(blocks[b]));
+      blocks.clear();  // frees every other block: holes of every size between the kept ones
+      EXPECT_EQ(signature(build_scene({scan}, SceneBuildOptions{})), first)
+          << file.filename() << ", heap round " << round;
+    }
+  }
+  if (scans == 0) GTEST_SKIP() << "no mosd_learn scan";
 }
 
 }  // namespace
