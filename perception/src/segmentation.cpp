@@ -5,6 +5,7 @@
 #include <pcl/segmentation/comparator.h>
 #include <pcl/segmentation/organized_connected_component_segmentation.h>
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
+#include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/segmentation/supervoxel_clustering.h>
 
 #include <Eigen/Eigenvalues>
@@ -32,6 +33,9 @@ constexpr std::size_t kNormalSmoothing = 10;
 
 // A support plane needs at least this share of the sampled points in front of it.
 constexpr double kMinSupportedShare = 0.002;
+// A wall split off a component (split_off_walls) spans at least this much [m^2]: the thesis's
+// minimum support-plane area; a box's or a monitor's face is far smaller.
+constexpr double kMinWallArea = 2.0;
 
 // Axial depth noise of a structured-light (Kinect-type) sensor at depth z [m], one standard
 // deviation: Nguyen, Izadi and Lovell, "Modeling Kinect sensor noise for improved 3D
@@ -409,21 +413,32 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
   // Checked on every 4th pixel.
   std::vector<Eigen::Vector4f> planes_S;  // kept planes in the sensor frame
   std::vector<float> thickness_S;         // and their RMS spread [m]
-  for (const auto& m : merged) {
-    if (m.indices.size() < min_plane) continue;
-    const float thickness = spread(m.indices, m.plane);
+  const auto add_plane = [&](FoundPlane plane, const Eigen::Vector4f& plane_S, float thickness) {
+    planes_S.push_back(plane_S);
+    thickness_S.push_back(thickness);
+    const Eigen::Vector3d n_W = X_WS.linear() * plane_S.head<3>().cast<double>();
+    const double d_W = static_cast<double>(plane_S.w()) - n_W.dot(X_WS.translation());
+    plane.coefficients_W << n_W, d_W;
+    out.planes.push_back(std::move(plane));
+  };
+  const auto bounds_the_scene = [&](const Eigen::Vector4f& plane, float thickness) {
     std::size_t sampled = 0, behind = 0, in_front = 0;
     for (std::size_t i = 0; i < n; i += 4) {
       if (!usable[i]) continue;
       const Eigen::Vector3f q = (*cloud)[i].getVector3fMap();
       ++sampled;
-      const float side = m.plane.head<3>().dot(q) + m.plane.w();
+      const float side = plane.head<3>().dot(q) + plane.w();
       if (side < -3.0f * std::max(thickness, depth_sigma(q.z()))) ++behind;
       if (side > tolerance(q.z())) ++in_front;
     }
     const double all = static_cast<double>(std::max<std::size_t>(sampled, 1));
-    if (static_cast<double>(behind) > o.plane_max_behind * all) continue;
-    if (static_cast<double>(in_front) < kMinSupportedShare * all) continue;
+    return static_cast<double>(behind) <= o.plane_max_behind * all &&
+           static_cast<double>(in_front) >= kMinSupportedShare * all;
+  };
+  for (const auto& m : merged) {
+    if (m.indices.size() < min_plane) continue;
+    const float thickness = spread(m.indices, m.plane);
+    if (!bounds_the_scene(m.plane, thickness)) continue;
     FoundPlane plane;
     std::vector<std::size_t> front;  // the plane's pixels, then those it grows into
     for (const int i : m.indices) {
@@ -457,12 +472,7 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
     }
     for (const std::size_t idx : front) plane.points_W.push_back(scan.points_W[idx].cast<double>());
     if (plane.points_W.empty()) continue;
-    planes_S.push_back(m.plane);
-    thickness_S.push_back(thickness);
-    const Eigen::Vector3d n_W = X_WS.linear() * m.plane.head<3>().cast<double>();
-    const double d_W = static_cast<double>(m.plane.w()) - n_W.dot(X_WS.translation());
-    plane.coefficients_W << n_W, d_W;
-    out.planes.push_back(std::move(plane));
+    add_plane(std::move(plane), m.plane, thickness);
   }
 
   // Objects: connected components of what the planes left.
@@ -482,20 +492,25 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
   // points lie within the plane's thickness (as in the "behind" test), where depth cannot tell
   // them from it; a flat object (a lid, a book) 1-2 cm high stands out of it. The plane a set of
   // points (sensor frame) lies on, or none.
-  const auto plane_of_fragment = [&](const Cloud& sensor_points) -> std::optional<std::size_t> {
+  const auto on_plane = [&](std::size_t p, const pcl::PointXYZ& q) {
+    return std::abs(planes_S[p].head<3>().dot(q.getVector3fMap()) + planes_S[p].w()) <
+           3.0f * std::max(thickness_S[p], depth_sigma(q.z));
+  };
+  // The kept plane holding most of the points, and how many it holds.
+  const auto best_plane_of = [&](const Cloud& sensor_points) {
     std::size_t best_plane = planes_S.size(), best_on = 0;
     for (std::size_t p = 0; p < planes_S.size(); ++p) {
       std::size_t on = 0;
-      for (const auto& q : sensor_points) {
-        if (std::abs(planes_S[p].head<3>().dot(q.getVector3fMap()) + planes_S[p].w()) <
-            3.0f * std::max(thickness_S[p], depth_sigma(q.z)))
-          ++on;
-      }
+      for (const auto& q : sensor_points) on += on_plane(p, q) ? 1 : 0;
       if (on > best_on) {
         best_on = on;
         best_plane = p;
       }
     }
+    return std::pair(best_plane, best_on);
+  };
+  const auto plane_of_fragment = [&](const Cloud& sensor_points) -> std::optional<std::size_t> {
+    const auto [best_plane, best_on] = best_plane_of(sensor_points);
     if (best_plane < planes_S.size() &&
         static_cast<double>(best_on) >= 0.8 * static_cast<double>(sensor_points.size()))
       return best_plane;
@@ -505,14 +520,90 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
     auto& target = out.planes[p].points_W;
     target.insert(target.end(), points.begin(), points.end());
   };
+  // A room's walls at 4-5 m, where the depth noise (4 cm) hides the corner between two of them:
+  // the far wall's remainder and a side wall seen at a grazing angle come as one component,
+  // neither on one plane nor an object (office1's left wall and the left half of its back wall,
+  // 40,000 pixels). A component of at least a support plane's share of the points gives its
+  // points on a kept plane to that plane when they are a quarter of it or more; the rest, while
+  // it holds a support plane's share, is searched for a plane of its own (RANSAC at 3 sigma of
+  // the depth noise at its median depth), kept when it is one: that share of inliers, 1 m^2 or
+  // more (a box's face is not a wall), bounding the scene as a support plane does. `pixels`
+  // keeps what is left.
+  const auto split_off_walls = [&](std::vector<int>& pixels) {
+    Cloud fragment;
+    for (const int i : pixels) fragment.push_back((*cloud)[static_cast<std::size_t>(i)]);
+    const auto [best, best_on] = best_plane_of(fragment);
+    if (best < planes_S.size() && 4 * best_on >= pixels.size()) {
+      std::vector<int> rest;
+      std::vector<Eigen::Vector3d> onto;
+      for (const int i : pixels) {
+        const auto j = static_cast<std::size_t>(i);
+        if (on_plane(best, (*cloud)[j])) {
+          onto.push_back(scan.points_W[j].cast<double>());
+          usable[j] = false;
+        } else {
+          rest.push_back(i);
+        }
+      }
+      to_plane(best, onto);
+      pixels = std::move(rest);
+    }
+    for (int found = 0; found < 4 && 2 * pixels.size() >= min_plane; ++found) {
+      std::vector<float> depths;
+      for (const int i : pixels) depths.push_back((*cloud)[static_cast<std::size_t>(i)].z);
+      std::nth_element(depths.begin(),
+                       depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2),
+                       depths.end());
+      pcl::SACSegmentation<pcl::PointXYZ> sac;  // deterministic: PCL seeds RANSAC with a constant
+      sac.setModelType(pcl::SACMODEL_PLANE);
+      sac.setMethodType(pcl::SAC_RANSAC);
+      sac.setDistanceThreshold(3.0 * depth_sigma(depths[depths.size() / 2]));
+      sac.setMaxIterations(200);
+      sac.setInputCloud(cloud);
+      pcl::IndicesPtr subset(new pcl::Indices(pixels.begin(), pixels.end()));
+      sac.setIndices(subset);
+      pcl::PointIndices wall;
+      pcl::ModelCoefficients unused;
+      sac.segment(wall, unused);
+      if (2 * wall.indices.size() < min_plane) return;
+      const auto [plane_S, centroid] = fit(wall.indices);
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const int i : wall.indices) {
+        const Eigen::Vector3d d =
+            ((*cloud)[static_cast<std::size_t>(i)].getVector3fMap() - centroid).cast<double>();
+        cov += d * d.transpose();
+      }
+      cov /= static_cast<double>(wall.indices.size());
+      const Eigen::Vector3d extent =
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();
+      // A uniform rectangle of sides a, b has variances a^2/12 and b^2/12.
+      if (12.0 * std::sqrt(extent(1) * extent(2)) < kMinWallArea) return;
+      const float thickness = spread(wall.indices, plane_S);
+      if (!bounds_the_scene(plane_S, thickness)) return;
+      FoundPlane plane;
+      std::vector<bool> in_wall(n, false);
+      for (const int i : wall.indices) {
+        const auto j = static_cast<std::size_t>(i);
+        in_wall[j] = true;
+        usable[j] = false;
+        plane.points_W.push_back(scan.points_W[j].cast<double>());
+      }
+      add_plane(std::move(plane), plane_S, thickness);
+      std::erase_if(pixels, [&](int i) { return in_wall[static_cast<std::size_t>(i)]; });
+    }
+  };
   for (std::size_t k = 0; k < label_indices.size(); ++k) {
-    const auto& idx = label_indices[k].indices;
+    std::vector<int> pixels;
+    for (const int i : label_indices[k].indices) {
+      if (usable[static_cast<std::size_t>(i)]) pixels.push_back(i);
+    }
+    if (pixels.empty()) continue;
+    if (o.remove_planes && pixels.size() >= min_plane) split_off_walls(pixels);
     std::vector<Eigen::Vector3d> points;
     Cloud sensor_points;
-    points.reserve(idx.size());
-    for (const int i : idx) {
+    points.reserve(pixels.size());
+    for (const int i : pixels) {
       const auto j = static_cast<std::size_t>(i);
-      if (!usable[j]) continue;
       points.push_back(scan.points_W[j].cast<double>());
       sensor_points.push_back((*cloud)[j]);
     }

@@ -221,7 +221,7 @@ TEST(RealScans, Office1RoomInFewOccludersWithItsWallsAndFloor) {
   if (!dir || !std::filesystem::exists(*dir / "office1.pcd")) GTEST_SKIP() << "no office1.pcd";
   const BuiltScene scene = build_scene({load_pcd(*dir / "office1.pcd")}, SceneBuildOptions{});
   std::size_t occluders = 0, small = 0;
-  bool floor = false, back_wall = false, right_wall = false;
+  bool floor = false, back_wall = false, right_wall = false, left_wall = false;
   for (const auto& object : scene.objects) {
     if (object.occludes) {
       ++occluders;
@@ -234,6 +234,9 @@ TEST(RealScans, Office1RoomInFewOccludersWithItsWallsAndFloor) {
     floor = floor || (n.y() > 0.9 && distance > 1.0);
     back_wall = back_wall || (n.z() > 0.9 && distance > 4.0);
     right_wall = right_wall || (n.x() < -0.9 && object.centroid_W.x() > 0.5);
+    left_wall = left_wall || (n.x() > 0.9 && object.centroid_W.x() < -0.5);
+    std::cout << "plane: normal " << n.transpose() << ", centroid " << object.centroid_W.transpose()
+              << ", " << object.points << " points\n";
   }
   std::cout << "office1: " << occluders << " occluders, " << small << " under 50 points, "
             << scene.report.planes << " support planes\n";
@@ -242,6 +245,7 @@ TEST(RealScans, Office1RoomInFewOccludersWithItsWallsAndFloor) {
   EXPECT_TRUE(floor);
   EXPECT_TRUE(back_wall);
   EXPECT_TRUE(right_wall);
+  EXPECT_TRUE(left_wall);
 }
 
 // The same scan segments the same whatever the heap looks like. PCL's LCCPSegmentation visited
