@@ -115,6 +115,30 @@ std::shared_ptr<const octomap::OcTree> fill_unknown(const octomap::OcTree& tree,
 
 }  // namespace
 
+std::shared_ptr<const octomap::OcTree> checked_octree(const Environment& environment) {
+  if (!environment.octree || environment.unknown != Environment::Unknown::occupied)
+    return environment.octree;
+  if (environment.unknown_region.isEmpty()) {
+    throw InputError(
+        "collision environment: unknown space counts as occupied but no region is given");
+  }
+  return fill_unknown(*environment.octree, environment.unknown_region);
+}
+
+FieldObstacles field_obstacles(const Environment& environment,
+                               const std::shared_ptr<const octomap::OcTree>& checked) {
+  FieldObstacles obstacles;
+  for (const auto& mesh : environment.meshes) obstacles.meshes.push_back(&mesh.mesh);
+  if (!checked) return obstacles;
+  for (auto it = checked->begin_leafs(), end = checked->end_leafs(); it != end; ++it) {
+    if (!checked->isNodeOccupied(*it)) continue;
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+    const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * it.getSize());
+    obstacles.boxes.emplace_back(c - half, c + half);
+  }
+  return obstacles;
+}
+
 struct CollisionChecker::Impl {
   RobotModel robot;
   Options options;
@@ -450,20 +474,11 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
                                                   Eigen::Isometry3d::Identity())});
     }
   }
-  std::shared_ptr<const octomap::OcTree> filled;  // the octree as checked (unknown filled)
-  if (environment.octree) {
-    auto tree = environment.octree;
-    if (environment.unknown == Environment::Unknown::occupied) {
-      if (environment.unknown_region.isEmpty()) {
-        throw InputError(
-            "collision environment: unknown space counts as occupied but no region is given");
-      }
-      tree = fill_unknown(*tree, environment.unknown_region);
-    }
+  const std::shared_ptr<const octomap::OcTree> filled = checked_octree(environment);
+  if (filled) {
     impl_->env.push_back(
-        {"env:octree", std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::OcTreed>(tree),
-                                                               Eigen::Isometry3d::Identity())});
-    filled = std::move(tree);
+        {"env:octree", std::make_unique<fcl::CollisionObjectd>(
+                           std::make_shared<fcl::OcTreed>(filled), Eigen::Isometry3d::Identity())});
   }
   if (options.method == CollisionMethod::fcl) return;
 
@@ -496,16 +511,7 @@ CollisionChecker::CollisionChecker(const RobotModel& robot, Environment environm
   }
 
   // The field: the given one when it is of these obstacles and options, else built now.
-  FieldObstacles obstacles;
-  for (const auto& mesh : environment.meshes) obstacles.meshes.push_back(&mesh.mesh);
-  if (filled) {
-    for (auto it = filled->begin_leafs(), end = filled->end_leafs(); it != end; ++it) {
-      if (!filled->isNodeOccupied(*it)) continue;
-      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-      const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * it.getSize());
-      obstacles.boxes.emplace_back(c - half, c + half);
-    }
-  }
+  const FieldObstacles obstacles = field_obstacles(environment, filled);
   if (environment.field &&
       environment.field->fingerprint() == DistanceField::fingerprint(obstacles, options.field)) {
     impl_->field = environment.field;

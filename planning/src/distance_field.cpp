@@ -17,7 +17,8 @@ namespace sightline::planning {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'L', 'D', 'F', 'I', 'E', 'L', 'D'};
-constexpr std::uint32_t kVersion = 2;     // 2: padding and max_distance recorded
+// 2: padding and max_distance recorded; 3: the obstacles' parts recorded (local updates)
+constexpr std::uint32_t kVersion = 3;
 constexpr double kRoundingMargin = 1e-6;  // [m] covers sqrt and product rounding
 constexpr double kFar = 1e30;             // "no marked cell" in the transform's arithmetic
 
@@ -94,11 +95,14 @@ void check_options(const DistanceField::Options& o) {
 struct Layout {
   Eigen::AlignedBox3d obstacles;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  std::array<std::int64_t, 3> size{0, 0, 0};
+  std::array<std::int64_t, 3> base{0, 0, 0};  // origin = resolution * base: the grid's cells
+  std::array<std::int64_t, 3> size{0, 0, 0};  // are cells of one lattice whatever the obstacles
   std::uint64_t bytes = 0;
 };
 
-// The grid over the obstacles, or throws before anything is allocated.
+// The grid over the obstacles, or throws before anything is allocated. Its corners lie on the
+// lattice of cell edges (multiples of the resolution), so that the grids of two scenes share
+// their cells where they overlap (a local update then keeps them when the grid changes).
 Layout layout_of(const FieldObstacles& obstacles, const DistanceField::Options& o) {
   check_options(o);
   Layout l;
@@ -109,9 +113,21 @@ Layout layout_of(const FieldObstacles& obstacles, const DistanceField::Options& 
       throw InputError("distance field: an obstacle has a coordinate that is not finite");
   }
   const double pad = std::max(o.padding, o.resolution);
-  const Eigen::Vector3d extent = l.obstacles.sizes() + Eigen::Vector3d::Constant(2 * pad);
+  const double s = o.resolution;
+  Eigen::Vector3d lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::floor((l.obstacles.min()[a] - pad) / s);
+    hi[a] = std::ceil((l.obstacles.max()[a] + pad) / s);
+    if (std::abs(lo[a]) > 0x1p52 || std::abs(hi[a]) > 0x1p52) {
+      std::ostringstream m;
+      m << "distance field: the obstacles lie too far from the origin (" << l.obstacles.min()[a]
+        << " .. " << l.obstacles.max()[a] << " m) for cells of " << s << " m";
+      throw InputError(m.str());
+    }
+  }
+  const Eigen::Vector3d extent = s * (hi - lo);
   double cells = 1.0;
-  for (int a = 0; a < 3; ++a) cells *= std::ceil(extent[a] / o.resolution);
+  for (int a = 0; a < 3; ++a) cells *= hi[a] - lo[a];
   const double bytes = cells * sizeof(float);
   if (bytes > static_cast<double>(o.max_bytes)) {
     std::ostringstream m;
@@ -121,10 +137,12 @@ Layout layout_of(const FieldObstacles& obstacles, const DistanceField::Options& 
       << " MiB: choose a coarser resolution";
     throw InputError(m.str());
   }
-  for (int a = 0; a < 3; ++a)
-    l.size[static_cast<std::size_t>(a)] =
-        static_cast<std::int64_t>(std::ceil(extent[a] / o.resolution));
-  l.origin = l.obstacles.min() - Eigen::Vector3d::Constant(pad);
+  for (int a = 0; a < 3; ++a) {
+    const auto k = static_cast<std::size_t>(a);
+    l.base[k] = static_cast<std::int64_t>(lo[a]);
+    l.size[k] = static_cast<std::int64_t>(hi[a] - lo[a]);
+    l.origin[a] = s * static_cast<double>(l.base[k]);
+  }
   l.bytes = static_cast<std::uint64_t>(bytes);
   return l;
 }
@@ -224,6 +242,104 @@ std::uint64_t DistanceField::fingerprint(const FieldObstacles& obstacles, const 
   return h.value();
 }
 
+namespace {
+
+bool part_less(const DistanceField::Part& a, const DistanceField::Part& b) {
+  if (a.digest != b.digest) return a.digest < b.digest;
+  for (int k = 0; k < 3; ++k) {
+    if (a.box.min()[k] != b.box.min()[k]) return a.box.min()[k] < b.box.min()[k];
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (a.box.max()[k] != b.box.max()[k]) return a.box.max()[k] < b.box.max()[k];
+  }
+  return false;
+}
+
+bool box_less(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+  for (int k = 0; k < 3; ++k) {
+    if (a.min()[k] != b.min()[k]) return a.min()[k] < b.min()[k];
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (a.max()[k] != b.max()[k]) return a.max()[k] < b.max()[k];
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<DistanceField::Part> DistanceField::parts(const FieldObstacles& obstacles) {
+  std::vector<Part> out;
+  for (const auto* mesh : obstacles.meshes) {
+    detail::Hasher h;
+    h.text("mesh");
+    h.pod(mesh->triangles.size());
+    Part part;
+    for (std::size_t f = 0; f < mesh->triangles.size(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        h.bytes(mesh->corner(f, k).data(), 3 * sizeof(double));
+        part.box.extend(mesh->corner(f, k));
+      }
+    }
+    part.digest = h.value();
+    out.push_back(part);
+  }
+  // The boxes by chunk (of their centres), each chunk's boxes in a canonical order.
+  using Key = std::array<std::int64_t, 3>;
+  std::vector<std::pair<Key, Eigen::AlignedBox3d>> keyed;
+  keyed.reserve(obstacles.boxes.size());
+  for (const auto& b : obstacles.boxes) {
+    const Eigen::Vector3d c = b.center() / kPartChunk;
+    Key key{};
+    for (int k = 0; k < 3; ++k) {
+      const double f = std::floor(c[k]);
+      key[static_cast<std::size_t>(k)] =
+          std::isfinite(f) ? static_cast<std::int64_t>(std::clamp(f, -1e15, 1e15)) : 0;
+    }
+    keyed.emplace_back(key, b);
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return box_less(a.second, b.second);
+  });
+  for (std::size_t i = 0; i < keyed.size();) {
+    std::size_t j = i;
+    detail::Hasher h;
+    h.text("boxes");
+    h.pod(keyed[i].first);
+    Part part;
+    for (; j < keyed.size() && keyed[j].first == keyed[i].first; ++j) {
+      h.bytes(keyed[j].second.min().data(), 3 * sizeof(double));
+      h.bytes(keyed[j].second.max().data(), 3 * sizeof(double));
+      part.box.extend(keyed[j].second);
+    }
+    part.digest = h.value();
+    out.push_back(part);
+    i = j;
+  }
+  std::sort(out.begin(), out.end(), part_less);
+  return out;
+}
+
+std::vector<Eigen::AlignedBox3d> DistanceField::changed_boxes(const std::vector<Part>& a,
+                                                              const std::vector<Part>& b) {
+  std::vector<Part> sa = a, sb = b;
+  std::sort(sa.begin(), sa.end(), part_less);
+  std::sort(sb.begin(), sb.end(), part_less);
+  std::vector<Eigen::AlignedBox3d> out;
+  std::size_t i = 0, j = 0;
+  while (i < sa.size() || j < sb.size()) {
+    if (j == sb.size() || (i < sa.size() && part_less(sa[i], sb[j]))) {
+      out.push_back(sa[i++].box);
+    } else if (i == sa.size() || part_less(sb[j], sa[i])) {
+      out.push_back(sb[j++].box);
+    } else {
+      ++i;
+      ++j;
+    }
+  }
+  return out;
+}
+
 Eigen::AlignedBox3d DistanceField::grid_box() const {
   Eigen::Vector3d extent(static_cast<double>(size_[0]), static_cast<double>(size_[1]),
                          static_cast<double>(size_[2]));
@@ -257,31 +373,40 @@ Window grown(const Window& a, std::int64_t by) {
   return w;
 }
 
-// The grid geometry the build steps share.
+// The grid geometry the build steps share. Cell (i, j, k) is lattice cell base + (i, j, k); its
+// centre is computed from the lattice index alone, so that two grids over one lattice compute
+// the same centres bit for bit (a local update into another grid equals a full build).
 struct Grid {
   Eigen::Vector3d origin;
   std::array<std::int64_t, 3> size;
   double s;  // cell edge
   double h;  // half the cell diagonal
+  std::array<std::int64_t, 3> base;
+  Grid(const Eigen::Vector3d& o, const std::array<std::int64_t, 3>& n, double edge)
+      : origin(o), size(n), s(edge), h(0.5 * std::sqrt(3.0) * edge), base{} {
+    for (int a = 0; a < 3; ++a) base[static_cast<std::size_t>(a)] = std::llround(o[a] / edge);
+  }
   [[nodiscard]] Window all() const { return {{0, 0, 0}, size}; }
   [[nodiscard]] Eigen::Vector3d centre(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    return origin + s * Eigen::Vector3d(static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5,
-                                        static_cast<double>(k) + 0.5);
+    return s * Eigen::Vector3d(static_cast<double>(base[0] + i) + 0.5,
+                               static_cast<double>(base[1] + j) + 0.5,
+                               static_cast<double>(base[2] + k) + 0.5);
   }
-  // The cells whose centres c satisfy box.min - h <= c <= box.max + h, clamped to the grid
-  // (conservative: a cell within h of the box is always in it).
+  // The cells whose centres c satisfy box.min - h <= c <= box.max + h, and one more on each
+  // side against rounding, clamped to the grid (conservative: a cell within h of the box is
+  // always in it). In lattice indices, so that every grid of the lattice picks the same cells.
   [[nodiscard]] Window near(const Eigen::AlignedBox3d& box) const {
     Window w;
     for (int a = 0; a < 3; ++a) {
       const auto k = static_cast<std::size_t>(a);
-      const auto lo = std::clamp<std::int64_t>(
-          static_cast<std::int64_t>(std::floor((box.min()[a] - h - origin[a]) / s - 0.5)), 0,
-          size[k] - 1);
-      const auto hi = std::clamp<std::int64_t>(
-          static_cast<std::int64_t>(std::ceil((box.max()[a] + h - origin[a]) / s - 0.5)), 0,
-          size[k] - 1);
-      w.lo[k] = lo;
-      w.n[k] = hi - lo + 1;
+      const double lo = std::floor((box.min()[a] - h) / s - 0.5) - 1;
+      const double hi = std::ceil((box.max()[a] + h) / s - 0.5) + 1;
+      const auto clamp = [&](double v) {
+        const double b = static_cast<double>(base[k]);
+        return static_cast<std::int64_t>(std::clamp(v - b, 0.0, static_cast<double>(size[k] - 1)));
+      };
+      w.lo[k] = clamp(lo);
+      w.n[k] = clamp(hi) - w.lo[k] + 1;
     }
     return w;
   }
@@ -341,10 +466,11 @@ DistanceField::DistanceField(const FieldObstacles& obstacles, const Options& opt
   padding_ = options.padding;
   max_distance_ = options.max_distance;
   obstacles_box_ = l.obstacles;
+  parts_ = parts(obstacles);
   if (l.obstacles.isEmpty()) return;
   origin_ = l.origin;
   size_ = l.size;
-  const Grid grid{origin_, size_, resolution_, 0.5 * std::sqrt(3.0) * resolution_};
+  const Grid grid(origin_, size_, resolution_);
   cells_.assign(static_cast<std::size_t>(grid.all().count()), 1e30f);
   mark(cells_, grid.all(), grid.all(), grid, obstacles);
   for (int axis = 0; axis < 3; ++axis) transform_axis(cells_, size_, axis);
@@ -358,29 +484,113 @@ DistanceField::DistanceField(const FieldObstacles& obstacles, const Options& opt
 DistanceField DistanceField::updated(const FieldObstacles& now,
                                      const std::vector<Eigen::AlignedBox3d>& changed,
                                      const Options& options, UpdateStats* stats) const {
+  return updated_with(now, changed, options, stats, parts(now));
+}
+
+DistanceField DistanceField::updated(const FieldObstacles& now, const Options& options,
+                                     UpdateStats* stats) const {
+  auto now_parts = parts(now);
+  const auto changed = changed_boxes(parts_, now_parts);  // before now_parts is moved from
+  return updated_with(now, changed, options, stats, std::move(now_parts));
+}
+
+DistanceField DistanceField::updated_with(const FieldObstacles& now,
+                                          const std::vector<Eigen::AlignedBox3d>& changed,
+                                          const Options& options, UpdateStats* stats,
+                                          std::vector<Part> now_parts) const {
   const Layout l = layout_of(now, options);
-  const Grid grid{origin_, size_, resolution_, 0.5 * std::sqrt(3.0) * resolution_};
+  const Grid old_grid(origin_, size_, resolution_);
   // Marks are read back from the stored values: unmarked cells must store a positive value.
-  const bool local =
-      !cells_.empty() && std::isfinite(options.max_distance) && options.resolution == resolution_ &&
-      options.padding == padding_ && options.max_distance == max_distance_ &&
-      grid.s - grid.h - kRoundingMargin > 0 && !l.obstacles.isEmpty() && l.origin == origin_ &&
-      l.size == size_ && l.obstacles.min() == obstacles_box_.min() &&
-      l.obstacles.max() == obstacles_box_.max();
+  const bool local = !cells_.empty() && std::isfinite(options.max_distance) &&
+                     options.resolution == resolution_ && options.padding == padding_ &&
+                     options.max_distance == max_distance_ &&
+                     old_grid.s - old_grid.h - kRoundingMargin > 0 && !l.obstacles.isEmpty();
   if (stats) *stats = {};
-  if (!local) {
+  auto anew = [&] {
     DistanceField fresh(now, options);
     if (stats) stats->cells_computed = stats->cells_written = fresh.cells_.size();
     return fresh;
+  };
+  if (!local) return anew();
+  const Grid grid(l.origin, l.size, resolution_);  // the grid of `now`
+  // The old grid's cells in the new one (both on one lattice): kept; the others are new.
+  Window kept;
+  for (std::size_t k = 0; k < 3; ++k) {
+    kept.lo[k] = old_grid.base[k] - grid.base[k];
+    kept.n[k] = size_[k];
   }
-  DistanceField out = *this;
-  out.fingerprint_ = fingerprint(now, options);
-  if (stats) stats->local = true;
+  kept = intersect(kept, grid.all());
+  if (kept.empty()) return anew();
   const auto m = static_cast<std::int64_t>(std::ceil(max_distance_ / grid.s));
-  std::vector<float> g;
+  // The regions whose marks may have changed, merged while a merge costs no more cells than
+  // the two apart (a merged region is larger, and still exact: it is marked anew from `now`):
+  // around the changed primitives, and the new grid's cells outside the old grid (slabs).
+  auto cost = [&](const Window& r) { return intersect(grown(r, 2 * m), grid.all()).count(); };
+  std::vector<Window> regions;
   for (const auto& box : changed) {
-    if (box.isEmpty()) continue;
-    const Window r = grid.near(box);  // cells whose mark may have changed
+    if (!box.isEmpty()) regions.push_back(grid.near(box));
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    Window below = grid.all(), above = grid.all();
+    below.n[k] = kept.lo[k];
+    above.lo[k] = kept.lo[k] + kept.n[k];
+    above.n[k] = grid.size[k] - above.lo[k];
+    for (const auto& w : {below, above}) {
+      if (!w.empty()) regions.push_back(w);
+    }
+  }
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (std::size_t a = 0; a < regions.size() && !merged; ++a) {
+      for (std::size_t b = a + 1; b < regions.size() && !merged; ++b) {
+        Window u;
+        for (std::size_t k = 0; k < 3; ++k) {
+          u.lo[k] = std::min(regions[a].lo[k], regions[b].lo[k]);
+          u.n[k] =
+              std::max(regions[a].lo[k] + regions[a].n[k], regions[b].lo[k] + regions[b].n[k]) -
+              u.lo[k];
+        }
+        if (cost(u) <= cost(regions[a]) + cost(regions[b])) {
+          regions[a] = u;
+          regions.erase(regions.begin() + static_cast<std::ptrdiff_t>(b));
+          merged = true;
+        }
+      }
+    }
+  }
+  std::int64_t work = 0;
+  for (const auto& r : regions) work += cost(r);
+  if (work > grid.all().count()) return anew();  // more than a full build
+  DistanceField out;
+  if (l.size == size_ && l.origin == origin_) {
+    out = *this;
+  } else {
+    out.resolution_ = resolution_;
+    out.padding_ = padding_;
+    out.max_distance_ = max_distance_;
+    out.origin_ = l.origin;
+    out.size_ = l.size;
+    // New cells: unmarked (a positive value) until their region is marked anew.
+    out.cells_.assign(static_cast<std::size_t>(grid.all().count()), 1.0f);
+    for (std::int64_t k = kept.lo[2]; k < kept.lo[2] + kept.n[2]; ++k) {
+      for (std::int64_t j = kept.lo[1]; j < kept.lo[1] + kept.n[1]; ++j) {
+        const std::int64_t ok = k + grid.base[2] - old_grid.base[2],
+                           oj = j + grid.base[1] - old_grid.base[1],
+                           oi = kept.lo[0] + grid.base[0] - old_grid.base[0];
+        const auto from =
+            cells_.begin() + static_cast<std::ptrdiff_t>((ok * size_[1] + oj) * size_[0] + oi);
+        std::copy(from, from + kept.n[0],
+                  out.cells_.begin() +
+                      static_cast<std::ptrdiff_t>((k * l.size[1] + j) * l.size[0] + kept.lo[0]));
+      }
+    }
+  }
+  out.obstacles_box_ = l.obstacles;
+  out.fingerprint_ = fingerprint(now, options);
+  out.parts_ = std::move(now_parts);
+  if (stats) stats->local = true;
+  std::vector<float> g;
+  for (const Window& r : regions) {  // cells whose mark may have changed
     const Window written = intersect(grown(r, m), grid.all());
     const Window win = intersect(grown(r, 2 * m), grid.all());
     g.assign(static_cast<std::size_t>(win.count()), 1e30f);
@@ -391,7 +601,8 @@ DistanceField DistanceField::updated(const FieldObstacles& now,
           const bool in_r = gi >= r.lo[0] && gi < r.lo[0] + r.n[0] && gj >= r.lo[1] &&
                             gj < r.lo[1] + r.n[1] && gk >= r.lo[2] && gk < r.lo[2] + r.n[2];
           if (in_r) continue;  // marked anew below
-          if (out.cells_[static_cast<std::size_t>((gk * size_[1] + gj) * size_[0] + gi)] < 0)
+          if (out.cells_[static_cast<std::size_t>((gk * out.size_[1] + gj) * out.size_[0] + gi)] <
+              0)
             g[static_cast<std::size_t>((k * win.n[1] + j) * win.n[0] + i)] = 0.0f;
         }
       }
@@ -403,7 +614,7 @@ DistanceField DistanceField::updated(const FieldObstacles& now,
         for (std::int64_t i = written.lo[0]; i < written.lo[0] + written.n[0]; ++i) {
           const float squared = g[static_cast<std::size_t>(
               ((k - win.lo[2]) * win.n[1] + (j - win.lo[1])) * win.n[0] + (i - win.lo[0]))];
-          out.cells_[static_cast<std::size_t>((k * size_[1] + j) * size_[0] + i)] =
+          out.cells_[static_cast<std::size_t>((k * out.size_[1] + j) * out.size_[0] + i)] =
               stored_value(squared, grid, max_distance_);
         }
       }
@@ -427,6 +638,12 @@ void DistanceField::write(std::ostream& out) const {
   w.pod(static_cast<std::uint8_t>(empty_box ? 0 : 1));
   for (int a = 0; a < 3; ++a) w.pod(empty_box ? 0.0 : obstacles_box_.min()[a]);
   for (int a = 0; a < 3; ++a) w.pod(empty_box ? 0.0 : obstacles_box_.max()[a]);
+  w.pod(static_cast<std::uint64_t>(parts_.size()));
+  for (const auto& p : parts_) {
+    w.pod(p.digest);
+    for (int a = 0; a < 3; ++a) w.pod(p.box.min()[a]);
+    for (int a = 0; a < 3; ++a) w.pod(p.box.max()[a]);
+  }
   w.pod(static_cast<std::uint64_t>(cells_.size()));
   w.bytes(cells_.data(), cells_.size() * sizeof(float));
   w.finish();
@@ -447,6 +664,17 @@ DistanceField DistanceField::read(std::istream& in, const std::string& source,
   for (int a = 0; a < 3; ++a) r.get(lo[a]);
   for (int a = 0; a < 3; ++a) r.get(hi[a]);
   if (has_box != 0) field.obstacles_box_ = Eigen::AlignedBox3d(lo, hi);
+  constexpr std::uint64_t kPartBytes = sizeof(std::uint64_t) + 6 * sizeof(double);
+  const auto part_count = r.pod<std::uint64_t>();
+  if (part_count > r.body_left() / kPartBytes) throw r.fail("has a size that does not match");
+  field.parts_.resize(part_count);
+  for (auto& p : field.parts_) {
+    r.get(p.digest);
+    Eigen::Vector3d a, b;
+    for (int k = 0; k < 3; ++k) r.get(a[k]);
+    for (int k = 0; k < 3; ++k) r.get(b[k]);
+    p.box = Eigen::AlignedBox3d(a, b);
+  }
   const auto count = r.pod<std::uint64_t>();
   try {
     check_options({.resolution = field.resolution_,

@@ -66,8 +66,11 @@ TEST(DistanceField, LowerBoundNeverExceedsTheExactDistanceAndIsNearIt) {
   for (const double resolution : {0.05, 0.02}) {
     SCOPED_TRACE(resolution);
     const RandomScene scene = random_scene(rng);
+    // Unclamped and clamped (the default): the bound is then within 4 h of min(exact, M).
+    const double clamp =
+        resolution == 0.05 ? DistanceField::kInfinity : DistanceField::kDefaultMaxDistance;
     const DistanceField field(obstacles_of(scene.meshes, scene.boxes),
-                              {.resolution = resolution, .padding = 0.2});
+                              {.resolution = resolution, .padding = 0.2, .max_distance = clamp});
     const double h = 0.5 * std::sqrt(3.0) * resolution;
     std::uniform_real_distribution<double> u(-1.2, 1.2);  // inside and outside the grid
     int outside = 0;
@@ -79,7 +82,7 @@ TEST(DistanceField, LowerBoundNeverExceedsTheExactDistanceAndIsNearIt) {
       outside += field.grid_box().contains(p) ? 0 : 1;
       // Inside the grid the bound is within 4 h of the truth (header comment).
       if (field.grid_box().contains(p)) {
-        EXPECT_GE(lb, exact - 4 * h - 1e-6) << p.transpose();
+        EXPECT_GE(lb, std::min(exact, clamp) - 4 * h - 1e-6) << p.transpose();
       }
     }
     EXPECT_GT(outside, 100);
@@ -217,22 +220,25 @@ TEST(DistanceField, LocalUpdatesEqualFullRebuildsBitForBit) {
     missed_change_caught +=
         bytes_of(before.updated(now, partial, options)) != bytes_of(rebuilt) ? 1 : 0;
   }
-  EXPECT_EQ(local, 12);
+  // The others: the changes' windows cover more cells than the grid (a 1.6 m grid, 0.2 m clamp),
+  // so a full build is the cheaper, and is made instead.
+  EXPECT_GE(local, 10);
   EXPECT_GE(missed_change_caught, 11);
-  // A box beyond the frame grows the grid: built anew, still the rebuilt field.
+  // A box beyond the frame grows the grid (updated into the larger grid, or built anew when
+  // that is the less work): still the rebuilt field.
   RandomScene scene = random_scene(rng);
   const DistanceField before(obstacles_of(scene.meshes, scene.boxes), options);
   scene.boxes.emplace_back(Vector3d::Constant(0.9), Vector3d::Constant(0.95));
   DistanceField::UpdateStats stats;
   const auto grown = before.updated(obstacles_of(scene.meshes, scene.boxes), {scene.boxes.back()},
                                     options, &stats);
-  EXPECT_FALSE(stats.local);
   EXPECT_TRUE(bytes_of(grown) ==
               bytes_of(DistanceField(obstacles_of(scene.meshes, scene.boxes), options)));
-  // An unclamped field (the default) cannot be updated locally either.
-  const DistanceField unclamped(obstacles_of(scene.meshes, scene.boxes), {.resolution = 0.04});
-  (void)unclamped.updated(obstacles_of(scene.meshes, scene.boxes), {}, {.resolution = 0.04},
-                          &stats);
+  // An unclamped field cannot be updated locally either.
+  const DistanceField::Options unclamped_options{.resolution = 0.04,
+                                                 .max_distance = DistanceField::kInfinity};
+  const DistanceField unclamped(obstacles_of(scene.meshes, scene.boxes), unclamped_options);
+  (void)unclamped.updated(obstacles_of(scene.meshes, scene.boxes), {}, unclamped_options, &stats);
   EXPECT_FALSE(stats.local);
 }
 

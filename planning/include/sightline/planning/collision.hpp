@@ -68,6 +68,16 @@ enum class CollisionMethod {
   field,  ///< covering spheres against a distance field first, FCL only near contact
 };
 
+/// The octree as the checker tests it: the environment's, with every unknown cell of
+/// unknown_region marked occupied when unknown space counts as occupied (null without an
+/// octree). Throws InputError when it counts as occupied but no region is given.
+[[nodiscard]] std::shared_ptr<const octomap::OcTree> checked_octree(const Environment& environment);
+
+/// What the checker's distance field is built from: the environment's meshes (pointers into it)
+/// and the occupied leaves of `checked` (checked_octree(environment)) as solid boxes.
+[[nodiscard]] FieldObstacles field_obstacles(const Environment& environment,
+                                             const std::shared_ptr<const octomap::OcTree>& checked);
+
 class CollisionChecker {
  public:
   struct Options {

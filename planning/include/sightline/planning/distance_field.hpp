@@ -9,13 +9,15 @@
 /// Construction (P. F. Felzenszwalb and D. P. Huttenlocher, "Distance Transforms of Sampled
 /// Functions", Theory of Computing 8, 2012, for the exact transform):
 /// 1. The grid: cubic cells of edge s over the obstacles' bounding box B grown by the padding
-///    (at least one cell), centres c_i; h = s sqrt(3) / 2 is half the cell diagonal.
+///    (at least one cell), its corners on the lattice of multiples of s (so that the grids of two
+///    scenes share their cells where they overlap), centres c_i = s (n_i + 1/2) for the lattice
+///    index n_i; h = s sqrt(3) / 2 is half the cell diagonal.
 /// 2. Marking: cell i is marked when d(c_i, O) <= h, with the exact point-triangle or point-box
 ///    distance, visiting only the cells of each primitive's bounding box grown by h.
 /// 3. D(c) = min over marked centres m of |c - m|: the exact Euclidean distance transform
 ///    between cell centres (squared distances in cell units are integers, computed exactly).
 /// 4. Stored per cell: L(c) = min(D(c), M) - h - eps (eps = 1e-6 m covers rounding to float;
-///    M = Options::max_distance, infinite by default). Clamping only lowers the bound.
+///    M = Options::max_distance, 0.4 m by default). Clamping only lowers the bound.
 /// 5. Query: lb(p) = max(0, L(c) - |p - c|) for c the centre of the cell holding p; outside the
 ///    grid lb(p) = the distance from p to B.
 ///
@@ -54,6 +56,10 @@ struct FieldObstacles {
 
 class DistanceField {
  public:
+  /// The default clamp [m]: no sphere clearance the motion checks use exceeds it by much, and
+  /// a change recomputes a few metres around it at most.
+  static constexpr double kDefaultMaxDistance = 0.4;
+
   struct Options {
     double resolution = 0.02;  ///< [m] cell edge; finite and > 0
     double padding = 0.25;     ///< [m] grid margin around the obstacles (at least one cell)
@@ -61,11 +67,22 @@ class DistanceField {
     /// the build and after).
     std::uint64_t max_bytes = std::uint64_t{2} << 30;
     /// [m] D(c) is clamped to this (stored: min(D(c), max_distance) - h - eps, still a lower
-    /// bound). Infinity (the default, session 7's field) keeps every distance; a finite value
-    /// (at least the resolution) makes local updates possible (updated()): a change then
-    /// affects only the cells within max_distance of it.
-    double max_distance = std::numeric_limits<double>::infinity();
+    /// bound). A finite value (at least the resolution) makes local updates possible
+    /// (updated()): a change then affects only the cells within max_distance of it. Infinity
+    /// keeps every distance (session 7's field). The default, kDefaultMaxDistance, was chosen by
+    /// measuring roadmap builds (bench/RESULTS.md, issue 16).
+    double max_distance = kDefaultMaxDistance;
   };
+
+  /// A group of obstacle primitives and what the field records of it, so that a later scene's
+  /// obstacles can be diffed against the ones a field was built from (updated(now, options)):
+  /// one per mesh, and one per chunk of kPartChunk metres of the solid boxes (the octree's
+  /// occupied leaves, grouped by the chunk holding their centre).
+  struct Part {
+    std::uint64_t digest = 0;  ///< of the primitives (triangle corners, box corners)
+    Eigen::AlignedBox3d box;   ///< their bounding box
+  };
+  static constexpr double kPartChunk = 0.25;  ///< [m]
 
   /// What updated() did.
   struct UpdateStats {
@@ -91,12 +108,31 @@ class DistanceField {
   /// per changed box, the cells within h of it (R) are marked anew, the transform runs over R
   /// grown by 2M (marks outside R read back from the field: a cell is marked exactly when its
   /// stored value is negative, as D is 0 there and at least one cell edge elsewhere), and only R
-  /// grown by M is written back. Built anew (stats->local false) when no local update is
-  /// possible: an infinite max_distance, other options than this field's, or another grid (the
-  /// obstacles' bounding box changed). Throws as the constructor does.
+  /// grown by M is written back. When the obstacles' bounding box changed, the new grid is
+  /// another one of the same lattice: the cells both grids share are kept, and the new grid's
+  /// others are one more changed region (unmarked until marked anew). The changed regions are
+  /// first merged where that shrinks the work (a merged region is larger, and still exact).
+  /// Built anew (stats->local false) when no local update is possible or worth it: an infinite
+  /// max_distance, other options than this field's, grids that do not overlap, or more cells
+  /// to transform than a full build. Throws as the constructor does.
   [[nodiscard]] DistanceField updated(const FieldObstacles& now,
                                       const std::vector<Eigen::AlignedBox3d>& changed,
                                       const Options& options, UpdateStats* stats = nullptr) const;
+
+  /// The same, with the changes found by diffing the parts of `now` (parts()) against the
+  /// parts this field recorded: the boxes of every recorded part not in `now` (removed) and of
+  /// every part of `now` not recorded (added). Equal bit for bit to DistanceField(now, options).
+  [[nodiscard]] DistanceField updated(const FieldObstacles& now, const Options& options,
+                                      UpdateStats* stats = nullptr) const;
+
+  /// The parts of these obstacles (see Part), in a canonical order.
+  [[nodiscard]] static std::vector<Part> parts(const FieldObstacles& obstacles);
+  /// The parts of the obstacles this field was built from.
+  [[nodiscard]] const std::vector<Part>& parts() const { return parts_; }
+  /// The boxes of the parts in `a` and not in `b` and those in `b` and not in `a` (by digest
+  /// and box, counting repeats).
+  [[nodiscard]] static std::vector<Eigen::AlignedBox3d> changed_boxes(const std::vector<Part>& a,
+                                                                      const std::vector<Part>& b);
 
   /// A lower bound of the distance from p_W to the nearest obstacle [m] (infinity without
   /// obstacles). Thread-safe, allocation-free.
@@ -133,7 +169,8 @@ class DistanceField {
                                                  const Options& options);
   [[nodiscard]] std::uint64_t fingerprint() const { return fingerprint_; }
 
-  /// Writes the field (magic, format version 2, fingerprint, options, grid, checksum).
+  /// Writes the field (magic, format version 3, fingerprint, options, grid, parts, checksum).
+  /// A file of another version is refused by read() (and so rebuilt by a cache).
   void write(std::ostream& out) const;
   /// Reads a field written by write(). Throws InputError naming `source` when the magic, the
   /// version, the sizes or the checksum are wrong, or when its fingerprint is not `expected`
@@ -144,6 +181,12 @@ class DistanceField {
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
  private:
+  // updated(now, changed, options, stats) given the parts of `now`.
+  [[nodiscard]] DistanceField updated_with(const FieldObstacles& now,
+                                           const std::vector<Eigen::AlignedBox3d>& changed,
+                                           const Options& options, UpdateStats* stats,
+                                           std::vector<Part> now_parts) const;
+
   [[nodiscard]] double outside_bound(const Eigen::Vector3d& p_W) const {
     const Eigen::Vector3d gap =
         (obstacles_box_.min() - p_W).cwiseMax(p_W - obstacles_box_.max()).cwiseMax(0.0);
@@ -157,6 +200,7 @@ class DistanceField {
   std::array<std::int64_t, 3> size_{0, 0, 0};
   Eigen::AlignedBox3d obstacles_box_;
   std::vector<float> cells_;  // L(c) [m], x fastest
+  std::vector<Part> parts_;   // of the obstacles it was built from
   std::uint64_t fingerprint_ = 0;
 };
 
