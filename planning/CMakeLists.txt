@@ -11,6 +11,7 @@ sightline_add_library(planning
   src/binary_io.cpp
   src/collision.cpp
   src/constrained.cpp
+  src/densify.cpp
   src/distance_field.cpp
   src/edge_weights.cpp
   src/motion_visibility.cpp

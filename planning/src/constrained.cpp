@@ -60,11 +60,15 @@ class Search {
 
   // Starts at `start`; false when the goal cannot be reached from it at all.
   bool begin(std::uint32_t start) {
-    heuristic_ = distances_to_goal();
-    if (!(heuristic_[start] < kInf)) return false;
+    h_.assign(roadmap_.nodes().size(), kInf);
+    settled_.assign(roadmap_.nodes().size(), 0);
+    h_[goal_] = 0.0;
+    h_queue_.emplace(0.0, goal_);
+    const double h_start = heuristic(start);
+    if (!(h_start < kInf)) return false;
     labels_.push_back({0.0, 0.0, start, kNone, kNone, true});
     at_node_[start].push_back(0);
-    push({heuristic_[start], 0, 0, kNone});
+    push({h_start, 0, 0, kNone});
     return true;
   }
 
@@ -135,31 +139,29 @@ class Search {
   }
 
   // Dijkstra from the goal over the cost bounds: a consistent heuristic (h(u) <= bound(u, v) +
-  // h(v)), infinite where the goal cannot be reached.
-  std::vector<double> distances_to_goal() const {
-    std::vector<double> d(roadmap_.nodes().size(), kInf);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    d[goal_] = 0.0;
-    queue.emplace(0.0, goal_);
-    while (!queue.empty()) {
-      const auto [du, u] = queue.top();
-      queue.pop();
-      if (du > d[u]) continue;
+  // h(v)), infinite where the goal cannot be reached. Run on demand, only until the node asked
+  // for is settled (the values are those of the full run: the same settling order, paused), so a
+  // query near its goal does not pay for the whole roadmap.
+  double heuristic(std::uint32_t v) {
+    while (!settled_[v] && !h_queue_.empty()) {
+      const auto [du, u] = h_queue_.top();
+      h_queue_.pop();
+      if (settled_[u] || du > h_[u]) continue;
+      settled_[u] = 1;
       for (std::uint32_t e : roadmap_.adjacency()[u]) {
         const double bound = cost_bound(e);
         if (!(bound >= 0.0)) {
           throw InputError("constrained planner: roadmap edge " + std::to_string(e) +
                            " has a negative or NaN length");
         }
-        const std::uint32_t v = other_end(e, u);
-        if (du + bound < d[v]) {
-          d[v] = du + bound;
-          queue.emplace(d[v], v);
+        const std::uint32_t w = other_end(e, u);
+        if (!settled_[w] && du + bound < h_[w]) {
+          h_[w] = du + bound;
+          h_queue_.emplace(h_[w], w);
         }
       }
     }
-    return d;
+    return settled_[v] ? h_[v] : kInf;
   }
 
   void push(Entry entry) {
@@ -173,11 +175,12 @@ class Search {
     const double g = labels_[index].cost;
     for (std::uint32_t e : roadmap_.adjacency()[u]) {
       const std::uint32_t v = other_end(e, u);
-      if (!(heuristic_[v] < kInf)) continue;
+      const double h = heuristic(v);
+      if (!(h < kInf)) continue;
       if (cache_.contains(e)) {
         extend(index, e);
       } else {
-        push({g + cost_bound(e) + heuristic_[v], 0, index, e});
+        push({g + cost_bound(e) + h, 0, index, e});
       }
     }
   }
@@ -219,7 +222,7 @@ class Search {
     labels_.push_back({g, loss.current, v, index, e, true});
     here.push_back(label);
     if (v == goal_ && (best_goal_ == kNone || g < labels_[best_goal_].cost)) best_goal_ = label;
-    push({g + heuristic_[v], 0, label, kNone});
+    push({g + heuristic(v), 0, label, kNone});
   }
 
   void fill(PlannedPath& path, std::uint32_t label) {
@@ -246,7 +249,11 @@ class Search {
   std::uint32_t goal_;
   const ConstrainedOptions& options_;
   double psi_limit_;
-  std::vector<double> heuristic_;
+  std::vector<double> h_;      // the heuristic's Dijkstra: tentative or settled distances
+  std::vector<char> settled_;  // per node: h_ final
+  std::priority_queue<std::pair<double, std::uint32_t>,
+                      std::vector<std::pair<double, std::uint32_t>>, std::greater<>>
+      h_queue_;
   std::vector<Label> labels_;
   std::vector<std::vector<std::uint32_t>> at_node_;  // labels alive there
   std::vector<char> used_;                           // per edge: its visibility was used
@@ -273,20 +280,31 @@ EdgeVisibilityCache::EdgeVisibilityCache(const Roadmap& roadmap, const RobotMode
                                robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q), options);
       }) {}
 
+EdgeVisibilityCache::EdgeVisibilityCache(
+    EdgeVisibilityCache& base, std::size_t base_edges,
+    std::function<MotionVisibility(std::uint32_t edge)> evaluate)
+    : evaluate_(std::move(evaluate)), base_(&base), base_edges_(base_edges) {}
+
 void EdgeVisibilityCache::seed(const std::vector<MotionVisibility>& weights) {
   if (slot_.size() < weights.size()) slot_.resize(weights.size(), kNone);
   for (std::size_t e = 0; e < weights.size(); ++e) {
-    if (slot_[e] != kNone) continue;
+    if (slot_[e] != kNone ||
+        (base_ && e < base_edges_ && base_->contains(static_cast<std::uint32_t>(e))))
+      continue;
     slot_[e] = static_cast<std::uint32_t>(motions_.size());
     motions_.push_back(std::make_unique<MotionVisibility>(weights[e]));
   }
 }
 
 bool EdgeVisibilityCache::contains(std::uint32_t edge) const {
-  return edge < slot_.size() && slot_[edge] != kNone;
+  if (edge < slot_.size() && slot_[edge] != kNone) return true;
+  return base_ && edge < base_edges_ && base_->contains(edge);
 }
 
 const MotionVisibility& EdgeVisibilityCache::get(std::uint32_t edge) {
+  // Seeded weights of a base edge are this cache's own; otherwise the base holds it.
+  if (base_ && edge < base_edges_ && !(edge < slot_.size() && slot_[edge] != kNone))
+    return base_->get(edge);
   if (edge >= slot_.size()) slot_.resize(static_cast<std::size_t>(edge) + 1, kNone);
   if (slot_[edge] == kNone) {
     auto motion = std::make_unique<MotionVisibility>(evaluate_(edge));
@@ -328,7 +346,8 @@ ConstrainedResult constrained_plan(const Roadmap& roadmap, EdgeVisibilityCache& 
     result.path.status = PlanStatus::no_path;
     return result;
   }
-  bool backward_running = backward.begin(goal);
+  // Begun (its Dijkstra heuristic computed) only when it first steps: most queries never get there.
+  bool backward_running = true, backward_begun = false;
   // On a small roadmap, once the forward search has taken a step per edge.
   const std::size_t delay = std::min(kBackwardDelay, roadmap.edges().size());
   PlanStatus status = PlanStatus::search_limit;
@@ -351,6 +370,11 @@ ConstrainedResult constrained_plan(const Roadmap& roadmap, EdgeVisibilityCache& 
     // work where a walk exists, a proof at most that many times slower than the backward search
     // alone would give it.
     if (backward_running && steps >= delay && steps % kBackwardRate == 0) {
+      if (!backward_begun) {
+        backward_begun = true;
+        backward_running = backward.begin(goal);
+        if (!backward_running) continue;
+      }
       const auto b = backward.step();
       if (b == Search::Step::exhausted) {
         status = PlanStatus::infeasible;

@@ -42,13 +42,6 @@ std::optional<EndpointProblem> connect(Roadmap& roadmap, const RobotModel& robot
   return std::nullopt;
 }
 
-SegmentLabel label_at(const MotionVisibility& motion, double tau) {
-  for (const auto& s : motion.segments) {
-    if (tau <= s.tau_end) return s.label;
-  }
-  return motion.segments.empty() ? SegmentLabel::visible : motion.segments.back().label;
-}
-
 }  // namespace
 
 ConnectedQuery connect_query(const Roadmap& roadmap, const RobotModel& robot,
@@ -93,13 +86,32 @@ QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
     evaluated = added.size();
   }
 
+  // The constrained planner's edges (and the densified roadmap's guide's): lazy, or the weights.
+  const bool searched =
+      options.planner == Planner::dynamic_visibility || options.planner == Planner::constrained;
+  std::optional<EdgeVisibilityCache> cache;
+  if (searched) cache.emplace(connected, robot, target, options.weigh.motion);
+  if (searched && use_weights) cache->seed(*edges);
+  const ConstrainedOptions constrained{.motion = options.weigh.motion,
+                                       .psi_max = options.psi_max,
+                                       .cost = options.constrained_cost,
+                                       .max_labels = options.max_labels,
+                                       .cancelled = options.weigh.cancelled};
+  const RoadmapPlanner dynamic = [&](const Roadmap& r, EdgeVisibilityCache&, std::uint32_t s,
+                                     std::uint32_t g) {
+    return dynamic_plan(r, robot, target, s, g,
+                        {.motion = options.weigh.motion,
+                         .psi_max = options.psi_max,
+                         .iterations = options.iterations,
+                         .cancelled = options.weigh.cancelled});
+  };
+  const RoadmapPlanner exact = [&](const Roadmap& r, EdgeVisibilityCache& c, std::uint32_t s,
+                                   std::uint32_t g) {
+    return constrained_plan(r, c, s, g, constrained).path;
+  };
   switch (options.planner) {
     case Planner::dynamic_visibility:
-      a.path = dynamic_plan(connected, robot, target, start, goal,
-                            {.motion = options.weigh.motion,
-                             .psi_max = options.psi_max,
-                             .iterations = options.iterations,
-                             .cancelled = options.weigh.cancelled});
+      a.path = dynamic(connected, *cache, start, goal);
       break;
     case Planner::static_visibility:
       a.path = static_plan(connected, *edges, start, goal, PathCriterion::weight);
@@ -113,19 +125,34 @@ QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
         a.path = shortest_plan(connected, robot, target, start, goal, options.weigh);
       }
       break;
-    case Planner::constrained: {
-      EdgeVisibilityCache cache(connected, robot, target, options.weigh.motion);
-      if (use_weights) cache.seed(*edges);
-      a.path = constrained_plan(connected, cache, start, goal,
-                                {.motion = options.weigh.motion,
-                                 .psi_max = options.psi_max,
-                                 .cost = options.constrained_cost,
-                                 .max_labels = options.max_labels,
-                                 .cancelled = options.weigh.cancelled})
-                   .path;
+    case Planner::constrained:
+      a.path = exact(connected, *cache, start, goal);
       a.path.evaluated_edges += evaluated;
       break;
+  }
+  if (searched) {
+    auto densified = densify_query(connected, robot, checker, target, *cache, start, goal, a.path,
+                                   options.planner == Planner::constrained ? exact : dynamic,
+                                   constrained, options.densify);
+    a.densify = densified.stats;
+    const std::size_t first = a.path.evaluated_edges;
+    a.path = std::move(densified.path);
+    a.path.evaluated_edges = first + a.densify.evaluated;
+    if (densified.roadmap) a.connected.roadmap = std::move(*densified.roadmap);
+  }
+  if (options.all_weights) {
+    if (use_weights) {
+      a.weights = *edges;
+    } else if (weights) {
+      a.weights = *weights;
     }
+    std::vector<std::uint32_t> rest;
+    for (auto e = static_cast<std::uint32_t>(a.weights.size()); e < connected.edges().size(); ++e)
+      rest.push_back(e);
+    WeighOptions quiet = options.weigh;
+    quiet.progress = nullptr;
+    for (auto& m : weigh_edges(connected, robot, target, quiet, rest))
+      a.weights.push_back(std::move(m));
   }
   ShortcutOptions shortcut = options.shortcut;
   shortcut.motion = options.weigh.motion;
@@ -138,29 +165,6 @@ QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
   a.path = std::move(shortened.path);
   a.shortcut = shortened.stats;
   return a;
-}
-
-std::vector<TrajectorySample> densify(const Roadmap& roadmap, const RobotModel& robot,
-                                      const PlannedPath& path, double max_step) {
-  if (!(max_step > 0.0) || !std::isfinite(max_step))
-    throw InputError("densify: max_step must be a positive number");
-  if (!path.nodes.empty() && path.nodes.size() != path.motions.size() + 1)
-    throw InputError("densify: the path needs one motion per step");
-  for (std::uint32_t n : path.nodes) {
-    if (n >= roadmap.nodes().size()) throw InputError("densify: the path is not of this roadmap");
-  }
-  std::vector<TrajectorySample> samples;
-  for (std::size_t i = 0; i < path.motions.size(); ++i) {
-    const Eigen::VectorXd& qa = roadmap.nodes()[path.nodes[i]].q;
-    const Eigen::VectorXd qb = robot.nearest_equivalent(qa, roadmap.nodes()[path.nodes[i + 1]].q);
-    const auto steps =
-        std::max<long>(1, static_cast<long>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / max_step)));
-    for (long k = i == 0 ? 0 : 1; k <= steps; ++k) {
-      const double tau = static_cast<double>(k) / static_cast<double>(steps);
-      samples.push_back({i, tau, (1 - tau) * qa + tau * qb, label_at(path.motions[i], tau)});
-    }
-  }
-  return samples;
 }
 
 }  // namespace sightline::planning

@@ -202,58 +202,6 @@ TEST_F(QueryTest, UnusableEndpointsAreAnswersNamingTheEnd) {
                         InputError, "needs the roadmap's edge weights");
 }
 
-// densify against the simple way: every sample on its step's line, no joint moving more than
-// max_step between samples and the fewest samples that allow it, the path's nodes hit exactly,
-// each label the one of the segment holding the sample.
-TEST_F(QueryTest, DensifyKeepsTheMaxStepAndHitsTheNodes) {
-  std::mt19937 rng(23);
-  std::uniform_int_distribution<std::uint32_t> node(
-      0, static_cast<std::uint32_t>(roadmap_.nodes().size() - 1));
-  std::size_t checked = 0;
-  for (int i = 0; i < 20; ++i) {
-    const double max_step = std::vector<double>{0.01, 0.05, 0.3, 5.0}[i % 4];
-    const auto path = static_plan(roadmap_, weights_, node(rng), node(rng), PathCriterion::weight);
-    if (path.nodes.size() < 2) continue;
-    SCOPED_TRACE("case " + std::to_string(i));
-    const auto samples = densify(roadmap_, robot_, path, max_step);
-    std::size_t expected = 1;
-    for (std::size_t e = 0; e < path.motions.size(); ++e) {
-      const VectorXd d = roadmap_.nodes()[path.nodes[e + 1]].q - roadmap_.nodes()[path.nodes[e]].q;
-      expected +=
-          static_cast<std::size_t>(std::max(1.0, std::ceil(d.cwiseAbs().maxCoeff() / max_step)));
-    }
-    ASSERT_EQ(samples.size(), expected);
-    EXPECT_EQ(samples.front().q, roadmap_.nodes()[path.nodes.front()].q);
-    EXPECT_EQ(samples.back().q, roadmap_.nodes()[path.nodes.back()].q);
-    std::size_t hits = 0;
-    for (std::size_t k = 0; k < samples.size(); ++k) {
-      const auto& s = samples[k];
-      if (s.tau == 1.0) {
-        EXPECT_EQ(s.q, roadmap_.nodes()[path.nodes[s.edge + 1]].q);
-        ++hits;
-      }
-      if (k > 0) {
-        EXPECT_LE((s.q - samples[k - 1].q).cwiseAbs().maxCoeff(), max_step + 1e-12);
-        EXPECT_GE(s.edge, samples[k - 1].edge);
-      }
-      const auto& segments = path.motions[s.edge].segments;
-      auto holding = std::find_if(segments.begin(), segments.end(),
-                                  [&](const LabelledSegment& g) { return s.tau <= g.tau_end; });
-      ASSERT_NE(holding, segments.end());
-      EXPECT_EQ(s.label, holding->label);
-    }
-    EXPECT_EQ(hits, path.motions.size());
-    ++checked;
-  }
-  EXPECT_GT(checked, 10u);
-  PlannedPath broken;
-  broken.nodes = {0, 1};
-  EXPECT_THROWS_MESSAGE((void)densify(roadmap_, robot_, broken, 0.01), InputError,
-                        "one motion per step");
-  EXPECT_THROWS_MESSAGE((void)densify(roadmap_, robot_, {}, 0.0), InputError, "max_step");
-  EXPECT_TRUE(densify(roadmap_, robot_, {}, 0.01).empty());
-}
-
 TEST(PlannerNames, AreTheCliWords) {
   EXPECT_EQ(to_string(Planner::static_visibility), "static");
   EXPECT_EQ(to_string(Planner::dynamic_visibility), "dynamic");

@@ -23,7 +23,8 @@
 /// robots", 2014: lazy weighted A*): a label is first pushed across an edge with a lower bound of
 /// the edge's cost, and the edge's visibility is evaluated only when that label reaches the front
 /// of the queue; the queue is ordered by cost plus a consistent lower bound of the cost to the
-/// goal (Dijkstra from the goal over the edges' cost bounds). So edges whose labels never reach
+/// goal (Dijkstra from the goal over the edges' cost bounds, run only as far as the nodes
+/// the search reaches need it). So edges whose labels never reach
 /// the front are never weighed. Evaluated edges stay in an EdgeVisibilityCache, which can outlive
 /// the query (one cache per scene) and be seeded with precomputed weights.
 ///
@@ -64,6 +65,12 @@ class EdgeVisibilityCache {
   /// (referenced, not copied) must outlive the cache.
   EdgeVisibilityCache(const Roadmap& roadmap, const RobotModel& robot,
                       const VisibilityTarget& target, const MotionVisibilityOptions& options);
+  /// A cache for a roadmap that extends the roadmap of `base`: its first `base_edges` edges are
+  /// that roadmap's, in the same order (as with_node and connect_query leave them). Those are
+  /// looked up in `base` (and evaluated there when new to it), the others by `evaluate`. `base`
+  /// must outlive this cache.
+  EdgeVisibilityCache(EdgeVisibilityCache& base, std::size_t base_edges,
+                      std::function<MotionVisibility(std::uint32_t edge)> evaluate);
 
   /// Stores precomputed visibility (weigh_edges) of edges 0 .. weights.size() - 1; they are then
   /// never evaluated.
@@ -72,11 +79,15 @@ class EdgeVisibilityCache {
   /// The edge's visibility, evaluated now if it was not yet. The reference stays valid for the
   /// cache's lifetime.
   [[nodiscard]] const MotionVisibility& get(std::uint32_t edge);
-  /// How many edges `evaluate` was called for.
-  [[nodiscard]] std::size_t evaluations() const { return evaluations_; }
+  /// How many edges `evaluate` was called for (and the base's, for a layered cache).
+  [[nodiscard]] std::size_t evaluations() const {
+    return evaluations_ + (base_ ? base_->evaluations() : 0);
+  }
 
  private:
   std::function<MotionVisibility(std::uint32_t)> evaluate_;
+  EdgeVisibilityCache* base_ = nullptr;  // edges below base_edges_ are its
+  std::size_t base_edges_ = 0;
   std::vector<std::uint32_t> slot_;  // per edge: index into motions_, or none
   std::vector<std::unique_ptr<MotionVisibility>> motions_;
   std::size_t evaluations_ = 0;

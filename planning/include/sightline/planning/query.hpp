@@ -15,6 +15,7 @@
 #include "sightline/geometry/enum_names.hpp"
 #include "sightline/planning/collision.hpp"
 #include "sightline/planning/constrained.hpp"
+#include "sightline/planning/densify.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/roadmap.hpp"
@@ -96,6 +97,14 @@ struct PlanQueryOptions {
   /// psi bound and cancel hook are taken from the fields above (weigh.motion, psi_max for the
   /// dynamic planner, weigh.cancelled), so only enabled, attempts and seed are read here.
   ShortcutOptions shortcut;
+  /// Dynamic and constrained planners: visibility-driven densification (densify.hpp) when the
+  /// answer is not acceptable, within densify.budget nodes (0: off); the new nodes are checked
+  /// with the query's checker, their edges weighed lazily with weigh.motion.
+  DensifyOptions densify;
+  /// Fill QueryAnswer::weights with the weights of every edge of the answer's roadmap: the
+  /// given ones, then the others (edges added here, or all when none are given) weighed now,
+  /// e.g. to save the densified roadmap with its weights.
+  bool all_weights = false;
 };
 
 struct QueryAnswer {
@@ -105,6 +114,9 @@ struct QueryAnswer {
   /// Shortened by shortcut_path unless options.shortcut.enabled is false.
   PlannedPath path;
   ShortcutStats shortcut;  ///< what shortcutting did (nothing when off)
+  DensifyStats densify;    ///< what densification did (nothing when off or not needed)
+  /// options.all_weights: per edge of connected.roadmap, in edge order.
+  std::vector<MotionVisibility> weights;
 };
 
 /// Connects the query (connect_query) and answers it with options.planner. `weights` are the
@@ -113,27 +125,13 @@ struct QueryAnswer {
 /// length), else evaluates only its own path's edges; the constrained planner uses them when
 /// given, else evaluates lazily; the dynamic planner does not use them.
 /// When they are used, the edges that connect configuration endpoints are weighed here
-/// (without progress calls). The path is then shortened (options.shortcut).
+/// (without progress calls). A dynamic or constrained answer that is not acceptable is then
+/// densified (options.densify: connected.roadmap receives the new nodes, after the endpoints),
+/// and the path shortened (options.shortcut).
 [[nodiscard]] QueryAnswer answer_query(const Roadmap& roadmap, const RobotModel& robot,
                                        const CollisionChecker& checker,
                                        const VisibilityTarget& target, const PlanQuery& query,
                                        const std::vector<MotionVisibility>* weights,
                                        const PlanQueryOptions& options);
-
-/// One sample of a dense trajectory.
-struct TrajectorySample {
-  std::size_t edge = 0;  ///< which step of the path
-  double tau = 0.0;      ///< along that step, in [0, 1]
-  Eigen::VectorXd q;
-  SegmentLabel label = SegmentLabel::visible;  ///< of the step's segment holding tau
-};
-
-/// A path sampled along each step qa -> qb (qb the nearest equivalent of qa for continuous
-/// joints) at ceil(max |qb - qa| / max_step) equal steps in tau (at least one), so no joint
-/// changes by more than max_step between samples; the path's first node is the first sample,
-/// its last node the last, and each node in between appears once. Throws InputError unless
-/// max_step > 0 and `path` is a path of `roadmap` (one motion per step).
-[[nodiscard]] std::vector<TrajectorySample> densify(const Roadmap& roadmap, const RobotModel& robot,
-                                                    const PlannedPath& path, double max_step);
 
 }  // namespace sightline::planning
