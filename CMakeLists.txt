@@ -41,6 +41,7 @@ endif()
 if(SIGHTLINE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+add_subdirectory(python)  # the Python bindings (SIGHTLINE_BUILD_PYTHON)
 
 # Installed, exported package: find_package(sightline) gives sightline::geometry and friends.
 include(CMakePackageConfigHelpers)

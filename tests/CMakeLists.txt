@@ -47,7 +47,7 @@ add_dependencies(cli_tests sightline)
 
 sightline_add_library_tests(eval_tests sightline::eval eval/evaluation_test.cpp
   eval/experiment_test.cpp eval/statistics_test.cpp)
-target_link_libraries(eval_tests PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(eval_tests PRIVATE nlohmann_json::nlohmann_json sightline::viewer)
 
 sightline_add_test_program(pictures_tests pictures/contact_sheet_test.cpp pictures/image_test.cpp
   pictures/top_down_test.cpp pictures/view_test.cpp)
@@ -64,6 +64,7 @@ set_tests_properties(cmake_export PROPERTIES TIMEOUT 600)
 sightline_add_library_tests(planning_tests sightline::planning
   planning/collision_test.cpp
   planning/constrained_test.cpp
+  planning/densify_test.cpp
   planning/distance_field_test.cpp
   planning/motion_visibility_test.cpp
   planning/planners_test.cpp
@@ -96,6 +97,10 @@ target_link_libraries(perception_tests PRIVATE pcl_common pcl_io)
 
 # The file formats of sightline::files: read and write, every field.
 sightline_add_library_tests(files_tests sightline::files files/build_options_test.cpp
-  files/experiment_test.cpp files/mount_file_test.cpp files/points_csv_test.cpp
-  files/scene_folder_test.cpp files/sphere_cache_test.cpp)
-target_link_libraries(files_tests PRIVATE yaml-cpp)
+  files/experiment_test.cpp files/field_cache_test.cpp files/mount_file_test.cpp
+  files/points_csv_test.cpp files/scene_folder_test.cpp files/sphere_cache_test.cpp)
+target_link_libraries(files_tests PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
+target_include_directories(files_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+
+# The 3D viewer: the page's data, `sightline view`, and the page in a real browser.
+add_subdirectory(viewer)

@@ -21,10 +21,11 @@ add_library(sightline_cli STATIC
   src/roadmap_command.cpp
   src/scan_command.cpp
   src/scene_command.cpp
+  src/view_command.cpp
 )
 target_include_directories(sightline_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(sightline_cli PUBLIC sightline::eval sightline::files CLI11::CLI11
+target_link_libraries(sightline_cli PUBLIC sightline::eval sightline::files sightline::viewer CLI11::CLI11
   PRIVATE sightline::pictures nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
 target_include_directories(sightline_cli SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 sightline_configure_target(sightline_cli)

@@ -8,4 +8,4 @@ sightline_add_library(eval
   src/statistics.cpp
 )
 target_link_libraries(sightline_eval PUBLIC sightline::files sightline::planning
-  sightline::perception nlohmann_json::nlohmann_json PRIVATE sightline::pictures)
+  sightline::perception nlohmann_json::nlohmann_json PRIVATE sightline::pictures sightline::viewer)

@@ -14,6 +14,7 @@
 #include "../support/temp_dir.hpp"
 #include "sightline/files/experiment.hpp"
 #include "sightline/geometry/cancellation.hpp"
+#include "sightline/viewer/viewer.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -201,6 +202,40 @@ TEST(EvaluateConstrained, AgreesWithTheStaticPlanner) {
   EXPECT_GT(bounded, 0u);  // the bound changed some answer (a longer path, or none)
 }
 
+// eval --densify: a query answered on the roadmap is answered the same way; one proven
+// infeasible is densified (within the budget) and may become feasible, within psi_max.
+TEST(EvaluateConstrained, DensifiesOnlyQueriesWithoutAPath) {
+  const test::TempDir dir;
+  Experiment x = tiny_experiment(dir);
+  x.psi_max = 0.01;
+  EvaluationOptions options = options_for(dir.path() / "out", dir.path() / "cache");
+  options.constrained = true;
+  options.shortcut = false;
+  options.pictures = false;
+  const EvaluationResult plain = evaluate(x, options);
+  options.densify = 12;
+  const EvaluationResult dense = evaluate(x, options);
+  const auto& p = plain.trials.at(0).queries;
+  const auto& d = dense.trials.at(0).queries;
+  ASSERT_EQ(p.size(), d.size());
+  std::size_t densified = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const PathRecord &a = *p[i].constrained, &b = *d[i].constrained;
+    if (a.status == planning::PlanStatus::success) {
+      EXPECT_EQ(b.nodes, a.nodes);
+      EXPECT_EQ(b.added_nodes, 0u);
+      continue;
+    }
+    EXPECT_LE(b.added_nodes, 12u);
+    if (b.added_nodes > 0) ++densified;
+    if (b.status == planning::PlanStatus::success) {
+      EXPECT_LE(b.psi, x.psi_max);
+    }
+  }
+  EXPECT_EQ(dense.trials.at(0).constrained->densified, densified);
+  EXPECT_GT(densified, 0u);
+}
+
 // Over every query of a run, static and dynamic: the shortcuts never make a visibility-aware path
 // lose more sight or break the dynamic planner's psi bound, never lengthen it, and leave the
 // shortest-path baseline as planned.
@@ -242,9 +277,15 @@ TEST_F(EvaluateTiny, WrittenFilesAgreeWithTheResult) {
   const TrialResult& t = result_->trials[0];
   EXPECT_EQ(result_->outputs,
             (std::vector<std::filesystem::path>{out / "report.md", out / "results.json"}));
-  ASSERT_EQ(t.pictures.size(), 2u);  // one query drawn: its top-down plot and its frames
+  // One query drawn: its top-down plot, its frames and (with three.js installed) its viewer page.
+  const bool page = std::filesystem::is_regular_file(viewer::default_three_module());
+  ASSERT_EQ(t.pictures.size(), page ? 3u : 2u);
   EXPECT_EQ(t.pictures[0], "pictures/tiny_four_queries_query_1_top.svg");
   EXPECT_EQ(t.pictures[1], "pictures/tiny_four_queries_query_1_frames.png");
+  if (page) {
+    EXPECT_EQ(t.pictures[2], "pictures/tiny_four_queries_query_1_view.html");
+    EXPECT_TRUE(read(out / t.pictures[2]).starts_with("<!DOCTYPE html>"));
+  }
   std::set<std::string> expected{"report.md", "results.json"};
   for (const auto& p : t.pictures) expected.insert(p.generic_string());
   std::set<std::string> written;
@@ -288,8 +329,9 @@ TEST_F(EvaluateTiny, WrittenFilesAgreeWithTheResult) {
     EXPECT_NEAR(means.at("duration").get<double>(), sum / static_cast<double>(t.tested), 1e-9);
   }
   EXPECT_EQ(trial.at("outcomes").at("success"), t.success);
-  EXPECT_EQ(trial.at("pictures"),
-            (nlohmann::json{t.pictures[0].generic_string(), t.pictures[1].generic_string()}));
+  nlohmann::json pictures = nlohmann::json::array();
+  for (const auto& p : t.pictures) pictures.push_back(p.generic_string());
+  EXPECT_EQ(trial.at("pictures"), pictures);
   const std::string report = read(out / "report.md");
   EXPECT_NE(report.find("](pictures/tiny_four_queries_query_1_top.svg)"), std::string::npos);
   EXPECT_NE(report.find("| n = 4 |"), std::string::npos);

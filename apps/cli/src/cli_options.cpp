@@ -96,6 +96,12 @@ void add_plan_options(CLI::App& command, PlanArguments& a, PlanExtras& x) {
                   "Constrained: label budget (then status search_limit)")
       ->check(whole_number(1, geometry::kMaxCount))
       ->capture_default_str();
+  command
+      .add_option("--densify", a.query.densify.budget,
+                  "Dynamic and constrained: when no path keeps psi <= --psi-max, add up to N "
+                  "nodes that see the target near where sight is lost, and retry (0: off)")
+      ->check(whole_number(0, geometry::kMaxCount))
+      ->capture_default_str();
   command.add_option("--iterations", a.query.iterations, "Dynamic: iteration limit")
       ->check(whole_number(1, geometry::kMaxCount))
       ->capture_default_str();

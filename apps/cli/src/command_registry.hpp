@@ -30,5 +30,6 @@ void add_replan_command(CLI::App& app, Commands& commands);
 void add_eval_command(CLI::App& app, Commands& commands);
 void add_scene_command(CLI::App& app, Commands& commands);  // scene build, scene update
 void add_scan_command(CLI::App& app, Commands& commands);   // scan simulate
+void add_view_command(CLI::App& app, Commands& commands);
 
 }  // namespace sightline::apps::internal

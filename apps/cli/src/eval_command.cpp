@@ -247,6 +247,12 @@ void add_eval_command(CLI::App& app, Commands& commands) {
              "What the constrained planner minimises: weight (the static planner's) or length");
   command->add_flag("--constrained-cache-per-query", o->args.evaluation.constrained_cache_per_query,
                     "Constrained planner: a fresh edge cache per query, not per trial");
+  command
+      ->add_option("--densify", o->args.evaluation.densify,
+                   "Constrained planner: when a query has no path within psi_max, add up to N "
+                   "nodes that see the target near where sight is lost, and retry (0: off)")
+      ->check(whole_number(0, geometry::kMaxCount))
+      ->capture_default_str();
   command->add_flag("--thesis", o->thesis,
                     "The thesis's mode: each experiment's own neighbour rule (its "
                     "experiment.yaml: task or joint) and no shortcutting");

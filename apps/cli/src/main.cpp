@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
                     apps::internal::add_roadmap_command, apps::internal::add_motion_command,
                     apps::internal::add_plan_command, apps::internal::add_replan_command,
                     apps::internal::add_eval_command, apps::internal::add_scene_command,
-                    apps::internal::add_scan_command}) {
+                    apps::internal::add_scan_command, apps::internal::add_view_command}) {
     add(app, commands);
   }
 

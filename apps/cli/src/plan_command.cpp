@@ -77,6 +77,11 @@ CachedWeights cached_weights(const PlanArguments& args, const planning::Roadmap&
   return w;
 }
 
+// The weights saved with --save-roadmap: where plan looks for a roadmap's weights by default.
+std::filesystem::path saved_weights_file(const PlanArguments& args) {
+  return args.save_roadmap.string() + ".weights";
+}
+
 }  // namespace
 
 int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnostics) {
@@ -87,7 +92,8 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   internal::check_file_outputs(
       internal::plan_inputs(args, robot),
       {args.out, args.no_cache ? std::filesystem::path() : internal::weights_file(args),
-       args.trajectory_csv});
+       args.trajectory_csv, args.save_roadmap,
+       args.save_roadmap.empty() ? std::filesystem::path() : saved_weights_file(args)});
   const Eigen::Vector3d target = parse_point(args.target, "--target");
   const planning::PlanQuery query = internal::plan_query(args, roadmap, robot);
   const std::vector<geometry::Occluder> occluders =
@@ -101,15 +107,36 @@ int run_plan(const PlanArguments& args, std::ostream& out, std::ostream& diagnos
   OutputTransaction outputs;
   const CachedWeights w =
       cached_weights(args, roadmap, robot, occluders, visibility, outputs, diagnostics);
+  planning::PlanQueryOptions options = internal::query_options(args, diagnostics);
+  options.all_weights = !args.save_roadmap.empty();
   const auto begin = Clock::now();
-  planning::QueryAnswer a = planning::answer_query(roadmap, robot.model, checker, visibility, query,
-                                                   w.weights ? &w.weights->edges : nullptr,
-                                                   internal::query_options(args, diagnostics));
+  planning::QueryAnswer a =
+      planning::answer_query(roadmap, robot.model, checker, visibility, query,
+                             w.weights ? &w.weights->edges : nullptr, options);
   const double seconds = seconds_since(begin);
   internal::check_connected(args, a.connected);
   a.path.evaluated_edges += w.weighed;
-  return internal::write_answer(args, robot, target, a, seconds, {{"weights", w.cache}}, outputs,
-                                out, diagnostics);
+  nlohmann::json extra{{"weights", w.cache},
+                       {"densify",
+                        {{"added_nodes", a.densify.added_nodes},
+                         {"added_edges", a.densify.added_edges},
+                         {"rounds", a.densify.rounds},
+                         {"samples", a.densify.samples}}}};
+  if (!args.save_roadmap.empty()) {
+    outputs.write_to(args.save_roadmap, [&](const std::filesystem::path& staged) {
+      planning::save_roadmap(staged, a.connected.roadmap);
+    });
+    outputs.write_to(saved_weights_file(args), [&](const std::filesystem::path& staged) {
+      planning::save_edge_weights(
+          staged, {planning::roadmap_digest(a.connected.roadmap), target, args.query.weigh.motion,
+                   occluders, std::move(a.weights)});
+    });
+    extra["saved"] = {{"roadmap", args.save_roadmap.string()},
+                      {"weights", saved_weights_file(args).string()},
+                      {"nodes", a.connected.roadmap.nodes().size()},
+                      {"edges", a.connected.roadmap.edges().size()}};
+  }
+  return internal::write_answer(args, robot, target, a, seconds, extra, outputs, out, diagnostics);
 }
 
 namespace internal {
@@ -120,6 +147,9 @@ void add_plan_command(CLI::App& app, Commands& commands) {
   auto* command =
       app.add_subcommand("plan", "Plan a path that keeps the target in sight (or the shortest)");
   add_plan_options(*command, *a, *extras);
+  command->add_option("--save-roadmap", a->save_roadmap,
+                      "Also write the roadmap planned on (with the nodes --densify added and the "
+                      "configuration endpoints) and its edge weights (FILE.weights, every edge)");
   commands.push_back({command, [a, extras](std::ostream& out, std::ostream& diagnostics) {
                         extras->apply(*a);
                         return run_plan(*a, out, diagnostics);

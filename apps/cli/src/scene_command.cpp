@@ -14,8 +14,10 @@
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
+#include "sightline/files/field_cache.hpp"
 #include "sightline/files/scene_build_config.hpp"
 #include "sightline/files/scene_folder.hpp"
+#include "sightline/files/scene_inputs.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
@@ -76,24 +78,6 @@ perception::BuildProgress progress_printer(std::ostream& diagnostics, bool enabl
   if (!enabled) return {};
   return [line = internal::ProgressLine(diagnostics)](
              std::string_view stage, double fraction) mutable { line.update(stage, fraction); };
-}
-
-SceneFolder to_folder(const perception::BuiltScene& built,
-                      const std::vector<perception::Scan>& scans, const SceneBuildOptions& options,
-                      const std::vector<Eigen::Vector3d>& targets) {
-  SceneFolder folder;
-  for (const auto& o : built.objects) {
-    (o.occludes ? folder.occluders : folder.obstacles).push_back(o.occluder);
-    folder.provenance.methods[o.occluder.id] = o.method;
-  }
-  folder.targets_W = targets;
-  for (const auto& s : scans) folder.provenance.scans.push_back({fs::absolute(s.source), s.X_WS});
-  folder.provenance.parameters["build_options"] = build_options_yaml(options);
-  folder.provenance.parameters["created_by"] = "sightline scene build";
-  // What a later `scene update` aligns its scans to.
-  folder.reference_points_W =
-      perception::alignment_reference(scans, perception::SceneUpdateOptions{}.reference_voxel);
-  return folder;
 }
 
 // The updated scene as a folder: its objects and methods, the old targets, the new scans.
@@ -384,7 +368,8 @@ int run_scene_build(const SceneBuildArguments& args, std::ostream& out, std::ost
   std::vector<geometry::Occluder> objects;
   for (const auto& o : built.objects) objects.push_back(o.occluder);
   const auto warnings = warnings_of(built.report, prepared.scans, objects, prepared.config.targets);
-  write_scene_folder(args.out, to_folder(built, prepared.scans, options, prepared.config.targets),
+  write_scene_folder(args.out,
+                     built_scene_folder(built, prepared.scans, options, prepared.config.targets),
                      built.octree.get());
   print_warnings(diagnostics, warnings);
   if (args.json) {
@@ -404,6 +389,11 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out,
   const SceneFolder old = read_scene_folder(args.scene);
   const std::unique_ptr<octomap::OcTree> before =
       old.octree.empty() ? nullptr : read_octree(old.octree);
+  // The old folder's distance field and environment, read before an in-place update replaces
+  // them: the new folder's field is made by a local update of that field (field_cache.hpp).
+  const auto old_field = read_scene_field(args.scene);
+  planning::Environment old_environment =
+      old_field ? environment_of({}, args.scene) : planning::Environment{};
   BuildConfig config = update_config(args, old);
   apply_build_options(config.options, args.build_options);  // the command line over the file
   std::vector<std::string> scan_args = config.scans;
@@ -437,15 +427,20 @@ int run_scene_update(const SceneUpdateArguments& args, std::ostream& out,
   throw_if_interrupted();  // before the folder is replaced
   outputs.commit();
   print_warnings(diagnostics, warnings);
+  const FieldReport field = update_scene_field(std::move(old_environment), old_field, out_dir);
 
   if (args.json) {
     auto j = update_json(updated);
     j["warnings"] = warnings;
+    j["distance_field"] = {{"made", to_string(field.how)},
+                           {"cells_written", field.cells_written},
+                           {"cells", field.cells}};
     internal::print_json(out, j);
   } else {
     print_update(out, updated);
     out << "wrote " << out_dir.string() << (args.changes ? " and " + args.changes->string() : "")
         << '\n';
+    out << "distance field: " << to_text(field) << '\n';
   }
   return 0;
 }

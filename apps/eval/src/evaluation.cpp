@@ -17,6 +17,7 @@
 #include "sightline/geometry/frustum.hpp"
 #include "sightline/geometry/mesh_io.hpp"
 #include "sightline/planning/constrained.hpp"
+#include "sightline/planning/densify.hpp"
 #include "sightline/planning/edge_weights.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
@@ -175,12 +176,16 @@ void summarise_trial(TrialResult& t) {
 
 ConstrainedSummary summarise_constrained(const TrialResult& t) {
   ConstrainedSummary c;
-  std::vector<double> penalty, length, psi, seconds, all_seconds, evaluated;
+  std::vector<double> penalty, length, psi, seconds, all_seconds, evaluated, added;
   for (const auto& q : t.queries) {
     if (!q.constrained) continue;
     const PathRecord& p = *q.constrained;
     all_seconds.push_back(p.seconds);
     evaluated.push_back(static_cast<double>(p.evaluated_edges));
+    if (p.added_nodes > 0) {
+      ++c.densified;
+      added.push_back(static_cast<double>(p.added_nodes));
+    }
     switch (p.status) {
       case planning::PlanStatus::success:
         ++c.success;
@@ -207,6 +212,7 @@ ConstrainedSummary summarise_constrained(const TrialResult& t) {
   c.seconds = summarise(seconds);
   c.all_seconds = summarise(all_seconds);
   c.evaluated_edges = summarise(evaluated);
+  c.added_nodes = summarise(added);
   return c;
 }
 
@@ -460,14 +466,38 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
           if (!dynamic) scene_edges->seed(weights);
         }
         start = Clock::now();
-        const auto exact = shortened(planning::constrained_plan(roadmap, *scene_edges, s, g,
-                                                                {.motion = weigh.motion,
-                                                                 .psi_max = x.psi_max,
-                                                                 .cost = options.constrained_cost,
-                                                                 .cancelled = options.cancelled})
-                                         .path,
-                                     x.psi_max);
-        r.constrained = record(exact, seconds_since(start), quality);
+        const planning::ConstrainedOptions exact{.motion = weigh.motion,
+                                                 .psi_max = x.psi_max,
+                                                 .cost = options.constrained_cost,
+                                                 .cancelled = options.cancelled};
+        auto path = planning::constrained_plan(roadmap, *scene_edges, s, g, exact).path;
+        // Densified for this query alone (the trial's roadmap and cache stay as they are), with
+        // a seed of the trial's.
+        std::optional<planning::Roadmap> grown;
+        std::size_t added = 0;
+        if (options.densify > 0 && !planning::acceptable(path, {})) {
+          auto d = planning::densify_query(
+              roadmap, robot.model, checker, visibility, *scene_edges, s, g, path,
+              [&](const planning::Roadmap& grown_roadmap, planning::EdgeVisibilityCache& c,
+                  std::uint32_t a, std::uint32_t b) {
+                return planning::constrained_plan(grown_roadmap, c, a, b, exact).path;
+              },
+              exact, {.budget = options.densify, .seed = trial.seed});
+          const std::size_t first = path.evaluated_edges;
+          path = std::move(d.path);
+          path.evaluated_edges = first + d.stats.evaluated;
+          added = d.stats.added_nodes;
+          grown = std::move(d.roadmap);
+        }
+        const planning::Roadmap& answered = grown ? *grown : roadmap;
+        if (options.shortcut) {
+          path = planning::shortcut_path(
+                     answered, robot.model, checker, visibility, path,
+                     {.motion = weigh.motion, .psi_max = x.psi_max, .cancelled = options.cancelled})
+                     .path;
+        }
+        r.constrained = record(path, seconds_since(start), {answered, robot.model, quality.timing});
+        r.constrained->added_nodes = added;
       }
       t.queries.push_back(std::move(r));
     }

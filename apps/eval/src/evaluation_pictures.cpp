@@ -1,6 +1,6 @@
 // sightline eval: the pictures of a trial -- a top-down plot of the roadmap, occluders and both
 // paths (as the thesis's Fig. 6.12) and frames seen from the sensor along both paths (as Figs.
-// 6.3, 6.4 and 6.10).
+// 6.3, 6.4 and 6.10) -- and a 3D viewer page of both paths (sightline::viewer).
 
 #include <cctype>
 #include <cmath>
@@ -9,6 +9,7 @@
 #include "evaluation_output.hpp"
 #include "sightline/geometry/frustum.hpp"
 #include "sightline/pictures/pictures.hpp"
+#include "sightline/viewer/viewer.hpp"
 
 namespace sightline::apps {
 namespace {
@@ -67,6 +68,22 @@ std::string slug(const std::string& name) {
   for (char c : name)
     out += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '_';
   return out;
+}
+
+// A path as the viewer shows it: the roadmap nodes' configurations, timed at 1 rad (or m) of
+// joint-space distance per second (the viewer interpolates linearly between them, as the
+// planner's edges do).
+viewer::ViewerPath viewer_path(const PictureInputs& in, const std::string& name,
+                               const std::vector<std::uint32_t>& nodes) {
+  viewer::ViewerPath p{name, {}, {}};
+  for (std::uint32_t n : nodes) {
+    const Eigen::VectorXd& q = in.roadmap.nodes()[n].q;
+    p.times.push_back(p.configurations.empty()
+                          ? 0.0
+                          : p.times.back() + in.robot.joint_distance(p.configurations.back(), q));
+    p.configurations.push_back(q);
+  }
+  return p;
 }
 
 std::string metres(double v) {
@@ -143,6 +160,26 @@ void draw_trial_pictures(TrialResult& trial, const PictureInputs& in,
                    "visibility-aware path: " + metres(query.aware.w_occ) + " without the target"}));
     trial.pictures.push_back(std::filesystem::path("pictures") / top.filename());
     trial.pictures.push_back(std::filesystem::path("pictures") / frames.filename());
+
+    // The viewer page needs three.js (npm, scripts/install-deps): without it, no page.
+    if (std::filesystem::is_regular_file(viewer::default_three_module())) {
+      viewer::ViewerInputs page{.robot = &in.robot,
+                                .occluders = in.occluders,
+                                .obstacles = in.obstacles,
+                                .boundary = &in.boundary,
+                                .target = 0,
+                                .target_W = in.experiment.target_W,
+                                .roadmap_W = base.roadmap_W,
+                                .paths = {viewer_path(in, "shortest", query.shortest.nodes),
+                                          viewer_path(in, "visibility-aware", query.aware.nodes)},
+                                .home = {}};
+      viewer::ViewerOptions page_options;
+      page_options.title = plot.title;
+      page_options.field_of_view = in.experiment.visibility.field_of_view;
+      const auto html = folder / (stem + "_view.html");
+      viewer::write_viewer_page(html, page, page_options);
+      trial.pictures.push_back(std::filesystem::path("pictures") / html.filename());
+    }
   }
   if (options.progress) options.progress("pictures: " + trial.name, count, count);
 }

@@ -126,7 +126,9 @@ void constrained_table(std::ostream& md, const TrialResult& t, const std::string
      << "| Mean query time, every query | " << seconds(c.all_seconds.mean) << " | "
      << seconds(aware_s / n) << " | " << thesis_seconds(f, "query_s") << " |\n"
      << "| Edges evaluated per query | " << number(c.evaluated_edges.mean) << " | "
-     << number(aware_edges / n) << " | |\n\n";
+     << number(aware_edges / n) << " | |\n"
+     << "| Densified queries (nodes added, mean) | " << c.densified << " ("
+     << number(c.added_nodes.mean) << ") | | |\n\n";
 }
 
 void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult& t, bool dynamic) {
@@ -214,8 +216,13 @@ void trial_tables(std::ostream& md, const EvaluationResult& r, const TrialResult
   }
   if (t.constrained) constrained_table(md, t, aware);
   quality_table(md, t, aware);
-  for (const auto& p : t.pictures)
-    md << "![" << p.filename().string() << "](" << p.generic_string() << ")\n\n";
+  for (const auto& p : t.pictures) {
+    if (p.extension() == ".html") {  // a viewer page: a link, not an image
+      md << "[3D view: " << p.filename().string() << "](" << p.generic_string() << ")\n\n";
+    } else {
+      md << "![" << p.filename().string() << "](" << p.generic_string() << ")\n\n";
+    }
+  }
 }
 
 nlohmann::json summary_json(const Summary& s) {
@@ -247,6 +254,7 @@ nlohmann::json path_json(const PathRecord& p) {
           {"iterations", p.iterations},
           {"evaluated_edges", p.evaluated_edges},
           {"seconds", p.seconds},
+          {"added_nodes", p.added_nodes},
           {"quality", quality_json(p.quality)}};
 }
 
@@ -321,7 +329,9 @@ nlohmann::json results_json(const EvaluationResult& r) {
                                       {"psi", summary_json(c.psi)},
                                       {"seconds", summary_json(c.seconds)},
                                       {"all_seconds", summary_json(c.all_seconds)},
-                                      {"evaluated_edges", summary_json(c.evaluated_edges)}};
+                                      {"evaluated_edges", summary_json(c.evaluated_edges)},
+                                      {"densified", c.densified},
+                                      {"added_nodes", summary_json(c.added_nodes)}};
     }
   }
   return {{"name", r.name},

@@ -9,6 +9,7 @@
 
 #include "build_options_yaml.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/perception/scene_update.hpp"
 
 namespace sightline::apps {
 namespace internal {
@@ -86,6 +87,25 @@ std::string build_options_yaml(const perception::SceneBuildOptions& options) {
   e << YAML::Flow;
   internal::YamlWriteArchive(e, {}).write_mapping(options);
   return e.c_str();
+}
+
+SceneFolder built_scene_folder(const perception::BuiltScene& built,
+                               const std::vector<perception::Scan>& scans,
+                               const perception::SceneBuildOptions& options,
+                               const std::vector<Eigen::Vector3d>& targets) {
+  SceneFolder folder;
+  for (const auto& o : built.objects) {
+    (o.occludes ? folder.occluders : folder.obstacles).push_back(o.occluder);
+    folder.provenance.methods[o.occluder.id] = o.method;
+  }
+  folder.targets_W = targets;
+  for (const auto& s : scans)
+    folder.provenance.scans.push_back({std::filesystem::absolute(s.source), s.X_WS, std::nullopt});
+  folder.provenance.parameters["build_options"] = build_options_yaml(options);
+  folder.provenance.parameters["created_by"] = "sightline scene build";
+  folder.reference_points_W =
+      perception::alignment_reference(scans, perception::SceneUpdateOptions{}.reference_voxel);
+  return folder;
 }
 
 namespace internal {

@@ -134,6 +134,9 @@ struct PlanArguments {
   double sample_period = planning::TrajectoryOptions{}.sample_period;
   bool json = false;  ///< print a JSON summary instead of text
   bool progress = false;
+  /// plan: also write the roadmap the answer was planned on (with the nodes --densify added and
+  /// the configuration endpoints) here, and its edge weights beside it (PATH.weights).
+  std::filesystem::path save_roadmap;
 };
 
 /// `sightline plan`: a visibility-aware (or shortest) path, written as JSON a controller can

@@ -62,6 +62,10 @@ struct EvaluationOptions {
   /// The constrained planner's edge cache: per trial (one scene: later queries reuse the edges
   /// earlier ones evaluated), or per query (like Algorithm 7's).
   bool constrained_cache_per_query = false;
+  /// The constrained planner: when a query has no acceptable answer, densify the roadmap for
+  /// that query with at most this many nodes (planning/densify.hpp, seeded by the trial's seed
+  /// and the query) and retry; 0: off. The trial's roadmap stays as it is.
+  std::size_t densify = 0;
   std::size_t threads = 0;  ///< 0: all cores
   /// Stage name, done, total; called often, from the calling thread. May be empty.
   std::function<void(std::string_view stage, std::size_t done, std::size_t total)> progress;
@@ -82,6 +86,9 @@ struct PathRecord {
   /// Joint-space and sensor path lengths, the sensor's path against the straight line, and the
   /// duration of the path timed under the robot's limits (planning/trajectory.hpp).
   planning::PathQuality quality;
+  /// Nodes densification added for this query (EvaluationOptions::densify); `nodes` at or
+  /// beyond the roadmap's node count are these, in the order added.
+  std::size_t added_nodes = 0;
 };
 
 struct QueryRecord {
@@ -97,6 +104,8 @@ struct ConstrainedSummary {
   std::size_t both = 0;
   Summary penalty, length, psi, seconds;  ///< over its successes
   Summary all_seconds, evaluated_edges;   ///< over every query
+  std::size_t densified = 0;              ///< queries densification added nodes for
+  Summary added_nodes;                    ///< over those queries
 };
 
 struct TrialResult {

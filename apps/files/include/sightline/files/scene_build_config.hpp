@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/files/scene_folder.hpp"
 #include "sightline/perception/scan_checks.hpp"
 #include "sightline/perception/scene_build.hpp"
 
@@ -34,6 +35,14 @@ struct BuildConfig {
 
 /// The options as the YAML text read_build_config reads back. Callbacks cannot be stored.
 [[nodiscard]] std::string build_options_yaml(const perception::SceneBuildOptions& options);
+
+/// The scene folder of a build, as `sightline scene build` writes it: the occluding objects as
+/// occluders, the others (support planes) as obstacles, each object's method, the targets, the
+/// scans with their poses, the build options and the points a later `scene update` aligns to.
+[[nodiscard]] SceneFolder built_scene_folder(const perception::BuiltScene& built,
+                                             const std::vector<perception::Scan>& scans,
+                                             const perception::SceneBuildOptions& options,
+                                             const std::vector<Eigen::Vector3d>& targets);
 
 /// One build option as the command line offers it (`scene build --help`), generated from the
 /// same field list as the YAML file (build_options_yaml.hpp), so a field added once appears in
