@@ -327,25 +327,9 @@ TEST(ConstrainedPlanner, RefusesBadInput) {
 // On a real scene (a gantry camera under two slabs, visibility evaluated for real): the lazy
 // planner equals the brute-force optimum over the edges weighed up front, and evaluates fewer
 // edges than the roadmap has.
-class ConstrainedSceneTest : public test::OccludedTargetTest {
+class ConstrainedSceneTest : public test::TwoSlabGantryTest {
  protected:
-  ConstrainedSceneTest()
-      : OccludedTargetTest({{"a", geometry::make_box({-1.0, -0.2, 1.15}, {-0.3, 0.2, 1.25})},
-                            {"b", geometry::make_box({0.3, 0.3, 1.15}, {1.0, 0.7, 1.25})}},
-                           {0.0, 0.0, 2.2}),
-        robot_(test::gantry_robot({.xy_range = 1.2, .z_lower = 0.0, .z_upper = 0.4})),
-        checker_(robot_, {}, {}) {
-    RoadmapBuildOptions options;
-    options.parameters.nodes = 20;
-    options.parameters.k = 4;
-    options.parameters.metric = NeighbourMetric::joint_space;
-    options.parameters.seed = 3;
-    roadmap_ = build_roadmap(robot_, checker_, {}, {}, options).roadmap;
-    weights_ = weigh_edges(roadmap_, robot_, target(), {});
-  }
-  RobotModel robot_;
-  CollisionChecker checker_;
-  Roadmap roadmap_;
+  ConstrainedSceneTest() : weights_(weigh_edges(roadmap_, robot_, target(), {})) {}
   std::vector<MotionVisibility> weights_;
 };
 

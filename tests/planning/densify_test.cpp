@@ -239,25 +239,7 @@ TEST(LayeredEdgeCache, LooksUpBaseEdgesInTheBase) {
 // Densification never loses a feasible answer, nor makes an optimum costlier: on a sampled
 // roadmap under two slabs, every query answered with a loss bound of 0 (so every answer that
 // loses any sight is densified), against the same query undensified.
-class DensifySceneTest : public test::OccludedTargetTest {
- protected:
-  DensifySceneTest()
-      : OccludedTargetTest({{"a", geometry::make_box({-1.0, -0.2, 1.15}, {-0.3, 0.2, 1.25})},
-                            {"b", geometry::make_box({0.3, 0.3, 1.15}, {1.0, 0.7, 1.25})}},
-                           {0.0, 0.0, 2.2}),
-        robot_(test::gantry_robot({.xy_range = 1.2, .z_lower = 0.0, .z_upper = 0.4})),
-        checker_(robot_, {}, {}) {
-    RoadmapBuildOptions options;
-    options.parameters.nodes = 20;
-    options.parameters.k = 4;
-    options.parameters.metric = NeighbourMetric::joint_space;
-    options.parameters.seed = 3;
-    roadmap_ = build_roadmap(robot_, checker_, {}, {}, options).roadmap;
-  }
-  RobotModel robot_;
-  CollisionChecker checker_;
-  Roadmap roadmap_;
-};
+using DensifySceneTest = test::TwoSlabGantryTest;
 
 TEST_F(DensifySceneTest, NeverMakesAFeasibleQueryInfeasible) {
   const auto n = static_cast<std::uint32_t>(roadmap_.nodes().size());
