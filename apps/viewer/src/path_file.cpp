@@ -9,6 +9,7 @@
 #include <string>
 
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/limits.hpp"
 
 namespace sightline::viewer {
 namespace {
@@ -41,6 +42,7 @@ ViewerPath read_path_file(const std::filesystem::path& file, const planning::Rob
   if (!in || std::filesystem::is_directory(file)) {
     throw FileError(file.string() + ": cannot read the path file (missing or unreadable)");
   }
+  geometry::check_file_size(file, geometry::kMaxDataFileBytes, "path file");
   std::stringstream text;
   text << in.rdbuf();
   nlohmann::json j;
