@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <utility>
@@ -78,6 +80,13 @@ ShortcutResult shortcut_path(const Roadmap& roadmap, const RobotModel& robot,
   // (std::uniform_int_distribution is implementation-defined).
   std::mt19937_64 rng(options.seed);
   ShortcutStats& stats = result.stats;
+  // A motion and its collision check depend on its two end nodes alone: a pair drawn again (the
+  // draws repeat on short paths) is judged from what it gave the first time.
+  struct Tried {
+    MotionVisibility motion;
+    std::optional<bool> collides;  // checked only once the visibility test passed
+  };
+  std::map<std::pair<std::uint32_t, std::uint32_t>, Tried> tried;
   for (std::size_t attempt = 0; attempt <= options.attempts && nodes.size() >= 3; ++attempt) {
     throw_if_cancelled(options.cancelled);
     std::size_t i = 0, j = nodes.size() - 1;  // the first attempt: start to goal directly
@@ -95,19 +104,23 @@ ShortcutResult shortcut_path(const Roadmap& roadmap, const RobotModel& robot,
     if (!(length < replaced)) continue;
 
     const Eigen::VectorXd qb = robot.nearest_equivalent(qa, q_of(nodes[j]));
-    MotionVisibility motion = evaluate_motion(robot, target, qa, qb, options.motion);
-    ++stats.evaluated_motions;
+    auto [at, first_time] = tried.try_emplace({nodes[i], nodes[j]});
+    if (first_time) {
+      at->second.motion = evaluate_motion(robot, target, qa, qb, options.motion);
+      ++stats.evaluated_motions;
+    }
     std::vector<MotionVisibility> candidate;
     candidate.reserve(motions.size() - (j - i) + 1);
     candidate.insert(candidate.end(), motions.begin(), motions.begin() + static_cast<long>(i));
-    candidate.push_back(std::move(motion));
+    candidate.push_back(at->second.motion);
     candidate.insert(candidate.end(), motions.begin() + static_cast<long>(j), motions.end());
     const Totals shortened = totals_of(candidate);
     if (!(shortened.w_occ <= current.w_occ) || !(longest_loss(candidate) <= psi_bound)) {
       ++stats.rejected_visibility;
       continue;
     }
-    if (checker.check_motion(qa, qb).collision) {
+    if (!at->second.collides) at->second.collides = checker.check_motion(qa, qb).collision;
+    if (*at->second.collides) {
       ++stats.rejected_collision;
       continue;
     }

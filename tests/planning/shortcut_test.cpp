@@ -135,6 +135,10 @@ TEST_F(ShortcutTest, NeverLosesMoreSightNeverCollidesOverEveryQuery) {
       if (planner == Planner::dynamic_visibility && plain.path.status == PlanStatus::success) {
         EXPECT_LE(r.path.psi, 0.05);
       }
+      // A node pair drawn again is not evaluated again: at most one evaluation per pair of the
+      // path's nodes that are not neighbours, far fewer than the attempts on short paths.
+      const std::size_t n = plain.path.nodes.size();
+      EXPECT_LE(r.stats.evaluated_motions, n < 3 ? 0 : (n - 1) * (n - 2) / 2);
       if (r.stats.accepted > 0) ++shortened;
       total.accepted += r.stats.accepted;
       total.rejected_collision += r.stats.rejected_collision;
