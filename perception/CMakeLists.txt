@@ -3,6 +3,7 @@
 find_package(PCL 1.10 REQUIRED COMPONENTS common io filters search kdtree sample_consensus segmentation surface
   registration features)
 find_package(octomap REQUIRED)
+find_package(TBB REQUIRED)
 
 sightline_add_library(perception
   src/pcd_io.cpp
@@ -19,6 +20,6 @@ sightline_add_library(perception
 target_link_libraries(sightline_perception
   PUBLIC sightline::geometry Eigen3::Eigen ${OCTOMAP_LIBRARIES}
   PRIVATE pcl_common pcl_io pcl_filters pcl_search pcl_kdtree pcl_sample_consensus pcl_segmentation
-    pcl_surface pcl_registration pcl_features)
+    pcl_surface pcl_registration pcl_features TBB::tbb)
 target_include_directories(sightline_perception SYSTEM PUBLIC
   $<BUILD_INTERFACE:${OCTOMAP_INCLUDE_DIRS}>)

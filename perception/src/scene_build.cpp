@@ -13,11 +13,15 @@
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
+#include <mutex>
 #include <string>
 
 #include "pcl_console_internal.hpp"
@@ -464,20 +468,35 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
   check_scans(scans, per_scan, options);  // units, spans, memory, octree keys: before allocating
   finish_stage("merge+crop", 0.05);
 
-  auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
-  for (std::size_t s = 0; s < scans.size(); ++s) {
-    throw_if_cancelled(options.cancelled);
-    insert_scan(*tree, per_scan[s], origins[s], options.octree_max_range, options.cancelled);
-  }
-  tree->updateInnerOccupancy();
-  per_scan.clear();
-  report.octree_nodes = tree->size();
-  report.octree_leafs = tree->getNumLeafNodes();
-  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
-    report.octree_occupied_leafs += tree->isNodeOccupied(*it) ? 1 : 0;
-  }
-  scene.octree = std::move(tree);
-  finish_stage("octree", 0.35);
+  // The octree is built on a second core while the points are segmented: the two read the same
+  // kept points and share nothing else. Its stage ("octree") is timed on its own thread, so the
+  // stages sum to more than the build takes.
+  std::atomic<bool> abandoned = false;  // the segmentation failed: stop the octree early
+  const CancelHook octree_cancelled = [&] {
+    return abandoned.load(std::memory_order_relaxed) || (options.cancelled && options.cancelled());
+  };
+  auto octree_job = std::async(std::launch::async, [&] {
+    const auto octree_start = Clock::now();
+    auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution);
+    for (std::size_t s = 0; s < scans.size(); ++s) {
+      throw_if_cancelled(octree_cancelled);
+      insert_scan(*tree, per_scan[s], origins[s], options.octree_max_range, octree_cancelled);
+    }
+    tree->updateInnerOccupancy();
+    return std::pair(std::move(tree),
+                     std::chrono::duration<double>(Clock::now() - octree_start).count());
+  });
+  // Joins the octree's thread on every way out of the segmentation below.
+  struct Join {
+    std::future<std::pair<std::shared_ptr<octomap::OcTree>, double>>& job;
+    std::atomic<bool>& abandoned;
+    ~Join() {
+      if (job.valid()) {
+        abandoned = true;
+        job.wait();
+      }
+    }
+  } join{octree_job, abandoned};
 
   const internal::QuietPcl quiet;
   std::vector<std::vector<Eigen::Vector3d>> planes, clusters;  // points of each
@@ -506,7 +525,7 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
       clusters.push_back(std::move(object));
     }
     report.points_after_filter = report.points_after_crop;
-    finish_stage("organized segmentation", 0.75);
+    finish_stage("organized segmentation", 0.7);
   } else {
     Cloud::Ptr cloud = internal::downsample(merged, options.voxel);
     report.fates[PointFate::voxel_merged] += merged->size() - cloud->size();
@@ -551,6 +570,16 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
     finish_stage("clusters", 0.75);
   }
   report.planes = planes.size();
+  {
+    auto [tree, seconds] = octree_job.get();
+    per_scan.clear();
+    report.octree_nodes = tree->size();
+    report.octree_leafs = tree->getNumLeafNodes();
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it)
+      report.octree_occupied_leafs += tree->isNodeOccupied(*it) ? 1 : 0;
+    scene.octree = std::move(tree);
+    report.stages.insert(report.stages.begin() + 1, {"octree", seconds});
+  }
 
   // Reconstruct; a method that cannot make a closed mesh falls back to the next.
   auto reconstruct = [&](const std::vector<Eigen::Vector3d>& points, ReconstructionMethod method) {
@@ -571,51 +600,57 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
     }
     throw InputError("scene build: no method gives a closed mesh: " + problems);
   };
-  auto add_object = [&](std::string id, const std::vector<Eigen::Vector3d>& points,
-                        ReconstructionMethod method, bool occludes) {
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const auto& p : points) centroid += p;
-    centroid /= static_cast<double>(points.size());
+  // One object's mesh, and the doubt about its volume (a warning without the object's id).
+  struct Made {
+    std::vector<Eigen::Vector3d> points;
+    Reconstruction r;
+    bool occludes = true;
+    std::string doubt;
+  };
+  auto make_object = [&](std::vector<Eigen::Vector3d> points, ReconstructionMethod method,
+                         bool occludes) {
     throw_if_cancelled(options.cancelled);
-    auto r = reconstruct(points, method);
+    Reconstruction r = reconstruct(points, method);  // before the points move into `made`
+    Made made{std::move(points), std::move(r), occludes, {}};
     // A hull over a concave set (a room's walls and furniture, cars side by side) invents
     // volume: compare it with the volume the points occupy.
-    const double occupied = internal::occupied_volume(points, options.swell_cell);
-    double volume = geometry::signed_volume(r.mesh);
+    const double occupied = internal::occupied_volume(made.points, options.swell_cell);
+    double volume = geometry::signed_volume(made.r.mesh);
     if (options.segmentation == Segmentation::automatic && occludes &&
-        method == ReconstructionMethod::automatic && r.method == ReconstructionMethod::hull &&
+        method == ReconstructionMethod::automatic && made.r.method == ReconstructionMethod::hull &&
         volume > options.swell_ratio * occupied) {
       SceneBuildOptions fine = options;
       // The cell of the occupied volume: no gaps between the points (one a voxel), and a room's
       // walls and furniture in tens of thousands of triangles, not hundreds.
       fine.voxel = std::max(2.0 * options.voxel, options.swell_cell);
       try {
-        r = reconstruct_object(points, ReconstructionMethod::voxels, fine, origins);
-        volume = geometry::signed_volume(r.mesh);
+        made.r = reconstruct_object(made.points, ReconstructionMethod::voxels, fine, origins);
+        volume = geometry::signed_volume(made.r.mesh);
       } catch (const InputError&) {
         // keep the hull; the warning below says so
       }
     }
     if (volume > options.swell_ratio * occupied) {
-      report.warnings.push_back(
-          id + ": the " + to_string(r.method) + " mesh holds " + std::to_string(volume) + " m^3, " +
-          std::to_string(volume / occupied) + " times the volume its points occupy (" +
-          std::to_string(occupied) + " m^3 in " + std::to_string(options.swell_cell) +
-          " m cells); it may fill free space (try method voxels)");
+      made.doubt = "the " + to_string(made.r.method) + " mesh holds " + std::to_string(volume) +
+                   " m^3, " + std::to_string(volume / occupied) +
+                   " times the volume its points occupy (" + std::to_string(occupied) + " m^3 in " +
+                   std::to_string(options.swell_cell) +
+                   " m cells); it may fill free space (try method voxels)";
     }
-    if (occludes) report.fates[PointFate::object] += points.size();  // planes: support_plane
-    for (const auto& box : options.non_occluding) occludes = occludes && !box.contains(centroid);
-    report.triangles += r.mesh.triangles.size();
-    scene.objects.push_back({{std::move(id), std::move(r.mesh)},
-                             to_string(r.method),
-                             occludes,
-                             points.size(),
-                             centroid,
-                             std::nullopt});
+    return made;
   };
-  std::size_t next_id = 0;
-  for (std::size_t c = 0; c < clusters.size(); ++c) {
-    const auto& points = clusters[c];
+  // The clusters are reconstructed on every core (each its own objects, and the points its
+  // planar split drops), then the objects are numbered and added in cluster order.
+  struct Cluster {
+    std::vector<Made> objects;
+    PointAccount fates;
+  };
+  std::vector<Cluster> made(clusters.size());
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  tbb::parallel_for(std::size_t{0}, clusters.size(), [&](std::size_t c) {
+    auto& points = clusters[c];
+    Cluster& out = made[c];
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const auto& p : points) centroid += p;
     centroid /= static_cast<double>(points.size());
@@ -627,24 +662,46 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
              frame.extents[0] < options.max_slab_thickness;
     }
     if (options.split_planar_clusters && method == ReconstructionMethod::automatic && !thin) {
-      const Split split = split_planar(points, options, report.fates);
-      for (const auto& part : split.planar) {
-        add_object(options.id_prefix + std::to_string(next_id++), part, ReconstructionMethod::slab,
-                   true);
-      }
-      for (const auto& part : split.rest) {
-        add_object(options.id_prefix + std::to_string(next_id++), part,
-                   ReconstructionMethod::automatic, true);
-      }
+      Split split = split_planar(points, options, out.fates);
+      for (auto& part : split.planar)
+        out.objects.push_back(make_object(std::move(part), ReconstructionMethod::slab, true));
+      for (auto& part : split.rest)
+        out.objects.push_back(make_object(std::move(part), ReconstructionMethod::automatic, true));
     } else {
-      add_object(options.id_prefix + std::to_string(next_id++), points, method, true);
+      out.objects.push_back(make_object(std::move(points), method, true));
     }
-    if (progress)
+    if (progress) {
+      const std::lock_guard lock(progress_mutex);
       progress("reconstruction",
-               0.75 + 0.25 * static_cast<double>(c + 1) / static_cast<double>(clusters.size()));
+               0.75 + 0.25 * static_cast<double>(++done) / static_cast<double>(clusters.size()));
+    }
+  });
+  auto add_object = [&](std::string id, Made object) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : object.points) centroid += p;
+    centroid /= static_cast<double>(object.points.size());
+    if (!object.doubt.empty()) report.warnings.push_back(id + ": " + object.doubt);
+    bool occludes = object.occludes;
+    if (occludes) report.fates[PointFate::object] += object.points.size();  // planes: support
+    for (const auto& box : options.non_occluding) occludes = occludes && !box.contains(centroid);
+    report.triangles += object.r.mesh.triangles.size();
+    scene.objects.push_back({{std::move(id), std::move(object.r.mesh)},
+                             to_string(object.r.method),
+                             occludes,
+                             object.points.size(),
+                             centroid,
+                             std::nullopt});
+  };
+  std::size_t next_id = 0;
+  for (auto& cluster : made) {
+    for (std::size_t f = 0; f < std::size(cluster.fates.counts); ++f)
+      report.fates.counts[f] += cluster.fates.counts[f];
+    for (auto& object : cluster.objects)
+      add_object(options.id_prefix + std::to_string(next_id++), std::move(object));
   }
   for (std::size_t p = 0; p < planes.size(); ++p) {
-    add_object("plane_" + std::to_string(p), planes[p], ReconstructionMethod::slab, false);
+    add_object("plane_" + std::to_string(p),
+               make_object(std::move(planes[p]), ReconstructionMethod::slab, false));
     scene.objects.back().plane_W = plane_normals[p];
   }
   report.objects = scene.objects.size();
