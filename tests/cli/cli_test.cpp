@@ -336,6 +336,45 @@ TEST_F(RobotCli, PlanWithEveryPlannerWritesAControllerTrajectory) {
 
 // Weights are cached beside the roadmap and reused; after the panel moves, replan re-weighs
 // only what the move can reach and answers as planning from scratch would.
+// A query the roadmap cannot answer within psi_max is answered on a densified roadmap, which is
+// saved with its weights and plans the same query again without densifying.
+TEST_F(RobotCli, PlanDensifiesAndSavesTheRoadmapItPlannedOn) {
+  ASSERT_NO_FATAL_FAILURE(build_cell_roadmap(60, 6));
+  const std::string base = plan_on_cell() +
+                           "--target 0.02,0.01,1.8 --start-node 0 --goal-node 10 "
+                           "--planner constrained --psi-max 0.02 --json ";
+  RunResult r = run(base + "--no-cache -o " + out("plain.json"));
+  ASSERT_EQ(r.exit_code, 1) << r.err;  // proven: the roadmap has no such path
+  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "infeasible");
+
+  r = run(base + "--densify 30 --save-roadmap " + out("grown.slr") + " -o " + out("dense.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto dense = nlohmann::json::parse(r.out);
+  EXPECT_EQ(dense["status"], "success");
+  EXPECT_LE(dense["psi"].get<double>(), 0.02);
+  const auto added = dense["densify"]["added_nodes"].get<std::size_t>();
+  EXPECT_GT(added, 0u);
+  EXPECT_LE(added, 30u);
+  EXPECT_EQ(dense["saved"]["nodes"].get<std::size_t>(), 60 + added);
+  bool through_new_node = false;
+  for (const auto& n : dense["nodes"]) through_new_node |= n.get<std::size_t>() >= 60;
+  EXPECT_TRUE(through_new_node) << dense["nodes"];
+
+  // The saved roadmap answers the query as it is, with the weights saved beside it.
+  r = run("plan " + robot() + "--roadmap " + out("grown.slr") + " --mesh " + panel() + " " +
+          panel_env() +
+          "--target 0.02,0.01,1.8 --start-node 0 --goal-node 10 --planner constrained "
+          "--psi-max 0.02 --json -o " +
+          out("again.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto again = nlohmann::json::parse(r.out);
+  EXPECT_EQ(again["status"], "success");
+  EXPECT_EQ(again["weights"]["reused"], true);
+  EXPECT_EQ(again["densify"]["added_nodes"], 0);
+  EXPECT_LE(again["psi"].get<double>(), 0.02);
+  EXPECT_LE(again["weight"].get<double>(), dense["weight"].get<double>() + 1e-9);
+}
+
 TEST_F(RobotCli, PlanCachesWeightsAndReplanReusesThem) {
   ASSERT_NO_FATAL_FAILURE(build_cell_roadmap(60, 6));
   const std::string query = "--target 0.02,0.01,1.8 --start-node 0 --goal-node 40 --json ";
