@@ -11,8 +11,10 @@
 //     at a fixed joint-space step of 0.01 rad along the same segments;
 //   - motion visibility: evaluate_motion on the same fixed-seed edges (experiment-3 workcell,
 //     occlusion by the S panel plus the field of view) with the adaptive segmentation under the
-//     pose-aware and the worst-case bound, beside dense ray-cast sampling; two edge sets, short
-//     random motions and roadmap-like task-space neighbours between FOV-screened nodes;
+//     pose-aware and the worst-case bound, beside dense ray-cast sampling over the bounds and the
+//     ideal dense sampler (ray casts epsilon / 2 apart along the true arcs, measured with FK);
+//     three edge sets, short random motions, roadmap-like task-space neighbours between
+//     FOV-screened nodes, and the edges of a local roadmap (build_roadmap's default rule);
 //   - roadmap build (opt-in, SIGHTLINE_BENCH_ROADMAP=1): build_roadmap at the thesis's
 //     experiment-3 size (5000 FOV-screened nodes, k = 20, all cores, seed 1) in the same
 //     workcell, task-space neighbours beside joint-space neighbours, each built once.
@@ -51,6 +53,7 @@
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
 #include "sightline/planning/collision.hpp"
+#include "sightline/planning/distance_field.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/replanning.hpp"
@@ -633,17 +636,28 @@ constexpr std::size_t kShortVisibilityEdges = 256;
 constexpr double kVisibilityShortFraction = 0.15;  // qb = qa + 0.15 * (r - qa)
 constexpr std::size_t kScreenedNodes = 2000;       // FOV-screened, collision-free nodes
 constexpr std::size_t kRoadmapLikeEdges = 200;     // the first 200 nodes, each to its nearest
+constexpr std::size_t kLocalRoadmapNodes = 1000;   // a local roadmap (k 20) of the workcell
+constexpr std::size_t kLocalRoadmapEdges = 200;    // of its edges, evenly spaced
 
-enum class EdgeSet { short_random, roadmap_like };
-enum class Evaluator { adaptive_pose_aware = 0, adaptive_worst_case = 1, dense = 2 };
-constexpr std::size_t kEvaluators = 3;
+enum class EdgeSet { short_random, roadmap_like, local_roadmap };
+enum class Evaluator {
+  adaptive_pose_aware = 0,
+  adaptive_worst_case = 1,
+  dense = 2,
+  ideal_dense = 3,
+  adaptive_one_sided = 4,  // the default bound before issue 17
+  adaptive_grid = 5        // pose-aware, with a BoundaryDistanceGrid (cold at setup)
+};
+constexpr std::size_t kEvaluators = 6;
 
 MotionVisibilityOptions options_for(Evaluator e) {
   MotionVisibilityOptions o;  // epsilon 0.01 m, merge 0.01, field of view on
-  o.evaluator = e == Evaluator::dense ? MotionVisibilityOptions::Evaluator::dense
-                                      : MotionVisibilityOptions::Evaluator::adaptive;
-  o.bound = e == Evaluator::adaptive_worst_case ? MotionVisibilityOptions::Bound::worst_case
-                                                : MotionVisibilityOptions::Bound::pose_aware;
+  o.evaluator = e == Evaluator::dense         ? MotionVisibilityOptions::Evaluator::dense
+                : e == Evaluator::ideal_dense ? MotionVisibilityOptions::Evaluator::ideal_dense
+                                              : MotionVisibilityOptions::Evaluator::adaptive;
+  o.bound = e == Evaluator::adaptive_worst_case  ? MotionVisibilityOptions::Bound::worst_case
+            : e == Evaluator::adaptive_one_sided ? MotionVisibilityOptions::Bound::one_sided
+                                                 : MotionVisibilityOptions::Bound::pose_aware;
   return o;
 }
 
@@ -675,8 +689,20 @@ const VisibilityScene& visibility_scene() {
 // counters come from there (they do not depend on timing), and so does the time ratio to dense,
 // from CPU time measured with the three evaluators interleaved edge by edge (so that load
 // changes hit all three alike).
+// Where the sensor can be: the box of the sensor positions of 20,000 random configurations,
+// grown by 10 cm (a point outside it gets exact distances).
+Eigen::AlignedBox3d sensor_box() {
+  ConfigSampler sampler(robot(), kSeed + 6);
+  Eigen::AlignedBox3d box;
+  for (int i = 0; i < 20000; ++i) box.extend(robot().sensor_pose(sampler.next()).translation());
+  return {box.min() - Vector3d::Constant(0.1), box.max() + Vector3d::Constant(0.1)};
+}
+
 struct VisibilityContext {
-  explicit VisibilityContext(EdgeSet set) {
+  explicit VisibilityContext(EdgeSet set)
+      : grid(visibility_scene().boundary, 0, {.box = sensor_box(), .resolution = 0.02}) {
+    target_with_grid = visibility_scene().target;
+    target_with_grid.grid = &grid;
     if (set == EdgeSet::short_random) {
       ConfigSampler sampler(robot(), kSeed + 3);
       while (edges.size() < kShortVisibilityEdges) {
@@ -684,18 +710,40 @@ struct VisibilityContext {
         VectorXd qb = qa + kVisibilityShortFraction * (sampler.next() - qa);
         edges.push_back({std::move(qa), std::move(qb)});
       }
-    } else {
+    } else if (set == EdgeSet::roadmap_like) {
       roadmap_like_edges();
+    } else {
+      local_roadmap_edges();
     }
-    const auto& scene = visibility_scene();
     std::vector<std::array<MotionVisibility, kEvaluators>> results(edges.size());
     for (std::size_t i = 0; i < edges.size(); ++i) {
       for (std::size_t e = 0; e < kEvaluators; ++e) {
         const auto o = options_for(static_cast<Evaluator>(e));
         const double t0 = thread_cpu_seconds();
-        results[i][e] = sightline::planning::evaluate_motion(robot(), scene.target, edges[i].qa,
-                                                             edges[i].qb, o);
+        results[i][e] = sightline::planning::evaluate_motion(
+            robot(), target_for(static_cast<Evaluator>(e)), edges[i].qa, edges[i].qb, o);
         cpu_s[e] += thread_cpu_seconds() - t0;
+      }
+    }
+    grid_cells_filled = grid.filled();
+    {
+      // The per-sample floor: one FK and one lookup in a voxel field (the environment field of
+      // the S panel, 2 cm), at 64 positions along each edge, best of three passes.
+      sightline::planning::FieldObstacles obstacles;
+      for (const auto& o : visibility_scene().occluders) obstacles.meshes.push_back(&o.mesh);
+      const sightline::planning::DistanceField field(obstacles, {});
+      std::vector<VectorXd> qs;
+      for (const auto& s : edges) {
+        for (int k = 0; k < 64; ++k) qs.push_back(s.qa + (k / 63.0) * (s.qb - s.qa));
+      }
+      floor_s_per_sample = std::numeric_limits<double>::infinity();
+      for (int pass = 0; pass < 3; ++pass) {
+        double sink = 0.0;
+        const double t0 = thread_cpu_seconds();
+        for (const auto& q : qs) sink += field.lower_bound(robot().sensor_pose(q).translation());
+        benchmark::DoNotOptimize(sink);
+        floor_s_per_sample =
+            std::min(floor_s_per_sample, (thread_cpu_seconds() - t0) / as_double(qs.size()));
       }
     }
     const std::size_t d = static_cast<std::size_t>(Evaluator::dense);
@@ -707,14 +755,14 @@ struct VisibilityContext {
                                  robot().sensor_pose(edges[i].qb).translation())
                                     .norm();
       lossy_edges += dense.w_occ > 0.0 ? 1u : 0u;
-      // What a dense sampler would need if it knew the true arcs instead of bounding them:
-      // epsilon / 2 steps over the longer of the sensor's arc and the target's arc in the
-      // camera frame (the latter measured as a kArcSamples polyline).
+      // The session-1 estimate of the ideal dense sampler's sample count (kept beside the
+      // measured count): epsilon / 2 steps over the longer of the sensor's arc and the target's
+      // arc in the camera frame (the latter measured as a kArcSamples polyline).
       const double cam = camera_frame_arc(edges[i]);
       mean_camera_arc += cam;
-      ideal_samples += std::ceil(std::max(dense.sensor_arc, cam) /
-                                 (0.5 * options_for(Evaluator::dense).epsilon)) +
-                       1.0;
+      ideal_estimate += std::ceil(std::max(dense.sensor_arc, cam) /
+                                  (0.5 * options_for(Evaluator::dense).epsilon)) +
+                        1.0;
       dense_samples += as_double(dense.visibility_evaluations);
       for (std::size_t e = 0; e < kEvaluators; ++e) {
         const auto& r = results[i][e];
@@ -723,33 +771,66 @@ struct VisibilityContext {
         m.visibility += as_double(r.visibility_evaluations);
         m.frustum += as_double(r.frustum_evaluations);
         m.fk += as_double(r.fk_evaluations);
+        m.samples += as_double(r.samples);
         m.crossings += as_double(r.crossings.size());
         m.w_occ += r.w_occ;
         m.w_occ_error += std::abs(r.w_occ - dense.w_occ);
         m.mismatches += r.crossings.size() != dense.crossings.size() ? 1u : 0u;
+        // The grid must not change the result: crossings bit for bit those without it.
+        const auto& plain = results[i][static_cast<std::size_t>(Evaluator::adaptive_pose_aware)];
+        bool same = r.crossings.size() == plain.crossings.size();
+        for (std::size_t k = 0; same && k < r.crossings.size(); ++k)
+          same = r.crossings[k].tau == plain.crossings[k].tau;
+        m.differs_from_pose_aware += same ? 0u : 1u;
       }
     }
     const double n = as_double(edges.size());
     for (auto& m : means) {
-      for (double* v :
-           {&m.distance, &m.visibility, &m.frustum, &m.fk, &m.crossings, &m.w_occ, &m.w_occ_error})
+      for (double* v : {&m.distance, &m.visibility, &m.frustum, &m.fk, &m.crossings, &m.w_occ,
+                        &m.w_occ_error, &m.samples})
         *v /= n;
     }
     mean_dq /= n;
     mean_arc /= n;
     mean_endpoint_distance /= n;
     mean_camera_arc /= n;
-    ideal_samples /= n;
+    ideal_estimate /= n;
     dense_samples /= n;
-    for (std::size_t e = 0; e + 1 < kEvaluators; ++e) {
+    for (std::size_t e = 0; e < kEvaluators; ++e) {
       // A warning, not a failure: crossings closer than epsilon may be placed, merged or missed
       // differently by the two evaluators.
-      if (10 * means[e].mismatches > edges.size()) {
+      if (e != static_cast<std::size_t>(Evaluator::dense) &&
+          10 * means[e].mismatches > edges.size()) {
+        static constexpr const char* kNames[] = {
+            "adaptive pose-aware", "adaptive worst-case", "dense",
+            "ideal dense",         "adaptive one-sided",  "adaptive grid"};
         std::fprintf(stderr, "warning: %zu of %zu edges: %s and dense count different crossings\n",
-                     means[e].mismatches, edges.size(),
-                     e == 0 ? "adaptive pose-aware" : "adaptive worst-case");
+                     means[e].mismatches, edges.size(), kNames[e]);
       }
     }
+  }
+
+  // A local roadmap of the workcell as build_roadmap makes it by default (NeighbourMetric::local,
+  // FOV-screened, collision-checked edges, one thread), and kLocalRoadmapEdges of its edges,
+  // evenly spaced in edge order.
+  void local_roadmap_edges() {
+    const Environment env = workcell();
+    const CollisionChecker checker(robot(), env, {});
+    sightline::planning::RoadmapBuildOptions options;
+    options.parameters.nodes = kLocalRoadmapNodes;
+    options.parameters.k = 20;
+    options.parameters.metric = NeighbourMetric::local;
+    options.parameters.seed = kSeed + 5;
+    options.threads = 1;
+    const auto result = sightline::planning::build_roadmap(
+        robot(), checker, env, sightline::planning::target_in_view(robot(), kTarget), options);
+    const auto& nodes = result.roadmap.nodes();
+    const auto& all = result.roadmap.edges();
+    for (std::size_t i = 0; i < kLocalRoadmapEdges && i < all.size(); ++i) {
+      const auto& e = all[i * all.size() / kLocalRoadmapEdges];
+      edges.push_back({nodes[e.a].q, robot().nearest_equivalent(nodes[e.a].q, nodes[e.b].q)});
+    }
+    samples = result.stats.samples;
   }
 
   // FOV-screened, collision-free nodes (as build_roadmap accepts them), and each of the first
@@ -799,18 +880,33 @@ struct VisibilityContext {
     return length;
   }
 
+  [[nodiscard]] const VisibilityTarget& target_for(Evaluator e) const {
+    return e == Evaluator::adaptive_grid ? target_with_grid : visibility_scene().target;
+  }
+
   void add_counters(benchmark::State& state, Evaluator e) const {
     const auto& m = means[static_cast<std::size_t>(e)];
     const double dense_s = cpu_s[static_cast<std::size_t>(Evaluator::dense)];
-    // The same estimate as a time: dense's CPU time per sample times the ideal sample count.
-    state.counters["t/ideal_dense"] =
-        cpu_s[static_cast<std::size_t>(e)] / (dense_s * ideal_samples / dense_samples);
-    state.counters["ideal_samples"] = ideal_samples;
+    const double ideal_s = cpu_s[static_cast<std::size_t>(Evaluator::ideal_dense)];
+    // Measured against the ideal dense sampler, interleaved at setup like t/dense.
+    state.counters["t/ideal_dense"] = cpu_s[static_cast<std::size_t>(e)] / ideal_s;
+    // The session-1 estimate of the same ratio: dense's CPU time per sample times the estimated
+    // ideal sample count (no FK for the arcs).
+    state.counters["t/ideal_est"] =
+        cpu_s[static_cast<std::size_t>(e)] / (dense_s * ideal_estimate / dense_samples);
+    state.counters["ideal_samples"] =
+        means[static_cast<std::size_t>(Evaluator::ideal_dense)].visibility;
+    state.counters["ideal_est_samples"] = ideal_estimate;
     state.counters["cam_arc_m"] = mean_camera_arc;
     state.counters["dist_evals"] = m.distance;
     state.counters["vis_evals"] = m.visibility;
     state.counters["frustum_evals"] = m.frustum;
     state.counters["fk_evals"] = m.fk;
+    state.counters["samples_per_edge"] = m.samples;
+    // Issue 17's floor ratio: setup CPU time per edge over samples x (FK + one field lookup),
+    // both of the latter timed at setup on this set's sample positions.
+    state.counters["floor_ratio"] = cpu_s[static_cast<std::size_t>(e)] / as_double(edges.size()) /
+                                    (m.samples * floor_s_per_sample);
     state.counters["crossings"] = m.crossings;
     state.counters["t/dense"] =
         cpu_s[static_cast<std::size_t>(e)] / cpu_s[static_cast<std::size_t>(Evaluator::dense)];
@@ -820,6 +916,10 @@ struct VisibilityContext {
     state.counters["w_occ_m"] = m.w_occ;
     state.counters["dw_occ_m"] = m.w_occ_error;  // mean |w_occ - dense w_occ|
     state.counters["edges"] = as_double(edges.size());
+    if (e == Evaluator::adaptive_grid) {
+      state.counters["grid_cells"] = as_double(grid_cells_filled);
+      state.counters["differs"] = as_double(m.differs_from_pose_aware);
+    }
     state.counters["dq_rad"] = mean_dq;
     state.counters["arc_m"] = mean_arc;
     state.counters["ends_m"] = mean_endpoint_distance;
@@ -831,32 +931,45 @@ struct VisibilityContext {
   }
 
   struct Means {
-    double distance = 0.0, visibility = 0.0, frustum = 0.0, fk = 0.0, crossings = 0.0;
+    double distance = 0.0, visibility = 0.0, frustum = 0.0, fk = 0.0, crossings = 0.0,
+           samples = 0.0;
     double w_occ = 0.0, w_occ_error = 0.0;
     std::size_t mismatches = 0;
+    std::size_t differs_from_pose_aware = 0;
   };
+  sightline::planning::BoundaryDistanceGrid grid;  // this set's own, cold at setup
+  VisibilityTarget target_with_grid;
+  std::size_t grid_cells_filled = 0;  // after setup
+  double floor_s_per_sample = 0.0;    // FK + one field lookup [s]
   std::vector<Segment> edges;
   std::array<Means, kEvaluators> means{};
   std::array<double, kEvaluators> cpu_s{};
   double mean_dq = 0.0, mean_arc = 0.0, mean_endpoint_distance = 0.0, mean_camera_arc = 0.0;
-  double ideal_samples = 0.0, dense_samples = 0.0;
+  double ideal_estimate = 0.0, dense_samples = 0.0;
   std::size_t lossy_edges = 0, samples = 0, mutual = 0;
 };
 
 const VisibilityContext& visibility_context(EdgeSet set) {
-  static const VisibilityContext short_random(EdgeSet::short_random);
-  if (set == EdgeSet::short_random) return short_random;
-  static const VisibilityContext roadmap_like(EdgeSet::roadmap_like);
-  return roadmap_like;
+  if (set == EdgeSet::short_random) {
+    static const VisibilityContext short_random(EdgeSet::short_random);
+    return short_random;
+  }
+  if (set == EdgeSet::roadmap_like) {
+    static const VisibilityContext roadmap_like(EdgeSet::roadmap_like);
+    return roadmap_like;
+  }
+  static const VisibilityContext local_roadmap(EdgeSet::local_roadmap);
+  return local_roadmap;
 }
 
 // Where a sample's time goes: the per-sample queries of both evaluators on sensor poses along
 // the short edges (16 per edge, 4096 in all).
 struct VisibilityPartsContext {
-  VisibilityPartsContext() : frustum(robot().mount().field_of_view) {
+  VisibilityPartsContext() : frustum(robot().mount().field_of_view), field(panel_field()) {
     for (const auto& s : visibility_context(EdgeSet::short_random).edges) {
       for (int k = 0; k < 16; ++k) {
-        poses.push_back(robot().sensor_pose(s.qa + (k / 15.0) * (s.qb - s.qa)));
+        qs.push_back(s.qa + (k / 15.0) * (s.qb - s.qa));
+        poses.push_back(robot().sensor_pose(qs.back()));
       }
     }
     // The two occlusion tests must agree on what they time.
@@ -872,8 +985,18 @@ struct VisibilityPartsContext {
     state.counters["visible_frac"] = as_double(visible) / as_double(poses.size());
     state.SetItemsProcessed(state.iterations());
   }
+  // The floor of a bisection sample (issue 17): FK and one lookup in a voxel field. The field
+  // here is the environment field of the S panel's meshes (2 cm cells), a stand-in for a field
+  // of the occlusion boundary: the lookup costs the same.
+  static sightline::planning::DistanceField panel_field() {
+    sightline::planning::FieldObstacles obstacles;
+    for (const auto& o : visibility_scene().occluders) obstacles.meshes.push_back(&o.mesh);
+    return {obstacles, {}};
+  }
   sightline::geometry::CameraFrustum frustum;
-  std::vector<Isometry3d> poses;  // 4096: index with kConfigMask
+  sightline::planning::DistanceField field;
+  std::vector<VectorXd> qs;       // 4096: index with kConfigMask
+  std::vector<Isometry3d> poses;  // of qs
   std::size_t disagreements = 0, visible = 0;
 };
 
@@ -901,6 +1024,16 @@ void BM_VisibilityPart(benchmark::State& state, std::string part) {
       benchmark::DoNotOptimize(scene.oracle.occluded(c.poses[i].translation(), kTarget));
       i = (i + 1) & kConfigMask;
     }
+  } else if (part == "field_lookup") {
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(c.field.lower_bound(c.poses[i].translation()));
+      i = (i + 1) & kConfigMask;
+    }
+  } else if (part == "fk") {
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(robot().sensor_pose(c.qs[i]));
+      i = (i + 1) & kConfigMask;
+    }
   } else {  // frustum: the target in the camera frame, and its distance bound to the walls
     for (auto _ : state) {
       benchmark::DoNotOptimize(c.frustum.signed_distance_bound(c.poses[i].inverse() * kTarget));
@@ -913,13 +1046,12 @@ void BM_VisibilityPart(benchmark::State& state, std::string part) {
 // Every edge of the set exactly once (Iterations = edge count): time per edge.
 void BM_MotionVisibility(benchmark::State& state, EdgeSet set, Evaluator e) {
   const auto& c = visibility_context(set);
-  const auto& scene = visibility_scene();
   const auto options = options_for(e);
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& s = c.edges[i];
     benchmark::DoNotOptimize(
-        sightline::planning::evaluate_motion(robot(), scene.target, s.qa, s.qb, options));
+        sightline::planning::evaluate_motion(robot(), c.target_for(e), s.qa, s.qb, options));
     i = i + 1 == c.edges.size() ? 0 : i + 1;
   }
   c.add_counters(state, e);
@@ -1196,11 +1328,15 @@ void register_all() {
   // every edge exactly once so that times and counters cover the same edges.
   for (const auto& [set, set_name, edges] :
        {std::tuple{EdgeSet::short_random, "short", kShortVisibilityEdges},
-        std::tuple{EdgeSet::roadmap_like, "roadmap_like", kRoadmapLikeEdges}}) {
+        std::tuple{EdgeSet::roadmap_like, "roadmap_like", kRoadmapLikeEdges},
+        std::tuple{EdgeSet::local_roadmap, "local_roadmap", kLocalRoadmapEdges}}) {
     for (const auto& [e, e_name] :
          {std::pair{Evaluator::adaptive_pose_aware, "adaptive_pose_aware"},
+          std::pair{Evaluator::adaptive_grid, "adaptive_grid"},
+          std::pair{Evaluator::adaptive_one_sided, "adaptive_one_sided"},
           std::pair{Evaluator::adaptive_worst_case, "adaptive_worst_case"},
-          std::pair{Evaluator::dense, "dense (baseline)"}}) {
+          std::pair{Evaluator::dense, "dense (baseline)"},
+          std::pair{Evaluator::ideal_dense, "ideal_dense (baseline)"}}) {
       const std::string name = std::string("MotionVisibility/") + set_name + "/" + e_name;
       benchmark::RegisterBenchmark(name.c_str(), BM_MotionVisibility, set, e)
           ->Unit(kMicrosecond)
@@ -1208,8 +1344,8 @@ void register_all() {
     }
   }
 
-  for (const char* part :
-       {"boundary_distance", "boundary_visible", "oracle_occluded", "frustum_bound"}) {
+  for (const char* part : {"boundary_distance", "boundary_visible", "oracle_occluded",
+                           "frustum_bound", "field_lookup", "fk"}) {
     const std::string n(part);
     benchmark::RegisterBenchmark(("MotionVisibility/parts/" + n).c_str(), BM_VisibilityPart, n)
         ->Unit(kNanosecond);

@@ -15,6 +15,8 @@ sightline_add_library(planning
   src/distance_field.cpp
   src/edge_weights.cpp
   src/motion_visibility.cpp
+  src/motion_visibility_bounds.cpp
+  src/motion_visibility_grid.cpp
   src/planners.cpp
   src/query.cpp
   src/replanning.cpp

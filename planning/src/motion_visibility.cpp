@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -19,10 +20,13 @@ using Kind = VisibilityCrossing::Kind;
 struct Sample {
   double tau = 0.0;
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
-  double occlusion_distance = 0.0;  // to the boundary [m]
-  bool visible = true;              // target in line of sight
-  double view_distance = 0.0;       // |distance| of the target to the frustum walls, camera frame
+  // Bounds on the distance to the boundary [m], from the grid and the neighbouring samples until
+  // the exact distance is asked (then both equal it); exact < 0 until then.
+  double lower = 0.0, upper = std::numeric_limits<double>::infinity(), exact = -1.0;
+  int visible = -1;            // target in line of sight (1, 0); -1: not asked yet
+  double view_distance = 0.0;  // |distance| of the target to the frustum walls, camera frame
   bool in_view = true;
+  MotionBounds::Frames frames;  // Bound::pose_aware: the chain's joint frames
 };
 
 class Motion {
@@ -35,7 +39,11 @@ class Motion {
         qb_(qb),
         options_(options),
         frustum_(robot.mount().field_of_view),
-        counts_(counts) {}
+        bounds_(robot),
+        counts_(counts) {
+    bounds_.frames(qa, ends_[0]);
+    bounds_.frames(qb, ends_[1]);
+  }
 
   [[nodiscard]] Eigen::VectorXd q(double tau) const { return (1.0 - tau) * qa_ + tau * qb_; }
 
@@ -46,9 +54,16 @@ class Motion {
 
   bool occluded_exact(const Eigen::Vector3d& p) const {
     ++counts_.visibility_evaluations;
-    if (options_.evaluator == Options::Evaluator::dense)
+    if (options_.evaluator != Options::Evaluator::adaptive)
       return target_.oracle->occluded(p, target_.target_W);
     return !target_.boundary->visible(p, target_.index);
+  }
+
+  // The exact visibility of a bisection sample, asked only when an interval that ends there is
+  // final (its bound below epsilon): the other samples need only their distance.
+  bool visible(Sample& s) const {
+    if (s.visible < 0) s.visible = occluded_exact(s.X_WS.translation()) ? 0 : 1;
+    return s.visible == 1;
   }
 
   bool in_view(const Eigen::Isometry3d& X_WS) const {
@@ -58,15 +73,21 @@ class Motion {
   }
 
   Sample sample(double tau) const {
+    ++counts_.samples;
     Sample s;
     s.tau = tau;
-    s.X_WS = pose(tau);
-    const Eigen::Vector3d p = s.X_WS.translation();
-    if (options_.evaluator == Options::Evaluator::adaptive) {
-      ++counts_.distance_evaluations;
-      s.occlusion_distance = target_.boundary->distance(p, target_.index);
+    if (options_.bound == Options::Bound::pose_aware) {
+      ++counts_.fk_evaluations;
+      bounds_.frames(q(tau), s.frames);
+      s.X_WS = s.frames.X_WS;
+    } else {
+      s.X_WS = pose(tau);
     }
-    s.visible = !occluded_exact(p);
+    BoundaryDistanceGrid::Bounds bounds;
+    if (target_.grid != nullptr && target_.grid->bounds(s.X_WS.translation(), bounds)) {
+      s.lower = bounds.lower;
+      s.upper = bounds.upper;
+    }
     if (options_.field_of_view) {
       ++counts_.frustum_evaluations;
       const double d = frustum_.signed_distance_bound(s.X_WS.inverse() * target_.target_W);
@@ -76,13 +97,36 @@ class Motion {
     return s;
   }
 
-  double sensor_bound(double t1, double t2) const {
-    const auto b = robot_.segment_bounds(q(t1), q(t2));
-    return options_.bound == Options::Bound::worst_case ? b.worst_case : b.pose_aware;
+  double exact_distance(Sample& s) const {
+    if (s.exact < 0.0) {
+      ++counts_.distance_evaluations;
+      s.exact = target_.boundary->distance(s.X_WS.translation(), target_.index);
+      s.lower = s.upper = s.exact;
+    }
+    return s.exact;
   }
 
-  double camera_bound(double t1, double t2) const {
-    return robot_.camera_frame_bound(q(t1), q(t2), target_.target_W);
+  // Schwarzer et al.'s condition d(a) + d(b) > delta, decided by the distance bounds where they
+  // can, else by exact distances: the same answer as with exact distances.
+  bool clear(Sample& a, Sample& b, double delta) const {
+    if (a.lower + b.lower > delta) return true;
+    if (a.upper + b.upper <= delta) return false;
+    return exact_distance(a) + exact_distance(b) > delta;
+  }
+
+  double sensor_bound(const Sample& a, const Sample& b) const {
+    if (options_.bound == Options::Bound::pose_aware) return bounds_.sensor_arc(a.frames, b.frames);
+    const auto bounds = robot_.segment_bounds(q(a.tau), q(b.tau));
+    return options_.bound == Options::Bound::worst_case ? bounds.worst_case : bounds.pose_aware;
+  }
+
+  // `sensor`: sensor_bound(a, b) when known (< 0: not computed).
+  double camera_bound(const Sample& a, const Sample& b, double sensor = -1.0) const {
+    if (options_.bound == Options::Bound::pose_aware) {
+      return sensor >= 0.0 ? bounds_.camera_frame_arc(a.frames, b.frames, target_.target_W, sensor)
+                           : bounds_.camera_frame_arc(a.frames, b.frames, target_.target_W);
+    }
+    return robot_.camera_frame_bound(q(a.tau), q(b.tau), target_.target_W);
   }
 
   // Alg. 5 and 6 in one bisection: an interval is settled for occlusion when d1 + d2 exceeds
@@ -90,7 +134,10 @@ class Motion {
   // camera-frame bound; unsettled intervals are split until the bound falls below epsilon.
   std::vector<VisibilityCrossing> adaptive_crossings() const {
     std::vector<VisibilityCrossing> crossings;
-    std::vector<Sample> samples{sample(0.0), sample(1.0)};
+    std::vector<Sample> samples;
+    samples.reserve(64);
+    samples.push_back(sample(0.0));
+    samples.push_back(sample(1.0));
     // Each interval carries the kinds still open in it: a kind settled in an interval (no
     // crossing possible, or its crossing recorded) is not looked at again in its halves.
     struct Interval {
@@ -102,25 +149,34 @@ class Motion {
     while (!stack.empty()) {
       const Interval iv = stack.back();
       stack.pop_back();
-      const Sample& a = samples[iv.a];
-      const Sample& b = samples[iv.b];
+      Sample& a = samples[iv.a];
+      Sample& b = samples[iv.b];
       const double mid = 0.5 * (a.tau + b.tau);
       const bool last = iv.depth >= options_.max_depth;
       // Returns whether the kind stays open; records its crossing when the interval is final.
-      auto settle = [&](double d1, double d2, double delta, bool changes, Kind kind) {
-        if (d1 + d2 > delta) return false;
+      auto settle = [&](auto is_clear, double delta, auto changes, Kind kind) {
+        if (is_clear(delta)) return false;
         if (delta > options_.epsilon && !last) return true;
-        if (changes) crossings.push_back({mid, pose(mid).translation(), kind});
+        if (changes()) crossings.push_back({mid, pose(mid).translation(), kind});
         return false;
       };
-      const bool occlusion = iv.occlusion && settle(a.occlusion_distance, b.occlusion_distance,
-                                                    sensor_bound(a.tau, b.tau),
-                                                    a.visible != b.visible, Kind::occlusion);
+      const double sensor = iv.occlusion ? sensor_bound(a, b) : -1.0;
+      const bool occlusion =
+          iv.occlusion && settle([&](double delta) { return clear(a, b, delta); }, sensor,
+                                 [&] { return visible(a) != visible(b); }, Kind::occlusion);
       const bool view =
-          iv.view && settle(a.view_distance, b.view_distance, camera_bound(a.tau, b.tau),
-                            a.in_view != b.in_view, Kind::field_of_view);
+          iv.view && settle([&](double delta) { return a.view_distance + b.view_distance > delta; },
+                            camera_bound(a, b, sensor), [&] { return a.in_view != b.in_view; },
+                            Kind::field_of_view);
       if (!occlusion && !view) continue;
-      samples.push_back(sample(mid));
+      Sample m_sample = sample(mid);
+      // The distance is 1-Lipschitz: the ends' bounds bound it at the midpoint too.
+      for (const Sample* end : {&a, &b}) {
+        const double chord = (m_sample.X_WS.translation() - end->X_WS.translation()).norm();
+        m_sample.lower = std::max(m_sample.lower, end->lower - chord - 1e-12);
+        m_sample.upper = std::min(m_sample.upper, end->upper + chord + 1e-12);
+      }
+      samples.push_back(m_sample);
       const std::size_t m = samples.size() - 1;
       stack.push_back({m, iv.b, iv.depth + 1, occlusion, view});
       stack.push_back({iv.a, m, iv.depth + 1, occlusion, view});
@@ -128,21 +184,19 @@ class Motion {
     return crossings;
   }
 
-  std::vector<VisibilityCrossing> dense_crossings() const {
-    const double occlusion = robot_.segment_bounds(qa_, qb_).pose_aware;
-    const double view = options_.field_of_view ? camera_bound(0.0, 1.0) : 0.0;
-    const auto steps =
-        static_cast<std::size_t>(std::ceil(std::max(occlusion, view) / (0.5 * options_.epsilon)));
-    const std::size_t n = std::max<std::size_t>(1, steps);
+  // Ray casts and the frustum at the samples tau_of(0..n); a change between samples i - 1 and i
+  // is recorded at mid_of(i).
+  template <typename Tau, typename Mid>
+  std::vector<VisibilityCrossing> sampled_crossings(std::size_t n, Tau tau_of, Mid mid_of) const {
     std::vector<VisibilityCrossing> crossings;
     bool previous_visible = true, previous_in_view = true;
+    counts_.samples += n + 1;
     for (std::size_t i = 0; i <= n; ++i) {
-      const double tau = static_cast<double>(i) / static_cast<double>(n);
-      const Eigen::Isometry3d X = pose(tau);
+      const Eigen::Isometry3d X = pose(tau_of(i));
       const bool visible = !occluded_exact(X.translation());
       const bool seen = in_view(X);
       if (i > 0) {
-        const double mid = (static_cast<double>(i) - 0.5) / static_cast<double>(n);
+        const double mid = mid_of(i);
         if (visible != previous_visible)
           crossings.push_back({mid, pose(mid).translation(), Kind::occlusion});
         if (seen != previous_in_view)
@@ -154,17 +208,115 @@ class Motion {
     return crossings;
   }
 
+  std::vector<VisibilityCrossing> dense_crossings() const {
+    const double occlusion = robot_.segment_bounds(qa_, qb_).pose_aware;
+    const double view =
+        options_.field_of_view ? robot_.camera_frame_bound(qa_, qb_, target_.target_W) : 0.0;
+    const auto steps =
+        static_cast<std::size_t>(std::ceil(std::max(occlusion, view) / (0.5 * options_.epsilon)));
+    const std::size_t n = std::max<std::size_t>(1, steps);
+    const auto size = static_cast<double>(n);
+    return sampled_crossings(
+        n, [size](std::size_t i) { return static_cast<double>(i) / size; },
+        [size](std::size_t i) { return (static_cast<double>(i) - 0.5) / size; });
+  }
+
+  // The ideal dense sampler. First the true arcs, with FK alone: the sensor position p and the
+  // target in the camera frame c at fine nodes, each of kFineStart intervals halved until both
+  // halves are shorter than epsilon / 2 in p and in c (chords). Then samples along those
+  // polylines, each where p or c has gone epsilon / 2 beyond the previous one (the first to
+  // get there; linear in tau within a piece): the fewest samples with no step longer than
+  // epsilon / 2 in either arc.
+  std::vector<VisibilityCrossing> ideal_dense_crossings() const {
+    struct Node {
+      double tau;
+      Eigen::Vector3d p, c;
+    };
+    const bool fov = options_.field_of_view;
+    auto node = [&](double tau) {
+      const Eigen::Isometry3d X = pose(tau);
+      return Node{tau, X.translation(),
+                  fov ? Eigen::Vector3d(X.inverse() * target_.target_W) : Eigen::Vector3d::Zero()};
+    };
+    const double h = 0.5 * options_.epsilon;
+    auto piece = [](const Node& a, const Node& b) {
+      return std::max((b.p - a.p).norm(), (b.c - a.c).norm());
+    };
+    constexpr int kFineStart = 8, kFineDepth = 30;
+    std::vector<Node> fine{node(0.0)};
+    auto refine = [&](auto&& self, const Node& a, const Node& b, int depth) -> void {
+      const Node m = node(0.5 * (a.tau + b.tau));
+      if (depth >= kFineDepth || std::max(piece(a, m), piece(m, b)) <= h) {
+        fine.push_back(m);
+        fine.push_back(b);
+        return;
+      }
+      self(self, a, m, depth + 1);
+      self(self, m, b, depth + 1);
+    };
+    for (int k = 1; k <= kFineStart; ++k) {
+      const Node a = fine.back();
+      refine(refine, a, node(static_cast<double>(k) / kFineStart), 0);
+    }
+    std::vector<double> s(fine.size(), 0.0), c(fine.size(), 0.0);  // arcs from tau = 0
+    for (std::size_t k = 1; k < fine.size(); ++k) {
+      s[k] = s[k - 1] + (fine[k].p - fine[k - 1].p).norm();
+      c[k] = c[k - 1] + (fine[k].c - fine[k - 1].c).norm();
+    }
+    std::vector<double> taus{0.0};
+    double s0 = 0.0, c0 = 0.0;  // the arcs at the last sample
+    for (std::size_t k = 0; k + 1 < fine.size();) {
+      // Where in piece k (fraction of it) p or c is h beyond the last sample; > 1: not in it.
+      const double ds = s[k + 1] - s[k], dc = c[k + 1] - c[k];
+      const double fs = s[k + 1] - s0 >= h ? (s0 + h - s[k]) / ds : 2.0;
+      const double fc = c[k + 1] - c0 >= h ? (c0 + h - c[k]) / dc : 2.0;
+      const double f = std::clamp(std::min(fs, fc), 0.0, 2.0);
+      if (f > 1.0) {
+        ++k;
+        continue;
+      }
+      taus.push_back(fine[k].tau + f * (fine[k + 1].tau - fine[k].tau));
+      s0 = s[k] + f * ds;
+      c0 = c[k] + f * dc;
+    }
+    if (taus.back() < 1.0) taus.push_back(1.0);
+    return sampled_crossings(
+        taus.size() - 1, [&](std::size_t i) { return taus[i]; },
+        [&](std::size_t i) { return 0.5 * (taus[i - 1] + taus[i]); });
+  }
+
   // Arc length of the sensor over [t1, t2]: chords, halved where one more halving changes the
   // length by more than arc_accuracy * (t2 - t1). The chord sum converges to the arc from below
   // (quadratically for the smooth FK curve), so the total is within about arc_accuracy.
-  double arc_length(double t1, double t2, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
-                    int depth = 0) const {
+  // The sensor's speed |dp/dtau| at tau, exact from the chain's frames (J(q) (qb - qa)).
+  double speed(double tau) const {
+    ++counts_.fk_evaluations;
+    MotionBounds::Frames f;
+    bounds_.frames(q(tau), f);
+    return bounds_.sensor_velocity(f, ends_[0], ends_[1]).norm();
+  }
+
+  // Arc length of the sensor over [t1, t2]: the integral of its exact speed by adaptive Simpson
+  // quadrature, a piece halved until its two halves' estimate differs from its own by more than
+  // 15 arc_accuracy (t2 - t1) (then Richardson's correction), so the total is within about
+  // arc_accuracy. The speed is smooth except where the sensor stops, where the halving goes
+  // deeper.
+  double arc_length(double t1, double t2) const {
+    const double f1 = speed(t1), fm = speed(0.5 * (t1 + t2)), f2 = speed(t2);
+    return simpson(t1, t2, f1, fm, f2, (t2 - t1) / 6.0 * (f1 + 4.0 * fm + f2), 0);
+  }
+
+  double simpson(double t1, double t2, double f1, double fm, double f2, double whole,
+                 int depth) const {
     const double mid = 0.5 * (t1 + t2);
-    const Eigen::Vector3d pm = pose(mid).translation();
-    const double chord = (p2 - p1).norm();
-    const double refined = (pm - p1).norm() + (p2 - pm).norm();
-    if (refined - chord <= options_.arc_accuracy * (t2 - t1) || depth >= 20) return refined;
-    return arc_length(t1, mid, p1, pm, depth + 1) + arc_length(mid, t2, pm, p2, depth + 1);
+    const double fl = speed(0.5 * (t1 + mid)), fr = speed(0.5 * (mid + t2));
+    const double left = (mid - t1) / 6.0 * (f1 + 4.0 * fl + fm);
+    const double right = (t2 - mid) / 6.0 * (fm + 4.0 * fr + f2);
+    const double error = left + right - whole;
+    if (std::abs(error) <= 15.0 * options_.arc_accuracy * (t2 - t1) || depth >= 20)
+      return left + right + error / 15.0;
+    return simpson(t1, mid, f1, fl, fm, left, depth + 1) +
+           simpson(mid, t2, fm, fr, f2, right, depth + 1);
   }
 
   SegmentLabel label_at(double tau) const {
@@ -184,6 +336,8 @@ class Motion {
   const Eigen::VectorXd& qb_;
   const Options& options_;
   geometry::CameraFrustum frustum_;
+  MotionBounds bounds_;
+  std::array<MotionBounds::Frames, 2> ends_;  // at qa and qb: the joints' total motion
   MotionVisibility& counts_;
 };
 
@@ -219,8 +373,11 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
   if (options.evaluator == Options::Evaluator::adaptive && target.boundary == nullptr) {
     throw InputError("motion visibility: the adaptive evaluator needs an occlusion boundary");
   }
-  if (options.evaluator == Options::Evaluator::dense && target.oracle == nullptr) {
-    throw InputError("motion visibility: the dense evaluator needs a line-of-sight oracle");
+  if (options.evaluator != Options::Evaluator::adaptive && target.oracle == nullptr) {
+    throw InputError("motion visibility: a dense evaluator needs a line-of-sight oracle");
+  }
+  if (target.grid != nullptr && target.grid->target() != target.index) {
+    throw InputError("motion visibility: the distance grid is of another target");
   }
   if (!(options.epsilon > 0.0) || !(options.merge >= 0.0) || !(options.arc_accuracy > 0.0)) {
     throw InputError(
@@ -232,23 +389,29 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
   }
   MotionVisibility result;
   const Motion motion(robot, target, qa, qb, options, result);
-  result.crossings =
-      merge(options.evaluator == Options::Evaluator::adaptive ? motion.adaptive_crossings()
-                                                              : motion.dense_crossings(),
-            options.merge);
+  std::vector<VisibilityCrossing> crossings;
+  switch (options.evaluator) {
+    case Options::Evaluator::adaptive:
+      crossings = motion.adaptive_crossings();
+      break;
+    case Options::Evaluator::dense:
+      crossings = motion.dense_crossings();
+      break;
+    case Options::Evaluator::ideal_dense:
+      crossings = motion.ideal_dense_crossings();
+      break;
+  }
+  result.crossings = merge(std::move(crossings), options.merge);
 
   // Classification: split at the crossings, label each piece at its midpoint, join equal
   // neighbours.
   std::vector<double> cuts{0.0};
   for (const auto& c : result.crossings) cuts.push_back(c.tau);
   cuts.push_back(1.0);
-  Eigen::Vector3d p_begin = motion.pose(0.0).translation();
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
     if (cuts[i + 1] - cuts[i] <= 1e-15) continue;
     const SegmentLabel label = motion.label_at(0.5 * (cuts[i] + cuts[i + 1]));
-    const Eigen::Vector3d p_end = motion.pose(cuts[i + 1]).translation();
-    const double arc = motion.arc_length(cuts[i], cuts[i + 1], p_begin, p_end);
-    p_begin = p_end;
+    const double arc = motion.arc_length(cuts[i], cuts[i + 1]);
     if (!result.segments.empty() && result.segments.back().label == label) {
       result.segments.back().tau_end = cuts[i + 1];
       result.segments.back().arc_length += arc;

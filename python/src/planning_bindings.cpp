@@ -452,10 +452,12 @@ void init_planning(py::module_& m) {
                       "How a motion's visibility is evaluated and weighted (thesis 4.3-4.7).");
   py::enum_<MVO::Evaluator>(mvo, "Evaluator")
       .value("adaptive", MVO::Evaluator::adaptive)
-      .value("dense", MVO::Evaluator::dense);
+      .value("dense", MVO::Evaluator::dense)
+      .value("ideal_dense", MVO::Evaluator::ideal_dense);
   py::enum_<MVO::Bound>(mvo, "Bound")
       .value("worst_case", MVO::Bound::worst_case)
-      .value("pose_aware", MVO::Bound::pose_aware);
+      .value("pose_aware", MVO::Bound::pose_aware)
+      .value("one_sided", MVO::Bound::one_sided);
   py::enum_<MVO::LengthMetric>(mvo, "LengthMetric")
       .value("joint_space", MVO::LengthMetric::joint_space)
       .value("task_space", MVO::LengthMetric::task_space);

@@ -11,6 +11,7 @@
 #include "occluded_target_test.hpp"
 #include "sightline/geometry/error.hpp"
 #include "sightline/geometry/mesh_builders.hpp"
+#include "sightline/planning/roadmap.hpp"
 
 namespace sightline::planning {
 namespace {
@@ -37,7 +38,8 @@ class GantryTest : public test::OccludedTargetTest {
 };
 
 TEST_F(GantryTest, StraightPathCrossingOneSeparatingFace) {
-  for (const auto evaluator : {Options::Evaluator::adaptive, Options::Evaluator::dense}) {
+  for (const auto evaluator :
+       {Options::Evaluator::adaptive, Options::Evaluator::dense, Options::Evaluator::ideal_dense}) {
     const auto mv = evaluate_motion(robot_, target(), at(0.0), at(1.0), {.evaluator = evaluator});
     ASSERT_EQ(mv.crossings.size(), 1u);
     EXPECT_EQ(mv.crossings[0].kind, VisibilityCrossing::Kind::occlusion);
@@ -152,7 +154,8 @@ struct Workcell {
   bool field_of_view;
 };
 
-void compare_evaluators(const Workcell& cell, int motions, unsigned seed) {
+void compare_evaluators(const Workcell& cell, int motions, unsigned seed,
+                        Options::Evaluator evaluator = Options::Evaluator::adaptive) {
   const geometry::OcclusionBoundary boundary(cell.occluders, {cell.target}, {});
   const geometry::LineOfSightOracle oracle(cell.occluders);
   const geometry::CameraFrustum frustum(cell.robot.mount().field_of_view);
@@ -171,7 +174,7 @@ void compare_evaluators(const Workcell& cell, int motions, unsigned seed) {
   for (int n = 0; n < motions; ++n) {
     const VectorXd qa = random_q();
     const VectorXd qb = qa + 0.15 * (random_q() - qa);
-    const Options options{.field_of_view = cell.field_of_view};
+    const Options options{.evaluator = evaluator, .field_of_view = cell.field_of_view};
     Options dense_options = options;
     dense_options.evaluator = Options::Evaluator::dense;
     const auto adaptive = evaluate_motion(cell.robot, t, qa, qb, options);
@@ -233,8 +236,12 @@ void compare_evaluators(const Workcell& cell, int motions, unsigned seed) {
   EXPECT_GT(changes, static_cast<std::size_t>(motions) / 20)
       << "the motions should see visibility change";
   EXPECT_GT(checked, static_cast<std::size_t>(motions) * 200);
-  EXPECT_LT(3 * adaptive_evaluations, dense_evaluations)
-      << "adaptive " << adaptive_evaluations << " vs dense " << dense_evaluations;
+  if (evaluator == Options::Evaluator::adaptive) {
+    EXPECT_LT(3 * adaptive_evaluations, dense_evaluations)
+        << "adaptive " << adaptive_evaluations << " vs dense " << dense_evaluations;
+  } else {  // the ideal dense sampler: fewer ray casts than dense, never more
+    EXPECT_LT(adaptive_evaluations, dense_evaluations);
+  }
   ::testing::Test::RecordProperty(cell.name + "_adaptive_evaluations",
                                   static_cast<int>(adaptive_evaluations));
   ::testing::Test::RecordProperty(cell.name + "_dense_evaluations",
@@ -276,6 +283,287 @@ TEST(MotionVisibility, AdaptiveAgreesWithDenseOnASharedRobot) {
   compare_evaluators({"ur5", RobotModel::from_urdf_file(robots[0].urdf, mount, robots[0].packages),
                       scene.occluders, scene.targets[0], true},
                      1000, 13);
+}
+
+RobotModel experiment3_robot() {
+  SensorMount mount = test::mount_on("tool0");
+  mount.field_of_view = {.horizontal_fov = 1.081, .vertical_fov = 0.846, .near = 0.05, .far = 4.0};
+  return RobotModel::from_urdf_file(bundled("crs_a465/crs_a465.urdf"), mount);
+}
+
+// The ideal dense sampler against the ray-cast oracle and dense, as the adaptive one above.
+TEST(MotionVisibility, IdealDenseAgreesWithDenseInTheExperiment3Workcell) {
+  const auto scene = test::s_panel_scene();
+  compare_evaluators({"exp3_ideal", experiment3_robot(), scene.occluders, scene.targets[0], true},
+                     300, 21, Options::Evaluator::ideal_dense);
+}
+
+TEST(MotionVisibility, IdealDenseAgreesWithDenseInTheExperiment1Workcell) {
+  auto scene = test::car_body_scene();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Vector3d(0.0, 2.2, 0.0);
+  for (auto& o : scene.occluders) o.mesh = geometry::transformed(o.mesh, X);
+  compare_evaluators(
+      {"exp1_ideal",
+       RobotModel::from_urdf_file(bundled("abb_irb6600/irb6600.urdf"), test::mount_on("tool0")),
+       scene.occluders, X * scene.targets[0], false},
+      300, 22, Options::Evaluator::ideal_dense);
+}
+
+// The two kinds of edge of bench/planning_bench.cpp's MotionVisibility benchmarks (fewer of
+// them): short random motions, and each of the first FOV-screened nodes joined to its nearest
+// other node by sensor position (long joint motions that cross the boundary about 3 times).
+// On every edge the ideal dense sampler counts the crossings dense counts, each of the same
+// kind and within epsilon of dense's along the sensor's arc, with fewer ray casts.
+TEST(MotionVisibility, IdealDenseCountsTheCrossingsDenseCounts) {
+  const RobotModel robot = experiment3_robot();
+  const auto scene = test::s_panel_scene();
+  const Vector3d target = scene.targets[0];
+  const geometry::OcclusionBoundary boundary(scene.occluders, {target}, {});
+  const geometry::LineOfSightOracle oracle(scene.occluders);
+  const VisibilityTarget t{&boundary, &oracle, 0, target};
+  std::mt19937 rng(2012);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto random_q = [&] {
+    VectorXd q(robot.dof());
+    for (std::size_t i = 0; i < robot.dof(); ++i) {
+      const auto& j = robot.joints()[i];
+      q[static_cast<Eigen::Index>(i)] = j.lower + (j.upper - j.lower) * u(rng);
+    }
+    return q;
+  };
+  std::vector<std::pair<VectorXd, VectorXd>> edges;
+  for (int n = 0; n < 200; ++n) {
+    const VectorXd qa = random_q();
+    edges.emplace_back(qa, qa + 0.15 * (random_q() - qa));
+  }
+  const auto screen = target_in_view(robot, target);
+  std::vector<VectorXd> nodes;
+  std::vector<Vector3d> p;
+  while (nodes.size() < 600) {
+    const VectorXd q = random_q();
+    const Eigen::Isometry3d X = robot.sensor_pose(q);
+    if (!screen(q, X)) continue;
+    nodes.push_back(q);
+    p.push_back(X.translation());
+  }
+  for (std::size_t i = 0; i < 40; ++i) {
+    std::size_t nearest = i == 0 ? 1 : 0;
+    for (std::size_t j = 0; j < nodes.size(); ++j) {
+      if (j != i && (p[j] - p[i]).squaredNorm() < (p[nearest] - p[i]).squaredNorm()) nearest = j;
+    }
+    edges.emplace_back(nodes[i], nodes[nearest]);
+  }
+  std::size_t crossings = 0, ideal_casts = 0, dense_casts = 0;
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const auto& [qa, qb] = edges[e];
+    const auto dense = evaluate_motion(robot, t, qa, qb, {.evaluator = Options::Evaluator::dense});
+    const auto ideal =
+        evaluate_motion(robot, t, qa, qb, {.evaluator = Options::Evaluator::ideal_dense});
+    ASSERT_EQ(ideal.crossings.size(), dense.crossings.size()) << "edge " << e;
+    for (std::size_t k = 0; k < dense.crossings.size(); ++k) {
+      EXPECT_EQ(ideal.crossings[k].kind, dense.crossings[k].kind) << "edge " << e;
+      if (ideal.crossings[k].kind == VisibilityCrossing::Kind::occlusion) {
+        EXPECT_LT((ideal.crossings[k].p_W - dense.crossings[k].p_W).norm(), kEpsilon)
+            << "edge " << e << " crossing " << k;
+      }
+    }
+    EXPECT_NEAR(ideal.w_occ, dense.w_occ,
+                kEpsilon * static_cast<double>(dense.crossings.size()) + 1e-3)
+        << "edge " << e;
+    EXPECT_LE(ideal.visibility_evaluations, dense.visibility_evaluations) << "edge " << e;
+    crossings += dense.crossings.size();
+    ideal_casts += ideal.visibility_evaluations;
+    dense_casts += dense.visibility_evaluations;
+  }
+  EXPECT_GT(crossings, edges.size() / 2) << "the edges should see visibility change";
+  ::testing::Test::RecordProperty("ideal_dense_casts", static_cast<int>(ideal_casts));
+  ::testing::Test::RecordProperty("dense_casts", static_cast<int>(dense_casts));
+}
+
+// MotionBounds against the arcs it bounds, sampled densely: on random motions and on random
+// sub-intervals of them (the bisection's intervals), the sensor's arc and the arc of a target in
+// the camera frame (2000-piece FK polylines, which can only fall short of the true arcs) never
+// exceed the bounds; and the bounds are tighter on average than the one-sided ones they replace.
+void check_motion_bounds(const RobotModel& robot, double fraction, unsigned seed) {
+  const MotionBounds bounds(robot);
+  const std::string name = robot.name() + "_" + std::to_string(static_cast<int>(100 * fraction));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto random_q = [&] {
+    VectorXd q(robot.dof());
+    for (std::size_t i = 0; i < robot.dof(); ++i) {
+      const auto& j = robot.joints()[i];
+      q[static_cast<Eigen::Index>(i)] = j.lower + (j.upper - j.lower) * u(rng);
+    }
+    return q;
+  };
+  double sensor_new = 0.0, sensor_old = 0.0, camera_new = 0.0, camera_old = 0.0, sensor_true = 0.0,
+         camera_true = 0.0;
+  constexpr int kMotions = 300, kPieces = 2000;
+  for (int n = 0; n < kMotions; ++n) {
+    const VectorXd q0 = random_q();
+    const VectorXd q1 = q0 + fraction * (random_q() - q0);
+    double t1 = 0.0, t2 = 1.0;
+    if (n % 2 == 1) {  // a sub-interval
+      t1 = u(rng);
+      t2 = t1 + (1.0 - t1) * u(rng);
+    }
+    const VectorXd qa = (1 - t1) * q0 + t1 * q1, qb = (1 - t2) * q0 + t2 * q1;
+    const Vector3d target(-2.0 + 4.0 * u(rng), -2.0 + 4.0 * u(rng), 3.0 * u(rng));
+    MotionBounds::Frames fa, fb;
+    bounds.frames(qa, fa);
+    bounds.frames(qb, fb);
+    ASSERT_LT((fa.X_WS.matrix() - robot.sensor_pose(qa).matrix()).norm(), 1e-12);
+    double sensor = 0.0, camera = 0.0;
+    Eigen::Isometry3d previous = fa.X_WS;
+    for (int k = 1; k <= kPieces; ++k) {
+      const double tau = static_cast<double>(k) / kPieces;
+      const Eigen::Isometry3d X = robot.sensor_pose((1 - tau) * qa + tau * qb);
+      sensor += (X.translation() - previous.translation()).norm();
+      camera += (X.inverse() * target - previous.inverse() * target).norm();
+      previous = X;
+    }
+    const double sensor_bound = bounds.sensor_arc(fa, fb);
+    const double camera_bound = bounds.camera_frame_arc(fa, fb, target);
+    ASSERT_GE(sensor_bound, sensor) << name << " motion " << n;
+    ASSERT_GE(camera_bound, camera) << name << " motion " << n;
+    // Either end may come first.
+    ASSERT_NEAR(bounds.sensor_arc(fb, fa), sensor_bound, 1e-12);
+    ASSERT_LE(sensor_bound, robot.segment_bounds(qa, qb).pose_aware + 1e-12);
+    ASSERT_LE(camera_bound, robot.camera_frame_bound(qa, qb, target) + 1e-12);
+    sensor_new += sensor_bound;
+    sensor_old += robot.segment_bounds(qa, qb).pose_aware;
+    camera_new += camera_bound;
+    camera_old += robot.camera_frame_bound(qa, qb, target);
+    sensor_true += sensor;
+    camera_true += camera;
+  }
+  ::testing::Test::RecordProperty(name + "_sensor_bound_over_arc",
+                                  std::to_string(sensor_new / sensor_true));
+  ::testing::Test::RecordProperty(name + "_one_sided_over_arc",
+                                  std::to_string(sensor_old / sensor_true));
+  ::testing::Test::RecordProperty(name + "_camera_bound_over_arc",
+                                  std::to_string(camera_new / camera_true));
+  ::testing::Test::RecordProperty(name + "_camera_frame_bound_over_arc",
+                                  std::to_string(camera_old / camera_true));
+}
+
+TEST(MotionVisibility, MotionBoundsNeverFallBelowTheSampledArcs) {
+  check_motion_bounds(experiment3_robot(), 0.15, 31);
+  check_motion_bounds(experiment3_robot(), 1.0, 32);
+  // The bisection's last intervals are short: there the second-order bounds decide.
+  check_motion_bounds(experiment3_robot(), 0.02, 36);
+  check_motion_bounds(experiment3_robot(), 0.002, 37);
+  check_motion_bounds(
+      RobotModel::from_urdf_file(bundled("abb_irb6600/irb6600.urdf"), test::mount_on("tool0")), 0.3,
+      33);
+  check_motion_bounds(test::gantry_robot(), 1.0, 34);
+  const auto robots = test::shared_robots();
+  if (!robots.empty()) {
+    check_motion_bounds(
+        RobotModel::from_urdf_file(robots[0].urdf, test::mount_on("tool0"), robots[0].packages),
+        0.5, 35);
+  }
+}
+
+// The distance grid: its bounds hold at random points (against the exact distance), and the
+// adaptive evaluator finds the same crossings with it as without it, bit for bit.
+TEST(MotionVisibility, DistanceGridBoundsTheDistanceAndChangesNoResult) {
+  const RobotModel robot = experiment3_robot();
+  const auto scene = test::s_panel_scene();
+  const Vector3d target = scene.targets[0];
+  const geometry::OcclusionBoundary boundary(scene.occluders, {target}, {});
+  const Eigen::AlignedBox3d box(Vector3d(-1.0, -1.0, -0.2), Vector3d(1.0, 1.0, 1.4));
+  const BoundaryDistanceGrid grid(boundary, 0, {.box = box, .resolution = 0.03});
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int n = 0; n < 2000; ++n) {
+    const Vector3d p(-1.1 + 2.2 * u(rng), -1.1 + 2.2 * u(rng), -0.3 + 1.8 * u(rng));
+    BoundaryDistanceGrid::Bounds b;
+    if (!grid.bounds(p, b)) {
+      EXPECT_FALSE(box.contains(p));
+      continue;
+    }
+    const double d = boundary.distance(p, 0);
+    ASSERT_LE(b.lower, d) << "point " << n;
+    ASSERT_GE(b.upper, d) << "point " << n;
+    ASSERT_LE(b.upper - b.lower, 0.03 * std::sqrt(3.0) + 1e-6);
+  }
+  const VisibilityTarget plain{&boundary, nullptr, 0, target};
+  VisibilityTarget with_grid = plain;
+  with_grid.grid = &grid;
+  auto random_q = [&] {
+    VectorXd q(robot.dof());
+    for (std::size_t i = 0; i < robot.dof(); ++i) {
+      const auto& j = robot.joints()[i];
+      q[static_cast<Eigen::Index>(i)] = j.lower + (j.upper - j.lower) * u(rng);
+    }
+    return q;
+  };
+  std::size_t exact_plain = 0, exact_grid = 0, crossings = 0;
+  for (int n = 0; n < 300; ++n) {
+    const VectorXd qa = random_q();
+    const VectorXd qb = qa + (n % 2 == 0 ? 0.15 : 1.0) * (random_q() - qa);
+    const auto a = evaluate_motion(robot, plain, qa, qb, {});
+    const auto b = evaluate_motion(robot, with_grid, qa, qb, {});
+    ASSERT_EQ(a.crossings.size(), b.crossings.size()) << "motion " << n;
+    for (std::size_t k = 0; k < a.crossings.size(); ++k) {
+      ASSERT_EQ(a.crossings[k].tau, b.crossings[k].tau) << "motion " << n;
+      ASSERT_EQ(a.crossings[k].kind, b.crossings[k].kind) << "motion " << n;
+    }
+    ASSERT_EQ(a.w_occ, b.w_occ);
+    exact_plain += a.distance_evaluations;
+    exact_grid += b.distance_evaluations;
+    crossings += a.crossings.size();
+  }
+  EXPECT_GT(crossings, 100u);
+  EXPECT_LE(exact_grid, exact_plain);
+  EXPECT_GT(grid.filled(), 0u);
+  // A grid of another target, and bad grids, are refused.
+  const VisibilityTarget other{&boundary, nullptr, 1, target, &grid};
+  EXPECT_THROWS_MESSAGE((void)evaluate_motion(robot, other, random_q(), random_q(), {}), InputError,
+                        "another target");
+  EXPECT_THROWS_MESSAGE(BoundaryDistanceGrid(boundary, 0, {.box = box, .resolution = 0.0}),
+                        InputError, "resolution");
+  EXPECT_THROWS_MESSAGE(BoundaryDistanceGrid(boundary, 0, {}), InputError, "box");
+}
+
+// The segments' arc lengths (adaptive Simpson on the exact speed) against a 20,000-piece FK
+// polyline, on whole random motions and short ones: within arc_accuracy (1e-4 m) per segment.
+TEST(MotionVisibility, ArcLengthsMatchAFinePolyline) {
+  const RobotModel robot = experiment3_robot();
+  const auto scene = test::s_panel_scene();
+  const geometry::OcclusionBoundary boundary(scene.occluders, {scene.targets[0]}, {});
+  const VisibilityTarget t{&boundary, nullptr, 0, scene.targets[0]};
+  std::mt19937 rng(51);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto random_q = [&] {
+    VectorXd q(robot.dof());
+    for (std::size_t i = 0; i < robot.dof(); ++i) {
+      const auto& j = robot.joints()[i];
+      q[static_cast<Eigen::Index>(i)] = j.lower + (j.upper - j.lower) * u(rng);
+    }
+    return q;
+  };
+  for (int n = 0; n < 100; ++n) {
+    const VectorXd qa = random_q();
+    const VectorXd qb = qa + (n % 2 == 0 ? 1.0 : 0.15) * (random_q() - qa);
+    const auto mv = evaluate_motion(robot, t, qa, qb, {});
+    for (const auto& segment : mv.segments) {
+      constexpr int kPieces = 20000;
+      double polyline = 0.0;
+      Vector3d previous =
+          robot.sensor_pose((1 - segment.tau_begin) * qa + segment.tau_begin * qb).translation();
+      for (int k = 1; k <= kPieces; ++k) {
+        const double tau = segment.tau_begin + (segment.tau_end - segment.tau_begin) * k / kPieces;
+        const Vector3d p = robot.sensor_pose((1 - tau) * qa + tau * qb).translation();
+        polyline += (p - previous).norm();
+        previous = p;
+      }
+      ASSERT_NEAR(segment.arc_length, polyline, 1e-4) << "motion " << n;
+    }
+  }
 }
 
 TEST(MotionVisibility, RefusesMissingStructuresAndBadOptions) {

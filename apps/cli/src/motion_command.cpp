@@ -90,7 +90,8 @@ void add_motion_command(CLI::App& app, Commands& commands) {
   add_choice<bool>(*command, "--fov", visibility.field_of_view, {{"on", true}, {"off", false}},
                    "Field of view segmentation: on or off");
   add_choice(*command, "--evaluator", visibility.evaluator,
-             "adaptive (bisection) or dense (ray casts)");
+             "adaptive (bisection), dense (ray casts over the bounds) or ideal_dense (ray casts "
+             "over the true arcs, measured with FK)");
   add_choice(*command, "--bound", visibility.bound, "Displacement bound: pose or worst");
   command->add_option("--epsilon", visibility.epsilon, "Sampling parameter [m]")
       ->check(kPositive)

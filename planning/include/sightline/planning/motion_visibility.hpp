@@ -8,19 +8,35 @@
 /// Occlusion segmentation bisects the interpolation parameter tau of the joint-space segment.
 /// An interval holds no visibility change when d1 + d2 > delta (Schwarzer et al.'s condition):
 /// d the distance of the sensor to the occlusion boundary at the interval's ends, delta a bound
-/// on the sensor's arc length in between (RobotModel::segment_bounds). Intervals whose bound
-/// falls below epsilon stop the recursion, and a crossing is recorded there when the exact
-/// visibility of the two ends differs, so every visibility change longer than epsilon is found
-/// and placed to within epsilon / 2. The field-of-view segmentation is the same bisection on the
-/// target's distance to the frustum walls in the camera frame, bounded by
-/// RobotModel::camera_frame_bound. Segments between the merged crossings are labelled at their
-/// midpoints with the exact predicates.
+/// on the sensor's arc length in between (MotionBounds; RobotModel::segment_bounds for
+/// Bound::worst_case and Bound::one_sided). Intervals whose bound falls below epsilon stop the
+/// recursion, and a crossing is recorded there when the exact visibility of the two ends differs
+/// (asked only then), so every visibility change longer than epsilon is found and placed to
+/// within epsilon / 2. The exact distances are asked only where bounds on them (the distance is
+/// 1-Lipschitz: a sample's parents bound it, and so does an optional BoundaryDistanceGrid) cannot
+/// decide d1 + d2 > delta, which gives the same decisions. The field-of-view segmentation is the
+/// same bisection on the target's distance to the frustum walls in the camera frame, bounded by
+/// MotionBounds::camera_frame_arc (RobotModel::camera_frame_bound for the other bounds).
+/// Segments between the merged crossings are labelled at their midpoints with the exact
+/// predicates; their arc lengths integrate the sensor's exact speed (adaptive Simpson).
 ///
 /// The dense baseline samples the sensor at arc-length steps of at most epsilon / 2 and asks the
-/// ray-cast oracle and the frustum at every sample.
+/// ray-cast oracle and the frustum at every sample. Evaluator::dense steps uniformly in tau over
+/// the bounds (max of the pose-aware sensor bound and the camera-frame bound, both loose), so it
+/// takes more samples than the geometry needs. Evaluator::ideal_dense is the fairest dense
+/// sampler: it first measures the true arcs of the edge with FK alone (a chord polyline of the
+/// sensor position and of the target in the camera frame, refined until each piece is shorter
+/// than epsilon / 2), then places the samples so that between two consecutive ones neither the
+/// sensor nor the target in the camera frame moves farther than epsilon / 2 along those
+/// polylines (short of the true arcs by a second-order amount): as few ray casts as the true
+/// geometry allows.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "sightline/geometry/enum_names.hpp"
@@ -31,18 +47,65 @@
 
 namespace sightline::planning {
 
+/// Bounds on the distance to one target's occlusion boundary from a grid of exact distances at
+/// cell centres, filled lazily (a cell's distance is computed the first time a point in it is
+/// asked). The distance to a set is 1-Lipschitz, so for p in the cell of centre c,
+/// d(c) - |p - c| <= d(p) <= d(c) + |p - c|. The adaptive evaluator settles an interval by these
+/// bounds where they decide d1 + d2 > delta either way, and asks the exact distance only where
+/// they cannot: the same decisions as with exact distances everywhere, so the same crossings.
+/// Thread-safe: cells are filled with atomic stores (two threads may compute one cell, with the
+/// same value). Outside its box the grid gives no bounds. The boundary is referenced.
+class BoundaryDistanceGrid {
+ public:
+  struct Options {
+    Eigen::AlignedBox3d box;   ///< [m] where the sensor can be (e.g. the robot's reach)
+    double resolution = 0.02;  ///< [m] cell edge
+  };
+  /// Throws InputError for an empty or non-finite box, a non-positive resolution, or more than
+  /// 2^27 cells.
+  BoundaryDistanceGrid(const geometry::OcclusionBoundary& boundary, std::size_t target,
+                       const Options& options);
+  ~BoundaryDistanceGrid();
+  BoundaryDistanceGrid(const BoundaryDistanceGrid&) = delete;
+  BoundaryDistanceGrid& operator=(const BoundaryDistanceGrid&) = delete;
+
+  struct Bounds {
+    double lower = 0.0, upper = 0.0;  ///< [m]
+  };
+  /// Bounds on the distance from p_W to the boundary; false outside the box.
+  bool bounds(const Eigen::Vector3d& p_W, Bounds& out) const;
+  [[nodiscard]] std::size_t target() const { return target_; }
+  /// Cells whose distance has been computed so far.
+  [[nodiscard]] std::size_t filled() const;
+
+ private:
+  struct Cells;
+  const geometry::OcclusionBoundary& boundary_;
+  std::size_t target_ = 0;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double resolution_ = 0.02;
+  std::array<std::int64_t, 3> size_{};
+  std::unique_ptr<Cells> cells_;
+};
+
 /// What the camera must see: one target of a boundary (adaptive evaluator) or of an oracle
 /// (dense evaluator), both built from the same occluders. Referenced, not owned.
 struct VisibilityTarget {
   const geometry::OcclusionBoundary* boundary = nullptr;  ///< needed by the adaptive evaluator
-  const geometry::LineOfSightOracle* oracle = nullptr;    ///< needed by the dense evaluator
+  const geometry::LineOfSightOracle* oracle = nullptr;    ///< needed by the dense evaluators
   std::size_t index = 0;                                  ///< which target of the boundary
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
+  /// Optional, for the adaptive evaluator: distance bounds of `boundary`'s target `index` that
+  /// spare exact distances (the results are the same with and without it).
+  const BoundaryDistanceGrid* grid = nullptr;
 };
 
 struct MotionVisibilityOptions {
-  enum class Evaluator { adaptive, dense };
-  enum class Bound { worst_case, pose_aware };
+  enum class Evaluator { adaptive, dense, ideal_dense };
+  /// pose_aware: MotionBounds (both ends' poses); one_sided: RobotModel::segment_bounds's
+  /// pose-aware bound and camera_frame_bound (from qa's pose alone; the default before issue
+  /// 17); worst_case: Eq. 4.2 and camera_frame_bound.
+  enum class Bound { worst_case, pose_aware, one_sided };
   enum class LengthMetric { joint_space, task_space };
 
   Evaluator evaluator = Evaluator::adaptive;
@@ -87,10 +150,63 @@ struct MotionVisibility {
   double time_out_of_sight = 0.0;
   double longest_loss = 0.0;  ///< longest contiguous out-of-sight arc within the motion [m]
   double sensor_arc = 0.0;    ///< the sensor's whole arc length [m]
-  std::size_t distance_evaluations = 0;    ///< boundary distance queries (adaptive)
+  std::size_t samples = 0;    ///< positions the segmentation sampled (bisection or dense samples)
+  std::size_t distance_evaluations = 0;    ///< exact boundary distance queries (adaptive)
   std::size_t visibility_evaluations = 0;  ///< exact visibility or oracle queries
   std::size_t frustum_evaluations = 0;
   std::size_t fk_evaluations = 0;
+};
+
+/// The adaptive evaluator's bounds under Bound::pose_aware: on one interval of a motion, bounds
+/// on the sensor's arc length and on the arc length of the target seen in the camera frame, from
+/// the base-to-sensor chain's joint frames at both ends (no FK in between). Both are proven in
+/// motion_visibility_bounds.cpp and checked against densely sampled arcs in the tests:
+/// - sensor: the sum over the chain, last joint first, of |dq_i| times a bound on the sensor's
+///   distance to axis i along the interval, min(reach_i, (rho_a + rho_b + D_i) / 2,
+///   min(rho_a, rho_b) + D_i), rho the distance at the two ends and D_i the bound of the joints
+///   after i; RobotModel::segment_bounds's pose-aware bound is rho_a + D_i (one end only);
+/// - camera frame: the target's velocity in the camera frame is that of the point of the sensor's
+///   frame at the target, so the same sum with the target's distance to each axis, first joint
+///   first (the joints before i move axis i relative to the target);
+///   RobotModel::camera_frame_bound bounds it by the sensor's arc plus the L1 rotation times the
+///   target's distance, which counts a turn about an axis through the target in full.
+class MotionBounds {
+ public:
+  /// The chain at one configuration.
+  struct Frames {
+    std::array<Eigen::Vector3d, RobotModel::kMaxDof> origin{}, axis{};  ///< joint i, world
+    std::array<double, RobotModel::kMaxDof> value{};  ///< joint i's value (multiplier q + offset)
+    Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  ///< the camera
+  };
+
+  explicit MotionBounds(const RobotModel& robot);
+
+  /// The frames at q; X_WS equals RobotModel::sensor_pose(q) up to rounding.
+  void frames(const Eigen::Ref<const Eigen::VectorXd>& q, Frames& out) const;
+  /// Bound on the sensor's arc length along the straight joint-space motion between a and b [m].
+  [[nodiscard]] double sensor_arc(const Frames& a, const Frames& b) const;
+  /// Bound on the arc length of target_W in the camera frame along the same motion [m].
+  [[nodiscard]] double camera_frame_arc(const Frames& a, const Frames& b,
+                                        const Eigen::Vector3d& target_W) const;
+  /// The same, given sensor_arc(a, b).
+  [[nodiscard]] double camera_frame_arc(const Frames& a, const Frames& b,
+                                        const Eigen::Vector3d& target_W, double sensor) const;
+  /// The sensor's velocity d p / d tau at `at` along the straight joint-space motion from a to b
+  /// (tau in [0, 1] over the whole motion) [m].
+  [[nodiscard]] Eigen::Vector3d sensor_velocity(const Frames& at, const Frames& a,
+                                                const Frames& b) const;
+
+ private:
+  struct ChainJoint {
+    Eigen::Isometry3d X_prev_J = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();
+    bool prismatic = false;
+    int dof = 0;
+    double multiplier = 1.0, offset = 0.0;
+    double reach = 0.0;  ///< worst-case distance from the joint's origin to the camera
+  };
+  std::vector<ChainJoint> chain_;
+  Eigen::Isometry3d X_last_C_ = Eigen::Isometry3d::Identity();
 };
 
 /// Evaluates the motion qa -> qb (qb already the nearest equivalent of qa for continuous
@@ -124,11 +240,13 @@ enum class Traversal { forward, backward };
 [[nodiscard]] bool is_visible(SegmentLabel label);
 inline constexpr std::pair<MotionVisibilityOptions::Evaluator, const char*> kEvaluatorNames[] = {
     {MotionVisibilityOptions::Evaluator::adaptive, "adaptive"},
-    {MotionVisibilityOptions::Evaluator::dense, "dense"}};
+    {MotionVisibilityOptions::Evaluator::dense, "dense"},
+    {MotionVisibilityOptions::Evaluator::ideal_dense, "ideal_dense"}};
 constexpr const auto& enum_names(MotionVisibilityOptions::Evaluator) { return kEvaluatorNames; }
 inline constexpr std::pair<MotionVisibilityOptions::Bound, const char*> kBoundNames[] = {
     {MotionVisibilityOptions::Bound::pose_aware, "pose"},
-    {MotionVisibilityOptions::Bound::worst_case, "worst"}};
+    {MotionVisibilityOptions::Bound::worst_case, "worst"},
+    {MotionVisibilityOptions::Bound::one_sided, "one_sided"}};
 constexpr const auto& enum_names(MotionVisibilityOptions::Bound) { return kBoundNames; }
 inline constexpr std::pair<SegmentLabel, const char*> kSegmentLabelNames[] = {
     {SegmentLabel::visible, "visible"},
