@@ -16,7 +16,11 @@ using detail::Writer;
 using Options = MotionVisibilityOptions;
 
 constexpr char kMagic[8] = {'S', 'L', 'W', 'E', 'I', 'G', 'H', 'T'};
-constexpr std::uint32_t kVersion = 1;
+// Version 2 has version 1's layout; its weights come from the evaluator of issue 17 (two-sided
+// bounds place crossings differently within epsilon / 2). Version-1 files still load, so that a
+// cache of them is weighed again (weights_match) rather than refused or reused.
+constexpr std::uint32_t kOldestVersion = 1;
+constexpr std::uint32_t kVersion = kEdgeWeightsVersion;
 constexpr const char* kWhat = "edge weights file";
 
 bool same_mesh(const geometry::TriangleMesh& a, const geometry::TriangleMesh& b) {
@@ -47,8 +51,8 @@ Enum read_enum(Reader& r, int count, const std::string& source, const char* fiel
 
 Options read_options(Reader& r, const std::string& source) {
   Options o;
-  o.evaluator = read_enum<Options::Evaluator>(r, 2, source, "evaluator");
-  o.bound = read_enum<Options::Bound>(r, 2, source, "bound");
+  o.evaluator = read_enum<Options::Evaluator>(r, 3, source, "evaluator");
+  o.bound = read_enum<Options::Bound>(r, 3, source, "bound");
   o.field_of_view = read_enum<bool>(r, 2, source, "field_of_view");
   o.epsilon = r.pod<double>();
   o.merge = r.pod<double>();
@@ -162,7 +166,7 @@ bool same_results(const Options& a, const Options& b) {
 bool weights_match(const EdgeWeights& weights, const Roadmap& roadmap,
                    const std::vector<geometry::Occluder>& occluders,
                    const Eigen::Vector3d& target_W, const Options& options) {
-  if (weights.roadmap_digest != roadmap_digest(roadmap) ||
+  if (weights.version != kVersion || weights.roadmap_digest != roadmap_digest(roadmap) ||
       weights.edges.size() != roadmap.edges().size() || weights.target_W != target_W ||
       !same_results(weights.options, options) || weights.occluders.size() != occluders.size()) {
     return false;
@@ -198,13 +202,30 @@ void save_edge_weights(const std::filesystem::path& path, const EdgeWeights& wei
   detail::write_checksummed(path, w.buffer());
 }
 
+std::string encode_motions(const std::vector<MotionVisibility>& motions) {
+  Writer w;
+  w.pod(static_cast<std::uint64_t>(motions.size()));
+  for (const auto& m : motions) write_motion(w, m);
+  return w.buffer();
+}
+
+std::vector<MotionVisibility> decode_motions(std::string_view bytes, const std::string& source) {
+  const std::string data(bytes);
+  Reader r(data, data.size(), source, "edge visibility message");
+  std::vector<MotionVisibility> motions(read_count(r, 96, source));
+  for (auto& m : motions) m = read_motion(r, source);
+  if (r.remaining() != 0)
+    throw InputError(source + ": corrupted edge visibility message (trailing bytes)");
+  return motions;
+}
+
 EdgeWeights load_edge_weights(const std::filesystem::path& path) {
   const std::string source = path.string();
-  const std::string data = detail::read_checksummed(path, kMagic, kVersion, kWhat);
-  constexpr std::size_t kHeader = sizeof kMagic + sizeof(std::uint32_t);
+  const std::string data = detail::read_checksummed(path, kMagic, kOldestVersion, kVersion, kWhat);
   Reader r(data, data.size(), source, kWhat);
-  for (std::size_t i = 0; i < kHeader; ++i) (void)r.pod<char>();
+  for (std::size_t i = 0; i < sizeof kMagic; ++i) (void)r.pod<char>();
   EdgeWeights weights;
+  weights.version = r.pod<std::uint32_t>();
   weights.roadmap_digest = r.pod<std::uint64_t>();
   weights.target_W = read_point(r, source, "target");
   weights.options = read_options(r, source);

@@ -367,6 +367,16 @@ TEST_F(RoadmapTest, CraftedWeightsAreRefusedAfterReading) {
   test::TempDir dir;
   save_edge_weights(dir.file("good.weights"), weights);
   EXPECT_NO_THROW((void)load_edge_weights(dir.file("good.weights")));
+  EXPECT_TRUE(weights_match(load_edge_weights(dir.file("good.weights")), result.roadmap, {},
+                            Vector3d(0, 0, 2), {}));
+  // Weights of the evaluator before issue 17 (format version 1, the same layout) load, but
+  // match no query: a cache of them is weighed again.
+  const std::string v1 =
+      rechecksummed(bytes_of(dir.file("good.weights")), [](std::string& body) { body[8] = 1; });
+  const auto old = load_edge_weights(dir.write("v1.weights", v1));
+  EXPECT_EQ(old.version, 1u);
+  EXPECT_EQ(old.edges.size(), weights.edges.size());
+  EXPECT_FALSE(weights_match(old, result.roadmap, {}, Vector3d(0, 0, 2), {}));
   auto crafted = [&](const std::string& name, const std::function<void(EdgeWeights&)>& edit) {
     EdgeWeights w = weights;
     edit(w);

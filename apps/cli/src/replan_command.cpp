@@ -88,6 +88,12 @@ int run_replan(const ReplanArguments& args, std::ostream& out, std::ostream& dia
                      "(run sightline plan --planner static first)");
   }
   const planning::EdgeWeights weights = planning::load_edge_weights(file);
+  if (weights.version != planning::kEdgeWeightsVersion) {
+    throw InputError(file.string() + ": edge weights of an older sightline (format version " +
+                     std::to_string(weights.version) +
+                     "), computed by an older evaluator; weigh them again with sightline plan "
+                     "--planner static");
+  }
   const Eigen::Vector3d target = parse_point(plan.target, "--target");
   const planning::PlanQuery query = internal::plan_query(plan, before, robot);
   if (target != weights.target_W) {

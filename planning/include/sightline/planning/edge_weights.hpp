@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "sightline/geometry/scene.hpp"
@@ -20,12 +22,18 @@
 
 namespace sightline::planning {
 
+/// The edge-weights file format save_edge_weights writes (see EdgeWeights::version).
+inline constexpr std::uint32_t kEdgeWeightsVersion = 2;
+
 struct EdgeWeights {
   std::uint64_t roadmap_digest = 0;  ///< roadmap_digest() of their roadmap (roadmap.hpp)
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
   MotionVisibilityOptions options;
   std::vector<geometry::Occluder> occluders;  ///< the scene they were computed in
   std::vector<MotionVisibility> edges;        ///< per roadmap edge, motion edge.a -> edge.b
+  /// The file format's version it was read from (save_edge_weights writes the newest). An older
+  /// version's weights came from an older evaluator: they load, but match no query.
+  std::uint32_t version = kEdgeWeightsVersion;
 };
 
 /// Whether two option sets give the same edge visibility (every field that changes a result).
@@ -45,5 +53,13 @@ void save_edge_weights(const std::filesystem::path& path, const EdgeWeights& wei
 /// corrupted (checksum), of a newer version, or holding values no weights have (negative or NaN
 /// penalties and lengths, points not finite or beyond kRoadmapCoordinateBound).
 [[nodiscard]] EdgeWeights load_edge_weights(const std::filesystem::path& path);
+
+/// Edge visibilities as bytes, in the weights file's encoding of an edge (every field, doubles
+/// bit for bit): what the processes of a distributed job send each other (apps/distributed).
+[[nodiscard]] std::string encode_motions(const std::vector<MotionVisibility>& motions);
+/// The inverse of encode_motions. Throws InputError, naming `source`, for bytes that are not
+/// such an encoding (truncated, trailing bytes, values no weights have).
+[[nodiscard]] std::vector<MotionVisibility> decode_motions(std::string_view bytes,
+                                                           const std::string& source);
 
 }  // namespace sightline::planning
