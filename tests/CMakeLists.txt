@@ -46,8 +46,12 @@ target_compile_definitions(cli_tests PRIVATE SIGHTLINE_CLI="$<TARGET_FILE:sightl
 add_dependencies(cli_tests sightline)
 
 sightline_add_library_tests(eval_tests sightline::eval eval/evaluation_test.cpp
-  eval/experiment_test.cpp eval/statistics_test.cpp)
+  eval/experiment_test.cpp eval/statistics_test.cpp eval/sweep_test.cpp)
 target_link_libraries(eval_tests PRIVATE nlohmann_json::nlohmann_json sightline::viewer)
+
+# The communicator as one process, the ranks' blocks, the bytes between ranks.
+sightline_add_library_tests(distributed_tests sightline::distributed
+  distributed/communicator_test.cpp)
 
 sightline_add_test_program(pictures_tests pictures/contact_sheet_test.cpp pictures/image_test.cpp
   pictures/top_down_test.cpp pictures/view_test.cpp)
@@ -104,3 +108,15 @@ target_include_directories(files_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
 # The 3D viewer: the page's data, `sightline view`, and the page in a real browser.
 add_subdirectory(viewer)
+
+# `mpirun -np 1/2/3 sightline eval` against the single process, and failing ranks
+# (tests/distributed/mpi_eval_test.sh). Release only: under the sanitizers Open MPI itself is
+# uninstrumented and mpirun's environment untested, and the code it covers is the same.
+find_program(SIGHTLINE_MPIRUN mpirun)
+find_program(SIGHTLINE_PYTHON3 python3)  # compare_outputs.py (not find_package: python/ picks its own)
+if(SIGHTLINE_WITH_MPI AND SIGHTLINE_MPIRUN AND SIGHTLINE_PYTHON3 AND NOT SIGHTLINE_SANITIZE)
+  add_test(NAME mpi_eval
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/mpi_eval_test.sh $<TARGET_FILE:sightline>
+      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mpi_eval)
+  set_tests_properties(mpi_eval PROPERTIES TIMEOUT 600 PROCESSORS 2)
+endif()

@@ -25,13 +25,13 @@ add_library(sightline_cli STATIC
 )
 target_include_directories(sightline_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(sightline_cli PUBLIC sightline::eval sightline::files sightline::viewer CLI11::CLI11
+target_link_libraries(sightline_cli PUBLIC sightline::eval sightline::distributed sightline::files sightline::viewer CLI11::CLI11
   PRIVATE sightline::pictures nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
 target_include_directories(sightline_cli SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 sightline_configure_target(sightline_cli)
 
 add_executable(sightline src/main.cpp)
-target_link_libraries(sightline PRIVATE sightline_cli)
+target_link_libraries(sightline PRIVATE sightline_cli sightline::distributed)
 sightline_configure_target(sightline)
 # Where it always was: build/<dir>/apps/sightline (scripts/run, the README, the benchmarks).
 set_target_properties(sightline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)

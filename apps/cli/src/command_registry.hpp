@@ -13,6 +13,9 @@ struct Command {
   CLI::App* app = nullptr;  ///< the subcommand (for nested ones the innermost, e.g. roadmap build)
   /// Runs the command with the parsed options; returns the exit code, throws InputError.
   std::function<int(std::ostream& out, std::ostream& diagnostics)> run;
+  /// Run by every rank of an MPI job, sharing its work (sightline/distributed); otherwise
+  /// rank 0 runs it alone and the other ranks wait.
+  bool shared_among_ranks = false;
 };
 using Commands = std::vector<Command>;
 

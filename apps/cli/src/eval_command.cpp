@@ -125,7 +125,8 @@ EvaluationResult evaluate_cleanly(const Experiment& x, const EvaluationOptions& 
   const auto created = first_missing(options.out_dir);
   const auto created_cache =
       options.cache_dir.empty() ? std::filesystem::path() : first_missing(options.cache_dir);
-  std::filesystem::create_directories(options.out_dir);
+  const bool root = options.communicator == nullptr || options.communicator->is_root();
+  if (root) std::filesystem::create_directories(options.out_dir);
   try {
     return evaluate(x, options);
   } catch (...) {
@@ -179,15 +180,29 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
     check_experiment_files(experiments.back());
   }
   const std::filesystem::path root = args.out.empty() ? std::filesystem::path("out") : args.out;
+  // A sweep: every experiment at every point, each point's report in a folder of its own.
+  const bool sweep = !args.sweep.empty();
+  const std::vector<SweepPoint> points =
+      sweep ? sweep_points(args.sweep) : std::vector<SweepPoint>{SweepPoint{}};
+  std::vector<Experiment> runs;
   std::vector<std::filesystem::path> out_dirs;
-  for (const auto& x : experiments)
-    out_dirs.push_back(experiments.size() == 1 && !args.out.empty() ? root : root / x.name);
-  check_eval_outputs(experiments, out_dirs, args.evaluation.cache_dir);
+  for (const auto& x : experiments) {
+    const auto dir = experiments.size() == 1 && !args.out.empty() ? root : root / x.name;
+    for (const auto& point : points) {
+      runs.push_back(sweep ? with_values(x, point) : x);
+      out_dirs.push_back(sweep ? dir / point.folder() : dir);
+    }
+  }
+  EvaluationOptions common = args.evaluation;
+  common.communicator = &distributed::Communicator::world();  // mpirun: shared among ranks
+  if (sweep && common.cache_dir.empty()) common.cache_dir = root / "cache";  // one roadmap
+  check_eval_outputs(experiments, out_dirs, common.cache_dir);
 
   nlohmann::json summary = nlohmann::json::array();
-  for (std::size_t i = 0; i < experiments.size(); ++i) {
-    const Experiment& x = experiments[i];
-    EvaluationOptions options = args.evaluation;
+  std::vector<SweepRow> rows;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const Experiment& x = runs[i];
+    EvaluationOptions options = common;
     options.out_dir = out_dirs[i];
     options.cancelled = interrupted;
     if (args.progress) {
@@ -196,8 +211,18 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
         line.update(x.name + ": " + std::string(stage), done, total);
       };
     }
-    const EvaluationResult r = evaluate_cleanly(x, options);
+    EvaluationResult r = evaluate_cleanly(x, options);
     summary.push_back(print_summary(out, x, r, options.out_dir / "report.md", args.json));
+    if (sweep) {
+      rows.push_back({x.name, points[i % points.size()],
+                      std::filesystem::relative(out_dirs[i], root), std::move(r)});
+    }
+  }
+  if (sweep && common.communicator->is_root()) {
+    OutputTransaction outputs;
+    write_sweep_table(root, rows, outputs);
+    outputs.commit();
+    if (!args.json) out << "sweep: " << (root / "sweep.md").string() << '\n';
   }
   if (args.json) internal::print_json(out, summary);
   return 0;
@@ -212,6 +237,8 @@ void add_eval_command(CLI::App& app, Commands& commands) {
     bool no_pictures = false;
     planning::NeighbourMetric neighbours = planning::NeighbourMetric::local;
     bool no_shortcut = false, thesis = false;
+    std::vector<std::string> sweep;
+    bool progress = false;
   };
   auto o = std::make_shared<Options>();
   auto* command = app.add_subcommand(
@@ -259,20 +286,32 @@ void add_eval_command(CLI::App& app, Commands& commands) {
   command->add_option("--threads", o->args.evaluation.threads, "Threads (0: all cores)")
       ->check(whole_number(0, kMaxThreads));
   command->add_flag("--json", o->args.json, "Print a JSON summary");
-  commands.push_back({command, [o, queries_option, neighbours_option](std::ostream& out,
-                                                                      std::ostream& diagnostics) {
-                        if (*queries_option) o->args.evaluation.queries = o->queries;
-                        if (*neighbours_option) o->args.evaluation.neighbours = o->neighbours;
-                        o->args.evaluation.shortcut = !o->no_shortcut;
-                        if (o->thesis) {
-                          o->args.evaluation.neighbours.reset();
-                          o->args.evaluation.thesis_rules = true;
-                          o->args.evaluation.shortcut = false;
-                        }
-                        o->args.evaluation.pictures = !o->no_pictures;
-                        o->args.progress = progress_wanted();
-                        return run_eval(o->args, out, diagnostics);
-                      }});
+  command->add_flag("--progress", o->progress,
+                    "Show the progress line even when standard error is not a terminal (under "
+                    "mpirun, whose ranks write to pipes: rank 0 shows it)");
+  command->add_option("--sweep", o->sweep,
+                      "NAME=V1,V2,...: run at every combination of these values (lambda, "
+                      "epsilon, merge, psi_max; repeat for several), reports in OUT/POINT and "
+                      "one table OUT/sweep.md");
+  commands.push_back(
+      {command,
+       [o, queries_option, neighbours_option](std::ostream& out, std::ostream& diagnostics) {
+         o->args.sweep.clear();
+         for (const auto& text : o->sweep)
+           o->args.sweep.push_back(parse_sweep_axis(text, "--sweep"));
+         if (*queries_option) o->args.evaluation.queries = o->queries;
+         if (*neighbours_option) o->args.evaluation.neighbours = o->neighbours;
+         o->args.evaluation.shortcut = !o->no_shortcut;
+         if (o->thesis) {
+           o->args.evaluation.neighbours.reset();
+           o->args.evaluation.thesis_rules = true;
+           o->args.evaluation.shortcut = false;
+         }
+         o->args.evaluation.pictures = !o->no_pictures;
+         o->args.progress = o->progress || progress_wanted();
+         return run_eval(o->args, out, diagnostics);
+       },
+       /*shared_among_ranks=*/true});
 }
 
 }  // namespace internal

@@ -1,4 +1,4 @@
-// `sightline roadmap build` and `roadmap info`.
+// `sightline roadmap build`, `roadmap weigh` and `roadmap info`.
 
 #include <chrono>
 #include <cmath>
@@ -16,11 +16,16 @@
 #include "progress.hpp"
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
+#include "sightline/distributed/shared_weighing.hpp"
 #include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
+#include "sightline/files/scene_inputs.hpp"
 #include "sightline/files/text_input.hpp"
 #include "sightline/geometry/atomic_file.hpp"
 #include "sightline/geometry/error.hpp"
+#include "sightline/geometry/line_of_sight.hpp"
+#include "sightline/geometry/occlusion_boundary.hpp"
+#include "sightline/planning/edge_weights.hpp"
 #include "sightline/planning/motion_visibility.hpp"
 #include "sightline/planning/planners.hpp"
 #include "sightline/planning/roadmap.hpp"
@@ -165,6 +170,56 @@ int run_roadmap_info(const RoadmapInfoArguments& args, std::ostream& out) {
   return 0;
 }
 
+namespace {
+
+// `roadmap weigh`: the static planner's edge weights, written where plan reads them (the
+// roadmap's path + ".weights", or --weights), shared among the ranks of an MPI job (rank 0
+// gathers and writes). The options mean what they mean for plan, so plan reuses the file.
+int run_roadmap_weigh(const PlanArguments& args, std::ostream& out, std::ostream& diagnostics) {
+  const auto& ranks = distributed::Communicator::world();
+  const auto begin = internal::Clock::now();
+  const auto robot = load_robot(args.robot, diagnostics);
+  const planning::Environment env = environment_of(args.environment, args.scene);
+  const planning::Roadmap roadmap =
+      planning::load_roadmap(args.roadmap, robot.model, env, planning::SceneMatch::same);
+  const std::filesystem::path file = internal::weights_file(args);
+  internal::check_file_outputs(internal::plan_inputs(args, robot), {file});
+  const Eigen::Vector3d target = parse_point(args.target, "--target");
+  const std::vector<geometry::Occluder> occluders =
+      occluders_of(args.meshes, args.scene, diagnostics);
+  const geometry::OcclusionBoundary boundary(occluders, {target}, {.cancelled = interrupted});
+  const geometry::LineOfSightOracle oracle(occluders);
+  const planning::VisibilityTarget visibility{&boundary, &oracle, 0, target};
+  const auto weigh_begin = internal::Clock::now();
+  planning::EdgeWeights weights{
+      planning::roadmap_digest(roadmap), target, args.query.weigh.motion, occluders,
+      distributed::weigh_edges_shared(ranks, roadmap, robot.model, visibility,
+                                      internal::query_options(args, diagnostics).weigh,
+                                      distributed::Delivery::root_only)};
+  const double weigh_s =
+      std::chrono::duration<double>(internal::Clock::now() - weigh_begin).count();
+  if (!ranks.is_root()) return 0;
+  OutputTransaction outputs;
+  outputs.write_to(file, [&](const std::filesystem::path& staged) {
+    planning::save_edge_weights(staged, weights);
+  });
+  outputs.commit();
+  const double total_s = std::chrono::duration<double>(internal::Clock::now() - begin).count();
+  if (args.json) {
+    internal::print_json(out, {{"weights", file.string()},
+                               {"edges", weights.edges.size()},
+                               {"ranks", ranks.size()},
+                               {"weigh_seconds", weigh_s},
+                               {"seconds", total_s}});
+  } else {
+    out << file.string() << ": " << weights.edges.size() << " edges weighed in " << weigh_s
+        << " s on " << ranks.size() << (ranks.size() == 1 ? " process" : " ranks") << '\n';
+  }
+  return 0;
+}
+
+}  // namespace
+
 namespace internal {
 
 void add_roadmap_command(CLI::App& app, Commands& commands) {
@@ -228,6 +283,35 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   build->add_option("-o,--out", build_args->out, "Roadmap file to write")->required();
   build->add_flag("--json", build_args->json, "Print JSON");
 
+  auto weigh_args = std::make_shared<PlanArguments>();
+  auto* weigh = roadmap->add_subcommand(
+      "weigh", "Weigh every edge for the static planner (shared among MPI ranks under mpirun)");
+  add_robot_files(*weigh, weigh_args->robot);
+  weigh->add_option("--roadmap", weigh_args->roadmap, "Roadmap file (sightline roadmap build)")
+      ->required();
+  weigh->add_option("--mesh", weigh_args->meshes, "Occluder mesh; repeat for several (or --scene)");
+  weigh->add_option("--env", weigh_args->environment,
+                    "Obstacle mesh or octree (.bt): the roadmap's environment; repeat");
+  weigh->add_option("--scene", weigh_args->scene,
+                    "Scene folder (sightline scene build): occluders, obstacles, octree");
+  weigh->add_option("--target", weigh_args->target, "Target X,Y,Z [m]")->required();
+  auto& motion = weigh_args->query.weigh.motion;
+  weigh->add_option("--lambda", motion.lambda, "Penalty mixing, in [0, 1)")
+      ->check(kBelowOne)
+      ->capture_default_str();
+  weigh->add_option("--epsilon", motion.epsilon, "Visibility sampling parameter [m]")
+      ->check(kPositive)
+      ->capture_default_str();
+  add_choice<bool>(*weigh, "--fov", motion.field_of_view, {{"on", true}, {"off", false}},
+                   "Field of view: on or off");
+  weigh
+      ->add_option("--threads", weigh_args->query.weigh.threads,
+                   "Threads per process (0: all cores)")
+      ->check(whole_number(0, kMaxThreads));
+  weigh->add_option("-o,--weights", weigh_args->weights,
+                    "Edge weights file to write (default: ROADMAP.weights, where plan looks)");
+  weigh->add_flag("--json", weigh_args->json, "Print JSON");
+
   auto info_args = std::make_shared<RoadmapInfoArguments>();
   auto* info = roadmap->add_subcommand("info", "What a roadmap file holds");
   info->add_option("file", info_args->file, "Roadmap file")->required();
@@ -237,6 +321,12 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
                         build_args->progress = progress_wanted();
                         return run_roadmap_build(*build_args, out, diagnostics);
                       }});
+  commands.push_back({weigh,
+                      [weigh_args](std::ostream& out, std::ostream& diagnostics) {
+                        weigh_args->progress = progress_wanted();
+                        return run_roadmap_weigh(*weigh_args, out, diagnostics);
+                      },
+                      /*shared_among_ranks=*/true});
   commands.push_back({info, [info_args](std::ostream& out, std::ostream&) {
                         return run_roadmap_info(*info_args, out);
                       }});

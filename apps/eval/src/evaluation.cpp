@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "evaluation_output.hpp"
+#include "query_messages.hpp"
+#include "sightline/distributed/shared_weighing.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
 #include "sightline/geometry/error.hpp"
@@ -232,6 +234,12 @@ planning::NeighbourMetric neighbour_rule(const Experiment& x, const EvaluationOp
 
 EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options) {
   const auto begin = Clock::now();
+  // Several ranks: rank 0 owns the cache entries it writes and the outputs; see the file comment
+  // of evaluation.hpp.
+  const distributed::Communicator& ranks =
+      options.communicator ? *options.communicator : distributed::Communicator::self();
+  const bool root = ranks.is_root();
+  const bool shared = ranks.size() > 1;
   auto progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
     throw_if_cancelled(options.cancelled);
     if (options.progress) options.progress(stage, done, total);
@@ -245,9 +253,16 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
 
   // The report, the results and the pictures replace the previous run's all together (pictures/
   // as a whole, so that no picture of an earlier run stays behind).
-  std::filesystem::create_directories(options.out_dir);
+  if (root) std::filesystem::create_directories(options.out_dir);
+  // Staged when first drawn into, after the ranks' work of the first trial: a job whose rank is
+  // killed before leaves nothing in out_dir.
   OutputTransaction outputs;
-  const std::filesystem::path pictures = outputs.stage_folder(options.out_dir / "pictures");
+  std::filesystem::path staged_pictures;
+  auto pictures = [&] {
+    if (staged_pictures.empty())
+      staged_pictures = outputs.stage_folder(options.out_dir / "pictures");
+    return staged_pictures;
+  };
 
   EvaluationResult result;
   result.name = x.name;
@@ -285,7 +300,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   const std::uint64_t fingerprint = planning::roadmap_fingerprint(robot.model, env);
   const std::filesystem::path cache =
       options.cache_dir.empty() ? options.out_dir / "cache" : options.cache_dir;
-  std::filesystem::create_directories(cache);
+  if (root) std::filesystem::create_directories(cache);
   const auto& bp = build.parameters;
   NameHash roadmap_name;
   roadmap_name.add(fingerprint).add(bp.nodes).add(bp.k).add(bp.metric).add(bp.seed).add(bp.screen);
@@ -296,7 +311,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   planning::Roadmap roadmap;
   const auto roadmap_begin = Clock::now();
   bool reused = false;
-  if (std::filesystem::exists(roadmap_file)) {
+  if (root && std::filesystem::exists(roadmap_file)) {
     try {
       roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
       const auto& p = roadmap.parameters();
@@ -310,9 +325,16 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   // Also what the shortcuts are checked with: the roadmap's obstacles.
   const planning::CollisionChecker checker(robot.model, env,
                                            {.allowed_pairs = robot.mount.allowed_collisions});
-  if (!reused) {
+  if (root && !reused) {
     roadmap = planning::build_roadmap(robot.model, checker, env, screen, build).roadmap;
     planning::save_roadmap(roadmap_file, roadmap);
+  }
+  if (shared) {  // the other ranks load what rank 0 loaded or built
+    const std::string loaded = ranks.broadcast(std::string(1, reused ? '1' : '0'));
+    if (!root) {
+      roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
+      reused = loaded == "1";
+    }
   }
   result.roadmap_reused = reused;
   result.roadmap_s = seconds_since(roadmap_begin);
@@ -323,7 +345,8 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   result.largest_component = structure.largest_component;
   result.k = bp.k;
   result.neighbours = planning::to_string(bp.metric);
-  result.edge_quality = planning::edge_quality(roadmap, robot.model, 2000, options.threads);
+  if (root)
+    result.edge_quality = planning::edge_quality(roadmap, robot.model, 2000, options.threads);
   result.shortcut = options.shortcut;
   result.screen = x.roadmap.screen;
   // The first of the largest components (std::max_element keeps the first).
@@ -392,7 +415,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
           cache /
           (x.name + "-weights-" +
            hex(NameHash().add(planning::roadmap_digest(roadmap)).add(i).value()) + ".weights");
-      if (std::filesystem::exists(weights_file)) {
+      if (root && std::filesystem::exists(weights_file)) {
         try {
           auto cached = planning::load_edge_weights(weights_file);
           if (planning::weights_match(cached, roadmap, scene.occluders, x.target_W, weigh.motion)) {
@@ -403,14 +426,26 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
           t.weights_reused = false;  // a damaged cache entry is recomputed
         }
       }
+      if (shared && ranks.broadcast(t.weights_reused ? "1" : "0") == "1" && !root) {
+        auto cached = planning::load_edge_weights(weights_file);
+        if (!planning::weights_match(cached, roadmap, scene.occluders, x.target_W, weigh.motion))
+          throw InputError(weights_file.string() +
+                           ": not the weights rank 0 read (is --cache on a "
+                           "file system every rank shares?)");
+        weights = std::move(cached.edges);
+        t.weights_reused = true;
+      }
       if (!t.weights_reused) {
         planning::WeighOptions o = weigh;
         o.progress = [&](std::size_t done, std::size_t total) {
           progress("weights: " + trial.name, done, total);
         };
-        weights = planning::weigh_edges(roadmap, robot.model, visibility, o);
-        planning::save_edge_weights(weights_file, {planning::roadmap_digest(roadmap), x.target_W,
-                                                   weigh.motion, scene.occluders, weights});
+        weights = distributed::weigh_edges_shared(ranks, roadmap, robot.model, visibility, o,
+                                                  distributed::Delivery::every_rank);
+        if (root) {
+          planning::save_edge_weights(weights_file, {planning::roadmap_digest(roadmap), x.target_W,
+                                                     weigh.motion, scene.occluders, weights});
+        }
       }
       t.weights_s = seconds_since(start);
     }
@@ -433,7 +468,11 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
     // The constrained planner's edges of this trial's scene, evaluated on first use (or the
     // static planner's weights).
     std::optional<planning::EdgeVisibilityCache> scene_edges;
+    // Several ranks answer the queries round robin (query q on rank q mod size).
+    std::vector<std::pair<std::size_t, QueryRecord>> records;
     for (std::size_t q = 0; q < queries.size(); ++q) {
+      if (q % static_cast<std::size_t>(ranks.size()) != static_cast<std::size_t>(ranks.rank()))
+        continue;
       progress("queries: " + trial.name, q, queries.size());
       const auto [s, g] = queries[q];
       QueryRecord r{s, g, {}, {}, std::nullopt};
@@ -499,18 +538,34 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
         r.constrained = record(path, seconds_since(start), {answered, robot.model, quality.timing});
         r.constrained->added_nodes = added;
       }
-      t.queries.push_back(std::move(r));
+      records.emplace_back(q, std::move(r));
     }
+    if (shared) {  // rank 0 gathers every rank's records, in query order
+      const auto parts = ranks.gather(encode_queries(records));
+      records.clear();
+      for (const auto& part : parts) {
+        for (auto& record : decode_queries(part)) records.push_back(std::move(record));
+      }
+      std::sort(records.begin(), records.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+    }
+    for (auto& record : records) t.queries.push_back(std::move(record.second));
     progress("queries: " + trial.name, queries.size(), queries.size());
+    if (!root) {
+      result.trials.push_back(std::move(t));
+      continue;  // rank 0 summarises, draws and writes
+    }
     summarise_trial(t);
     if (options.constrained) t.constrained = summarise_constrained(t);
     if (options.pictures) {
       draw_trial_pictures(t, {x, robot.model, roadmap, scene.occluders, obstacles, *boundary},
-                          options, pictures);
+                          options, pictures());
     }
     result.trials.push_back(std::move(t));
   }
   result.total_s = seconds_since(begin);
+  if (!root) return result;
+  (void)pictures();  // replaced by an empty folder when none are drawn
   write_outputs(result, options, outputs);
   throw_if_cancelled(
       options.cancelled);  // the last moment at which an interrupt keeps the previous outputs

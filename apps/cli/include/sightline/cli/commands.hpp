@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sightline/eval/evaluation.hpp"
+#include "sightline/eval/sweep.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_build_config.hpp"
 #include "sightline/files/scene_inputs.hpp"
@@ -167,6 +168,9 @@ struct EvalArguments {
   /// out_dir per dataset from `out`, the progress callback from `progress`, and the
   /// cancellation hook to the CLI's interrupt flag.
   EvaluationOptions evaluation;
+  /// --sweep: every combination of these values, each an evaluation in OUT/[NAME/]POINT, and
+  /// one table OUT/sweep.md (sightline/eval/sweep.hpp); the cache defaults to OUT/cache.
+  std::vector<SweepAxis> sweep;
   bool json = false;
   bool progress = false;
 };

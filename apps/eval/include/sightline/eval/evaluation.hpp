@@ -13,6 +13,12 @@
 /// updated between trials, rebuilding only the occluders that moved). The penalties are
 /// compared by a paired t-test (statistics.hpp).
 ///
+/// In a job of several ranks (EvaluationOptions::communicator, apps/distributed) every rank
+/// calls evaluate(): rank 0 builds or loads the roadmap (the others then load it from the
+/// cache, which must be a folder every rank sees), the ranks weigh the edges in blocks and
+/// answer the queries round robin, and rank 0 gathers the records and alone draws the pictures
+/// and writes the outputs, identical to a single process's but for the timings.
+///
 /// Outputs in the output folder: report.md (tables laid out like the thesis's, its numbers
 /// beside ours), results.json (every query), pictures/ (per drawn query the top-down plot as
 /// SVG, `<stem>_top.svg`, and the frames seen from the sensor as PNG, `<stem>_frames.png`).
@@ -26,6 +32,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sightline/distributed/communicator.hpp"
 #include "sightline/eval/statistics.hpp"
 #include "sightline/files/experiment.hpp"
 #include "sightline/geometry/cancellation.hpp"
@@ -66,7 +73,11 @@ struct EvaluationOptions {
   /// that query with at most this many nodes (planning/densify.hpp, seeded by the trial's seed
   /// and the query) and retry; 0: off. The trial's roadmap stays as it is.
   std::size_t densify = 0;
-  std::size_t threads = 0;  ///< 0: all cores
+  std::size_t threads = 0;  ///< 0: all cores (of each rank)
+  /// The ranks sharing the work (every rank calls evaluate() with the same options); null:
+  /// this process alone. Outputs are written by rank 0; the other ranks return a result
+  /// without their trials' queries, summaries and outputs.
+  const distributed::Communicator* communicator = nullptr;
   /// Stage name, done, total; called often, from the calling thread. May be empty.
   std::function<void(std::string_view stage, std::size_t done, std::size_t total)> progress;
   /// Polled between and inside the stages (the CLI wires it to its signal flag); throws
