@@ -249,6 +249,10 @@ TEST_F(RobotCli, MotionPrintsCrossingsSegmentsAndPenaltiesOfTheLibrary) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("w_occ"), std::string::npos);
   EXPECT_NE(r.out.find(" 0 distance"), std::string::npos) << r.out;  // dense asks no distances
+  // The ideal dense sampler (epsilon / 2 over the true arcs) finds the adaptive one's crossings.
+  r = run(args + "--evaluator ideal_dense --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["crossings"].size(), mv.crossings.size());
   expect_refused(args + "--lambda 1", "--lambda");
   expect_refused("motion " + robot() + "--mesh " + panel() +
                      " --target 0.02,0.01,1.8 --from 0,0 --to 0,0,0,0,0,0",
