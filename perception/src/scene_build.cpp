@@ -645,10 +645,16 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
     std::vector<Made> objects;
     PointAccount fates;
   };
-  std::vector<Cluster> made(clusters.size());
+  // The support planes' slabs too, after the clusters (indices from clusters.size() on).
+  std::vector<Cluster> made(clusters.size() + planes.size());
   std::mutex progress_mutex;
   std::size_t done = 0;
-  tbb::parallel_for(std::size_t{0}, clusters.size(), [&](std::size_t c) {
+  tbb::parallel_for(std::size_t{0}, made.size(), [&](std::size_t c) {
+    if (c >= clusters.size()) {
+      made[c].objects.push_back(
+          make_object(std::move(planes[c - clusters.size()]), ReconstructionMethod::slab, false));
+      return;
+    }
     auto& points = clusters[c];
     Cluster& out = made[c];
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -693,15 +699,14 @@ BuiltScene build_scene(const std::vector<Scan>& scans, const SceneBuildOptions& 
                              std::nullopt});
   };
   std::size_t next_id = 0;
-  for (auto& cluster : made) {
-    for (std::size_t f = 0; f < std::size(cluster.fates.counts); ++f)
-      report.fates.counts[f] += cluster.fates.counts[f];
-    for (auto& object : cluster.objects)
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    for (std::size_t f = 0; f < std::size(made[c].fates.counts); ++f)
+      report.fates.counts[f] += made[c].fates.counts[f];
+    for (auto& object : made[c].objects)
       add_object(options.id_prefix + std::to_string(next_id++), std::move(object));
   }
   for (std::size_t p = 0; p < planes.size(); ++p) {
-    add_object("plane_" + std::to_string(p),
-               make_object(std::move(planes[p]), ReconstructionMethod::slab, false));
+    add_object("plane_" + std::to_string(p), std::move(made[clusters.size() + p].objects[0]));
     scene.objects.back().plane_W = plane_normals[p];
   }
   report.objects = scene.objects.size();

@@ -4,6 +4,7 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -442,11 +443,16 @@ SceneChange compare_scenes(const std::vector<geometry::Occluder>& before,
                            const std::vector<geometry::Occluder>& after,
                            const octomap::OcTree& before_tree, const octomap::OcTree& after_tree,
                            const SceneChangeOptions& options) {
-  const LeafChange lc = leaf_change(before_tree, after_tree, options);
-  const auto old_d = describe_all(before, options.sample_spacing);
-  const auto new_d = describe_all(after, options.sample_spacing);
-  const Touch old_touch = touches(lc.vanished_side, lc.vanished_kept, old_d, options);
-  const Touch new_touch = touches(lc.appeared_side, lc.appeared_kept, new_d, options);
+  // The two scenes' sides are independent until they are matched: each on a core of its own.
+  LeafChange lc;
+  std::vector<Described> old_d, new_d;
+  tbb::parallel_invoke([&] { lc = leaf_change(before_tree, after_tree, options); },
+                       [&] { old_d = describe_all(before, options.sample_spacing); },
+                       [&] { new_d = describe_all(after, options.sample_spacing); });
+  Touch old_touch, new_touch;
+  tbb::parallel_invoke(
+      [&] { old_touch = touches(lc.vanished_side, lc.vanished_kept, old_d, options); },
+      [&] { new_touch = touches(lc.appeared_side, lc.appeared_kept, new_d, options); });
 
   auto changed = [&](const Touch& t, std::size_t i) {
     return t.changed[i] > 0 && static_cast<double>(t.changed[i]) >=
