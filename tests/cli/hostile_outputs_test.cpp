@@ -140,6 +140,8 @@ TEST_F(HostileOutputs, EvalWritesOnlyIntoItsOwnFolders) {
   expect_kept(eval + q("mine"), "holds 'thesis.tex'");
   expect_kept(eval + quoted(kExp3), "is the input");
   expect_kept(eval + quoted(kExp3 / "out"), "inside the input folder");
+  // A sweep writes its table and cache into OUT itself: only into a folder of its own.
+  expect_kept(eval + q("mine") + " --sweep lambda=0.5,0.9", "not a sweep output folder");
 }
 
 TEST_F(HostileOutputs, AMultiFileCommandWithOneBadOutputWritesNothing) {

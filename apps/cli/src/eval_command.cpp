@@ -197,6 +197,16 @@ int run_eval(const EvalArguments& args, std::ostream& out, std::ostream& diagnos
   common.communicator = &distributed::Communicator::world();  // mpirun: shared among ranks
   if (sweep && common.cache_dir.empty()) common.cache_dir = root / "cache";  // one roadmap
   check_eval_outputs(experiments, out_dirs, common.cache_dir);
+  if (sweep) {
+    // The sweep's own folder holds its table, its cache and the points' folders, and nothing of
+    // the user's: a folder holding anything else is refused, as eval refuses one.
+    std::set<std::filesystem::path> ours{"sweep.md", "sweep.csv", "cache"};
+    for (const auto& d : out_dirs) ours.insert(*d.lexically_relative(root).begin());
+    check_replaceable_folder(root, "sweep output folder",
+                             [&](const std::filesystem::path& relative, bool) {
+                               return ours.contains(*relative.begin());
+                             });
+  }
 
   nlohmann::json summary = nlohmann::json::array();
   std::vector<SweepRow> rows;
