@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -646,9 +647,11 @@ enum class Evaluator {
   dense = 2,
   ideal_dense = 3,
   adaptive_one_sided = 4,  // the default bound before issue 17
-  adaptive_grid = 5        // pose-aware, with a BoundaryDistanceGrid (cold at setup)
+  adaptive_grid = 5,       // pose-aware, with a BoundaryDistanceGrid (cold at setup)
+  adaptive_field = 6,      // pose-aware, with a BoundaryDistanceField (built once, timed)
+  adaptive_tree = 7        // the same field without its grid: exact distances only
 };
-constexpr std::size_t kEvaluators = 6;
+constexpr std::size_t kEvaluators = 8;
 
 MotionVisibilityOptions options_for(Evaluator e) {
   MotionVisibilityOptions o;  // epsilon 0.01 m, merge 0.01, field of view on
@@ -673,11 +676,31 @@ struct VisibilityScene {
       : occluders(sightline::test::s_panel_scene().occluders),
         boundary(occluders, {kTarget}, {}),
         oracle(occluders),
-        target{&boundary, &oracle, 0, kTarget} {}
+        target{&boundary, &oracle, 0, kTarget},
+        field(timed_field(boundary, true, field_build_s)),
+        tree(timed_field(boundary, false, tree_build_s)) {
+    target_with_field = target;
+    target_with_field.field = &field;
+    target_with_tree = target;
+    target_with_tree.field = &tree;
+  }
+  // The boundary's field over the robot's reach (MotionBounds::reach_box), 2 cm, wall time.
+  static sightline::planning::BoundaryDistanceField timed_field(
+      const sightline::geometry::OcclusionBoundary& boundary, bool grid, double& seconds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sightline::planning::BoundaryDistanceField f(
+        boundary, 0,
+        {.workspace = sightline::planning::MotionBounds(robot()).reach_box(), .grid = grid});
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return f;
+  }
   std::vector<sightline::geometry::Occluder> occluders;
   sightline::geometry::OcclusionBoundary boundary;
   sightline::geometry::LineOfSightOracle oracle;
   VisibilityTarget target;
+  double field_build_s = 0.0, tree_build_s = 0.0;
+  sightline::planning::BoundaryDistanceField field, tree;
+  VisibilityTarget target_with_field, target_with_tree;
 };
 
 const VisibilityScene& visibility_scene() {
@@ -687,8 +710,8 @@ const VisibilityScene& visibility_scene() {
 
 // One edge set with every evaluator's results on every edge, computed once at setup: the
 // counters come from there (they do not depend on timing), and so does the time ratio to dense,
-// from CPU time measured with the three evaluators interleaved edge by edge (so that load
-// changes hit all three alike).
+// from CPU time measured with the evaluators interleaved edge by edge (so that load changes hit
+// all alike), in an order rotated per edge (so that none always runs first, on cold caches).
 // Where the sensor can be: the box of the sensor positions of 20,000 random configurations,
 // grown by 10 cm (a point outside it gets exact distances).
 Eigen::AlignedBox3d sensor_box() {
@@ -716,8 +739,11 @@ struct VisibilityContext {
       local_roadmap_edges();
     }
     std::vector<std::array<MotionVisibility, kEvaluators>> results(edges.size());
+    // Edge by edge, the evaluators in an order rotated by one per edge: each runs first on an
+    // edge (its caches cold from the previous edge's queries) equally often.
     for (std::size_t i = 0; i < edges.size(); ++i) {
-      for (std::size_t e = 0; e < kEvaluators; ++e) {
+      for (std::size_t k = 0; k < kEvaluators; ++k) {
+        const std::size_t e = (k + i) % kEvaluators;
         const auto o = options_for(static_cast<Evaluator>(e));
         const double t0 = thread_cpu_seconds();
         results[i][e] = sightline::planning::evaluate_motion(
@@ -802,8 +828,8 @@ struct VisibilityContext {
       if (e != static_cast<std::size_t>(Evaluator::dense) &&
           10 * means[e].mismatches > edges.size()) {
         static constexpr const char* kNames[] = {
-            "adaptive pose-aware", "adaptive worst-case", "dense",
-            "ideal dense",         "adaptive one-sided",  "adaptive grid"};
+            "adaptive pose-aware", "adaptive worst-case", "dense",          "ideal dense",
+            "adaptive one-sided",  "adaptive grid",       "adaptive field", "adaptive tree"};
         std::fprintf(stderr, "warning: %zu of %zu edges: %s and dense count different crossings\n",
                      means[e].mismatches, edges.size(), kNames[e]);
       }
@@ -881,6 +907,8 @@ struct VisibilityContext {
   }
 
   [[nodiscard]] const VisibilityTarget& target_for(Evaluator e) const {
+    if (e == Evaluator::adaptive_field) return visibility_scene().target_with_field;
+    if (e == Evaluator::adaptive_tree) return visibility_scene().target_with_tree;
     return e == Evaluator::adaptive_grid ? target_with_grid : visibility_scene().target;
   }
 
@@ -916,6 +944,18 @@ struct VisibilityContext {
     state.counters["w_occ_m"] = m.w_occ;
     state.counters["dw_occ_m"] = m.w_occ_error;  // mean |w_occ - dense w_occ|
     state.counters["edges"] = as_double(edges.size());
+    if (e == Evaluator::adaptive_field) {
+      const auto& f = visibility_scene().field;
+      state.counters["field_build_ms"] = 1e3 * visibility_scene().field_build_s;
+      state.counters["field_pieces"] = as_double(f.pieces());
+      const auto& n = f.field().size();
+      state.counters["field_cells"] = as_double(n[0]) * as_double(n[1]) * as_double(n[2]);
+      state.counters["differs"] = as_double(m.differs_from_pose_aware);
+    }
+    if (e == Evaluator::adaptive_tree) {
+      state.counters["field_build_ms"] = 1e3 * visibility_scene().tree_build_s;
+      state.counters["differs"] = as_double(m.differs_from_pose_aware);
+    }
     if (e == Evaluator::adaptive_grid) {
       state.counters["grid_cells"] = as_double(grid_cells_filled);
       state.counters["differs"] = as_double(m.differs_from_pose_aware);
@@ -1012,6 +1052,14 @@ void BM_VisibilityPart(benchmark::State& state, std::string part) {
   if (part == "boundary_distance") {
     for (auto _ : state) {
       benchmark::DoNotOptimize(scene.boundary.distance(c.poses[i].translation(), 0));
+      i = (i + 1) & kConfigMask;
+    }
+  } else if (part == "tree_distance") {  // BoundaryDistanceField::exact_distance (no grid)
+    for (auto _ : state) {
+      double d = 0.0;
+      if (!scene.tree.exact_distance(c.poses[i].translation(), 1e9, d))
+        d = scene.boundary.distance(c.poses[i].translation(), 0);
+      benchmark::DoNotOptimize(d);
       i = (i + 1) & kConfigMask;
     }
   } else if (part == "boundary_visible") {
@@ -1332,6 +1380,8 @@ void register_all() {
         std::tuple{EdgeSet::local_roadmap, "local_roadmap", kLocalRoadmapEdges}}) {
     for (const auto& [e, e_name] :
          {std::pair{Evaluator::adaptive_pose_aware, "adaptive_pose_aware"},
+          std::pair{Evaluator::adaptive_field, "adaptive_field"},
+          std::pair{Evaluator::adaptive_tree, "adaptive_tree"},
           std::pair{Evaluator::adaptive_grid, "adaptive_grid"},
           std::pair{Evaluator::adaptive_one_sided, "adaptive_one_sided"},
           std::pair{Evaluator::adaptive_worst_case, "adaptive_worst_case"},
@@ -1344,8 +1394,8 @@ void register_all() {
     }
   }
 
-  for (const char* part : {"boundary_distance", "boundary_visible", "oracle_occluded",
-                           "frustum_bound", "field_lookup", "fk"}) {
+  for (const char* part : {"boundary_distance", "tree_distance", "boundary_visible",
+                           "oracle_occluded", "frustum_bound", "field_lookup", "fk"}) {
     const std::string n(part);
     benchmark::RegisterBenchmark(("MotionVisibility/parts/" + n).c_str(), BM_VisibilityPart, n)
         ->Unit(kNanosecond);

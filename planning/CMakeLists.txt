@@ -17,6 +17,7 @@ sightline_add_library(planning
   src/motion_visibility.cpp
   src/motion_visibility_bounds.cpp
   src/motion_visibility_grid.cpp
+  src/boundary_field.cpp
   src/planners.cpp
   src/query.cpp
   src/replanning.cpp

@@ -66,6 +66,7 @@ add_test(NAME cmake_export
 set_tests_properties(cmake_export PROPERTIES TIMEOUT 600)
 
 sightline_add_library_tests(planning_tests sightline::planning
+  planning/boundary_field_test.cpp
   planning/collision_test.cpp
   planning/constrained_test.cpp
   planning/densify_test.cpp

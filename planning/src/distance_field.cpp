@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "binary_io.hpp"
+#include "boundary_field_internal.hpp"
 #include "sightline/geometry/error.hpp"
 
 namespace sightline::planning {
@@ -29,8 +30,12 @@ float round_down(double v) {
   return f;
 }
 
+}  // namespace
+
+namespace internal {
+
 // Squared distance from p to the triangle (a, b, c) (C. Ericson, Real-Time Collision Detection,
-// section 5.1.5: the closest point by Voronoi regions).
+// section 5.1.5: the closest point by Voronoi regions). Declared in boundary_field_internal.hpp.
 double squared_distance_to_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                     const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
@@ -61,6 +66,12 @@ double squared_distance_to_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   const double v = vb * denom, w = vc * denom;
   return (ap - ab * v - ac * w).squaredNorm();
 }
+
+}  // namespace internal
+
+namespace {
+
+using internal::squared_distance_to_triangle;
 
 Eigen::AlignedBox3d obstacle_bounds(const FieldObstacles& obstacles) {
   Eigen::AlignedBox3d box;

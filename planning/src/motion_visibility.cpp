@@ -23,6 +23,11 @@ struct Sample {
   // Bounds on the distance to the boundary [m], from the grid and the neighbouring samples until
   // the exact distance is asked (then both equal it); exact < 0 until then.
   double lower = 0.0, upper = std::numeric_limits<double>::infinity(), exact = -1.0;
+  // A point of the boundary (the closest one found for this sample or for a parent), which
+  // bounds the distance from above by |p - near|; valid when has_near.
+  Eigen::Vector3d near = Eigen::Vector3d::Zero();
+  std::size_t near_triangle = 0;  // the boundary triangle `near` lies on
+  bool has_near = false;
   int visible = -1;            // target in line of sight (1, 0); -1: not asked yet
   double view_distance = 0.0;  // |distance| of the target to the frustum walls, camera frame
   bool in_view = true;
@@ -40,16 +45,25 @@ class Motion {
         options_(options),
         frustum_(robot.mount().field_of_view),
         bounds_(robot),
-        counts_(counts) {
+        counts_(counts),
+        q_(qa.size()),
+        closest_points_(target.boundary != nullptr && target.boundary->targets().size() == 1 &&
+                        !target.boundary->components().empty()) {
     bounds_.frames(qa, ends_[0]);
     bounds_.frames(qb, ends_[1]);
+    counts_.fk_evaluations += 2;
   }
 
   [[nodiscard]] Eigen::VectorXd q(double tau) const { return (1.0 - tau) * qa_ + tau * qb_; }
+  // q(tau) without allocating: valid until the next call.
+  const Eigen::VectorXd& q_scratch(double tau) const {
+    q_ = (1.0 - tau) * qa_ + tau * qb_;
+    return q_;
+  }
 
   Eigen::Isometry3d pose(double tau) const {
     ++counts_.fk_evaluations;
-    return robot_.sensor_pose(q(tau));
+    return robot_.sensor_pose(q_scratch(tau));
   }
 
   bool occluded_exact(const Eigen::Vector3d& p) const {
@@ -72,13 +86,18 @@ class Motion {
     return frustum_.contains(X_WS.inverse() * target_.target_W);
   }
 
-  Sample sample(double tau) const {
+  // Fills s, built in place (a Sample holds the chain's frames, ~1 KB); `frames`: the chain's
+  // frames at tau when already known (the motion's ends).
+  void sample(double tau, Sample& s, const MotionBounds::Frames* frames = nullptr) const {
     ++counts_.samples;
-    Sample s;
     s.tau = tau;
     if (options_.bound == Options::Bound::pose_aware) {
-      ++counts_.fk_evaluations;
-      bounds_.frames(q(tau), s.frames);
+      if (frames != nullptr) {
+        s.frames = *frames;
+      } else {
+        ++counts_.fk_evaluations;
+        bounds_.frames(q_scratch(tau), s.frames);
+      }
       s.X_WS = s.frames.X_WS;
     } else {
       s.X_WS = pose(tau);
@@ -88,30 +107,74 @@ class Motion {
       s.lower = bounds.lower;
       s.upper = bounds.upper;
     }
+    BoundaryDistanceField::Bounds field;
+    if (target_.field != nullptr && target_.field->bounds(s.X_WS.translation(), field)) {
+      s.lower = std::max(s.lower, field.lower);
+      s.upper = std::min(s.upper, field.upper);
+    }
     if (options_.field_of_view) {
       ++counts_.frustum_evaluations;
       const double d = frustum_.signed_distance_bound(s.X_WS.inverse() * target_.target_W);
       s.view_distance = std::abs(d);
       s.in_view = d >= 0.0;
     }
-    return s;
   }
 
+  // With one target the boundary's closest point comes at the price of its distance: it is kept
+  // as the sample's `near` point, an upper bound for the samples around it.
   double exact_distance(Sample& s) const {
     if (s.exact < 0.0) {
       ++counts_.distance_evaluations;
-      s.exact = target_.boundary->distance(s.X_WS.translation(), target_.index);
+      double d = 0.0;
+      if (target_.field != nullptr &&
+          target_.field->exact_distance(s.X_WS.translation(), s.upper + 1e-9, d)) {
+        s.exact = d;
+      } else if (closest_points_) {
+        // The search starts from the nearest boundary point known (a parent's): same distance.
+        geometry::OcclusionBoundary::Closest hint;
+        hint.point_W = s.near;
+        hint.triangle = s.near_triangle;
+        const auto c = s.has_near ? target_.boundary->closest(s.X_WS.translation(), hint)
+                                  : target_.boundary->closest(s.X_WS.translation());
+        s.exact = c.distance;
+        s.near = c.point_W;
+        s.near_triangle = c.triangle;
+        s.has_near = true;
+      } else {
+        s.exact = target_.boundary->distance(s.X_WS.translation(), target_.index);
+      }
       s.lower = s.upper = s.exact;
     }
     return s.exact;
   }
 
-  // Schwarzer et al.'s condition d(a) + d(b) > delta, decided by the distance bounds where they
-  // can, else by exact distances: the same answer as with exact distances.
-  bool clear(Sample& a, Sample& b, double delta) const {
-    if (a.lower + b.lower > delta) return true;
-    if (a.upper + b.upper <= delta) return false;
-    return exact_distance(a) + exact_distance(b) > delta;
+  // Whether the occlusion kind stays open on an interval with sensor bound delta; records the
+  // crossing of a final one. Schwarzer et al.'s condition d(a) + d(b) > delta closes it, decided
+  // by the distance bounds where they can, else by exact distances: the same answer as with exact
+  // distances. On a final interval the exact distances are not asked: d(a) + d(b) > delta >= the
+  // chord |p_a - p_b| means that the two boundary-free balls around the ends cover the chord, so
+  // the ends' visibility is equal and no crossing is recorded either way; a crossing is recorded
+  // exactly when the ends' exact visibility differs, which is also asked only when the bounds do
+  // not already cover the chord.
+  bool occlusion_open(Sample& a, Sample& b, double delta, bool last, double mid,
+                      std::vector<VisibilityCrossing>& crossings) const {
+    if (a.lower + b.lower > delta) return false;
+    if (delta > options_.epsilon && !last) {
+      if (a.upper + b.upper <= delta) return true;
+      // One exact distance at a time, the less certain end first: the other's bounds may then
+      // decide.
+      Sample& first = a.upper - a.lower >= b.upper - b.lower ? a : b;
+      Sample& second = &first == &a ? b : a;
+      const double d = exact_distance(first);
+      if (d + second.lower > delta) return false;
+      if (d + second.upper <= delta) return true;
+      return !(d + exact_distance(second) > delta);
+    }
+    const double chord = (a.X_WS.translation() - b.X_WS.translation()).norm();
+    if (a.lower + b.lower > chord) return false;
+    if (visible(a) != visible(b))
+      crossings.push_back({mid, pose(mid).translation(), Kind::occlusion});
+    return false;
   }
 
   double sensor_bound(const Sample& a, const Sample& b) const {
@@ -134,10 +197,11 @@ class Motion {
   // camera-frame bound; unsettled intervals are split until the bound falls below epsilon.
   std::vector<VisibilityCrossing> adaptive_crossings() const {
     std::vector<VisibilityCrossing> crossings;
-    std::vector<Sample> samples;
+    std::vector<Sample>& samples = samples_;
+    samples.resize(2);
     samples.reserve(64);
-    samples.push_back(sample(0.0));
-    samples.push_back(sample(1.0));
+    sample(0.0, samples[0], &ends_[0]);
+    sample(1.0, samples[1], &ends_[1]);
     // Each interval carries the kinds still open in it: a kind settled in an interval (no
     // crossing possible, or its crossing recorded) is not looked at again in its halves.
     struct Interval {
@@ -161,23 +225,34 @@ class Motion {
         return false;
       };
       const double sensor = iv.occlusion ? sensor_bound(a, b) : -1.0;
-      const bool occlusion =
-          iv.occlusion && settle([&](double delta) { return clear(a, b, delta); }, sensor,
-                                 [&] { return visible(a) != visible(b); }, Kind::occlusion);
+      const bool occlusion = iv.occlusion && occlusion_open(a, b, sensor, last, mid, crossings);
       const bool view =
           iv.view && settle([&](double delta) { return a.view_distance + b.view_distance > delta; },
                             camera_bound(a, b, sensor), [&] { return a.in_view != b.in_view; },
                             Kind::field_of_view);
       if (!occlusion && !view) continue;
-      Sample m_sample = sample(mid);
-      // The distance is 1-Lipschitz: the ends' bounds bound it at the midpoint too.
-      for (const Sample* end : {&a, &b}) {
-        const double chord = (m_sample.X_WS.translation() - end->X_WS.translation()).norm();
-        m_sample.lower = std::max(m_sample.lower, end->lower - chord - 1e-12);
-        m_sample.upper = std::min(m_sample.upper, end->upper + chord + 1e-12);
-      }
-      samples.push_back(m_sample);
+      samples.emplace_back();  // invalidates a and b
       const std::size_t m = samples.size() - 1;
+      Sample& m_sample = samples[m];
+      sample(mid, m_sample);
+      // The distance is 1-Lipschitz: the ends' bounds bound it at the midpoint too.
+      // A boundary point known near an end bounds it from above as well, more tightly.
+      for (const std::size_t end : {iv.a, iv.b}) {
+        const Sample& e = samples[end];
+        const Eigen::Vector3d& p = m_sample.X_WS.translation();
+        const double chord = (p - e.X_WS.translation()).norm();
+        m_sample.lower = std::max(m_sample.lower, e.lower - chord - 1e-12);
+        m_sample.upper = std::min(m_sample.upper, e.upper + chord + 1e-12);
+        if (e.has_near) {
+          const double to_near = (p - e.near).norm() + 1e-12;
+          if (to_near < m_sample.upper || !m_sample.has_near) {
+            m_sample.upper = std::min(m_sample.upper, to_near);
+            m_sample.near = e.near;
+            m_sample.near_triangle = e.near_triangle;
+            m_sample.has_near = true;
+          }
+        }
+      }
       stack.push_back({m, iv.b, iv.depth + 1, occlusion, view});
       stack.push_back({iv.a, m, iv.depth + 1, occlusion, view});
     }
@@ -285,27 +360,19 @@ class Motion {
         [&](std::size_t i) { return 0.5 * (taus[i - 1] + taus[i]); });
   }
 
-  // Arc length of the sensor over [t1, t2]: chords, halved where one more halving changes the
-  // length by more than arc_accuracy * (t2 - t1). The chord sum converges to the arc from below
-  // (quadratically for the smooth FK curve), so the total is within about arc_accuracy.
   // The sensor's speed |dp/dtau| at tau, exact from the chain's frames (J(q) (qb - qa)).
   double speed(double tau) const {
     ++counts_.fk_evaluations;
     MotionBounds::Frames f;
-    bounds_.frames(q(tau), f);
+    bounds_.frames(q_scratch(tau), f);
     return bounds_.sensor_velocity(f, ends_[0], ends_[1]).norm();
   }
 
-  // Arc length of the sensor over [t1, t2]: the integral of its exact speed by adaptive Simpson
-  // quadrature, a piece halved until its two halves' estimate differs from its own by more than
-  // 15 arc_accuracy (t2 - t1) (then Richardson's correction), so the total is within about
-  // arc_accuracy. The speed is smooth except where the sensor stops, where the halving goes
-  // deeper.
-  double arc_length(double t1, double t2) const {
-    const double f1 = speed(t1), fm = speed(0.5 * (t1 + t2)), f2 = speed(t2);
-    return simpson(t1, t2, f1, fm, f2, (t2 - t1) / 6.0 * (f1 + 4.0 * fm + f2), 0);
-  }
-
+  // Adaptive Simpson quadrature of the sensor's exact speed over [t1, t2] (f1, fm, f2 the speeds
+  // at t1, the midpoint and t2; whole their Simpson estimate): a piece is halved while its two
+  // halves' estimate differs from its own by more than 15 arc_accuracy (t2 - t1) (then
+  // Richardson's correction), so the total is within about arc_accuracy. The speed is smooth
+  // except where the sensor stops, where the halving goes deeper.
   double simpson(double t1, double t2, double f1, double fm, double f2, double whole,
                  int depth) const {
     const double mid = 0.5 * (t1 + t2);
@@ -319,9 +386,43 @@ class Motion {
            simpson(mid, t2, fm, fr, f2, right, depth + 1);
   }
 
-  SegmentLabel label_at(double tau) const {
-    const Eigen::Isometry3d X = pose(tau);
-    const bool occluded = occluded_exact(X.translation());
+  // The speed at tau, the motion's ends from their frames and the last cut's remembered: the
+  // same values speed(tau) computes.
+  double cut_speed(double tau) const {
+    if (tau == 0.0 || tau == 1.0) {
+      return bounds_.sensor_velocity(ends_[tau == 0.0 ? 0 : 1], ends_[0], ends_[1]).norm();
+    }
+    if (tau != cut_tau_) {
+      cut_tau_ = tau;
+      cut_speed_ = speed(tau);
+    }
+    return cut_speed_;
+  }
+
+  // One piece [t1, t2] between crossings: its label at the midpoint and its arc length (adaptive
+  // Simpson, as arc_length), the midpoint's frames serving both.
+  std::pair<SegmentLabel, double> piece(double t1, double t2) const {
+    const double mid = 0.5 * (t1 + t2);
+    ++counts_.fk_evaluations;
+    MotionBounds::Frames f;
+    bounds_.frames(q_scratch(mid), f);
+    const double f1 = cut_speed(t1), f2 = cut_speed(t2);
+    const double fm = bounds_.sensor_velocity(f, ends_[0], ends_[1]).norm();
+    const double arc = simpson(t1, t2, f1, fm, f2, (t2 - t1) / 6.0 * (f1 + 4.0 * fm + f2), 0);
+    return {label_at(f.X_WS), arc};
+  }
+
+  // The exact visibility at p, from a bisection sample where one is known whose boundary-free
+  // ball (its distance's lower bound) holds p: then no boundary lies between them.
+  bool occluded_at(const Eigen::Vector3d& p) const {
+    for (const Sample& s : samples_) {
+      if (s.visible >= 0 && (p - s.X_WS.translation()).norm() < s.lower) return s.visible == 0;
+    }
+    return occluded_exact(p);
+  }
+
+  SegmentLabel label_at(const Eigen::Isometry3d& X) const {
+    const bool occluded = occluded_at(X.translation());
     const bool out = !in_view(X);
     if (occluded && out) return SegmentLabel::occluded_and_out_of_view;
     if (occluded) return SegmentLabel::occluded;
@@ -339,6 +440,10 @@ class Motion {
   MotionBounds bounds_;
   std::array<MotionBounds::Frames, 2> ends_;  // at qa and qb: the joints' total motion
   MotionVisibility& counts_;
+  mutable Eigen::VectorXd q_;                        // q_scratch's
+  mutable std::vector<Sample> samples_;              // the bisection's (adaptive)
+  mutable double cut_tau_ = -1.0, cut_speed_ = 0.0;  // cut_speed's last
+  bool closest_points_ = false;  // exact distances by closest() (one target, not empty)
 };
 
 // Merges crossings of one kind closer than mu in tau: a cluster with an even number of label
@@ -410,8 +515,7 @@ MotionVisibility evaluate_motion(const RobotModel& robot, const VisibilityTarget
   cuts.push_back(1.0);
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
     if (cuts[i + 1] - cuts[i] <= 1e-15) continue;
-    const SegmentLabel label = motion.label_at(0.5 * (cuts[i] + cuts[i + 1]));
-    const double arc = motion.arc_length(cuts[i], cuts[i + 1]);
+    const auto [label, arc] = motion.piece(cuts[i], cuts[i + 1]);
     if (!result.segments.empty() && result.segments.back().label == label) {
       result.segments.back().tau_end = cuts[i + 1];
       result.segments.back().arc_length += arc;

@@ -41,16 +41,6 @@
 namespace sightline::planning {
 namespace {
 
-Eigen::Isometry3d joint_motion(bool prismatic, const Eigen::Vector3d& axis, double value) {
-  Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
-  if (prismatic) {
-    M.translation() = value * axis;
-  } else {
-    M.linear() = Eigen::AngleAxisd(value, axis).toRotationMatrix();
-  }
-  return M;
-}
-
 Eigen::Isometry3d fixed_motion(const Link& link) {
   Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
   if (link.motion == Link::Motion::revolute) {
@@ -135,6 +125,15 @@ MotionBounds::MotionBounds(const RobotModel& robot) {
   }
 }
 
+// Joint 0's origin is fixed in W, and chain_[0].reach bounds the camera's distance from it over
+// every configuration (Eq. 4.2's reach, prismatic extensions included).
+Eigen::AlignedBox3d MotionBounds::reach_box() const {
+  if (chain_.empty()) return Eigen::AlignedBox3d(X_last_C_.translation());
+  const Eigen::Vector3d o = chain_[0].X_prev_J.translation();
+  const Eigen::Vector3d r = Eigen::Vector3d::Constant(chain_[0].reach * (1.0 + 1e-9) + 1e-9);
+  return {o - r, o + r};
+}
+
 void MotionBounds::frames(const Eigen::Ref<const Eigen::VectorXd>& q, Frames& out) const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   for (std::size_t i = 0; i < chain_.size(); ++i) {
@@ -143,7 +142,21 @@ void MotionBounds::frames(const Eigen::Ref<const Eigen::VectorXd>& q, Frames& ou
     out.origin[i] = X.translation();
     out.axis[i] = X.linear() * c.axis_J;
     out.value[i] = c.multiplier * q[c.dof] + c.offset;
-    X = X * joint_motion(c.prismatic, c.axis_J, out.value[i]);
+    // X times the joint's motion without forming the joint's matrix: a translation along the world
+    // axis, or (Rodrigues) the columns R_j turned about it, cos R_j + sin (a x R_j) +
+    // (1 - cos) (a . R_j) a, with a = R k and a . R_j = k_j.
+    if (c.prismatic) {
+      X.translation() += out.value[i] * out.axis[i];
+    } else {
+      const double cv = std::cos(out.value[i]), sv = std::sin(out.value[i]);
+      const Eigen::Vector3d& a = out.axis[i];
+      Eigen::Matrix3d R = X.linear();
+      for (int j = 0; j < 3; ++j) {
+        const Eigen::Vector3d r = R.col(j);
+        R.col(j) = cv * r + sv * a.cross(r) + ((1.0 - cv) * c.axis_J[j]) * a;
+      }
+      X.linear() = R;
+    }
   }
   out.X_WS = X * X_last_C_;
 }

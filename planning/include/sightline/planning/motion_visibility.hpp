@@ -13,12 +13,15 @@
 /// recursion, and a crossing is recorded there when the exact visibility of the two ends differs
 /// (asked only then), so every visibility change longer than epsilon is found and placed to
 /// within epsilon / 2. The exact distances are asked only where bounds on them (the distance is
-/// 1-Lipschitz: a sample's parents bound it, and so does an optional BoundaryDistanceGrid) cannot
-/// decide d1 + d2 > delta, which gives the same decisions. The field-of-view segmentation is the
-/// same bisection on the target's distance to the frustum walls in the camera frame, bounded by
-/// MotionBounds::camera_frame_arc (RobotModel::camera_frame_bound for the other bounds).
-/// Segments between the merged crossings are labelled at their midpoints with the exact
-/// predicates; their arc lengths integrate the sensor's exact speed (adaptive Simpson).
+/// 1-Lipschitz: a sample's parents bound it, a parent's closest boundary point bounds it from
+/// above, and so does an optional BoundaryDistanceGrid or BoundaryDistanceField) cannot decide
+/// d1 + d2 > delta, which gives the same decisions; on final intervals the ends' exact visibility
+/// decides (asked only when their distance bounds do not already cover the chord between them). The
+/// field-of-view segmentation is the same bisection on the target's distance to the frustum walls
+/// in the camera frame, bounded by MotionBounds::camera_frame_arc (RobotModel::camera_frame_bound
+/// for the other bounds). Segments between the merged crossings are labelled at their midpoints
+/// with the exact predicates; their arc lengths integrate the sensor's exact speed (adaptive
+/// Simpson).
 ///
 /// The dense baseline samples the sensor at arc-length steps of at most epsilon / 2 and asks the
 /// ray-cast oracle and the frustum at every sample. Evaluator::dense steps uniformly in tau over
@@ -34,8 +37,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -43,6 +48,7 @@
 #include "sightline/geometry/frustum.hpp"
 #include "sightline/geometry/line_of_sight.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
+#include "sightline/planning/distance_field.hpp"
 #include "sightline/planning/robot_model.hpp"
 
 namespace sightline::planning {
@@ -88,6 +94,120 @@ class BoundaryDistanceGrid {
   std::unique_ptr<Cells> cells_;
 };
 
+/// A precomputed conservative distance field of one target's occlusion boundary (issue 17): per
+/// voxel a lower bound of the distance to the boundary, and an upper bound where the clamp allows
+/// one, with which the adaptive evaluator settles intervals without exact distances; and the
+/// exact distances it still asks, three times faster than the boundary's (exact_distance). On
+/// the benchmark's edges the grid spares few exact distances (at 2 cm it is 4-7 cm loose, and the
+/// decisions left are closer than that) while the exact distances pay: build it with
+/// `grid = false` to weigh many edges of one target (bench/planning_bench.cpp, adaptive_tree).
+///
+/// Built on DistanceField (the collision field's grid, marking and exact distance transform)
+/// over the boundary's triangles of this target clipped to the workspace box W grown by
+/// M = Options::max_distance on every side (B'): the separating faces reach Options::radius
+/// (5 m) from the target, far outside where the sensor can be, and only their part in B' can be
+/// nearer than M to a point of W. Clipping is exact (Sutherland-Hodgman against B''s six
+/// planes; each clipped polygon is the triangle's part in B'); for the grid the pieces are split
+/// further into triangles with edges of at most 3 cells, so that marking visits few cells per
+/// piece. The clipped triangles also make a bounding-volume hierarchy for exact distances
+/// (exact_distance), faster than the boundary's own search, whose separating faces reach metres.
+///
+/// Bounds, for p in W, T the target's boundary and C its part in B':
+/// - lower: d(p, T) = min(d(p, C), d(p, T \ C)) and every point of T \ C lies outside B', more
+///   than M from p, so d(p, T) >= min(d(p, C), M) >= DistanceField's lower bound of d(p, C)
+///   (which never exceeds M: it is clamped there).
+/// - upper: C is a subset of T, so d(p, T) <= d(c, C) + |p - c| for the centre c of p's cell,
+///   and d(c, C) <= D(c) + h (D the transform's distance to the nearest marked centre, which
+///   lies within h, half the cell diagonal, of C); the stored value recovers D to within 1e-5 m
+///   when it is below the clamp (else no upper bound).
+/// Outside W bounds() gives none. Tested against exact distances at random points
+/// (tests/planning/boundary_field_test.cpp). Thread-safe, allocation-free queries. The build
+/// takes about 1 s at 2 cm for the S panel over the CRS A465's reach (bench/planning_bench.cpp,
+/// field_build_ms).
+class BoundaryDistanceField {
+ public:
+  struct Options {
+    Eigen::AlignedBox3d workspace;  ///< [m] where the sensor can be (see MotionBounds::reach_box)
+    double resolution = 0.02;       ///< [m] cell edge
+    double max_distance = 0.5;      ///< [m] clamp M, and the clip margin around the workspace
+    /// Refuse fields needing more memory than this [bytes]: the grid (4 bytes per cell) and the
+    /// clipped pieces (checked before anything is allocated).
+    std::uint64_t max_bytes = std::uint64_t{1} << 30;
+    /// Build the grid (bounds()); without it only exact_distance() answers, and the build takes
+    /// well under a millisecond for the S panel instead of about a second (the grid's marking).
+    bool grid = true;
+  };
+  /// Throws InputError for an empty or non-finite workspace, a resolution or max_distance that
+  /// DistanceField refuses, a target the boundary does not have, or more than max_bytes.
+  BoundaryDistanceField(const geometry::OcclusionBoundary& boundary, std::size_t target,
+                        const Options& options);
+
+  struct Bounds {
+    double lower = 0.0;                                      ///< [m]
+    double upper = std::numeric_limits<double>::infinity();  ///< [m]
+  };
+  /// Bounds on the distance from p_W to the target's boundary; false outside the workspace or
+  /// without the grid.
+  bool bounds(const Eigen::Vector3d& p_W, Bounds& out) const {
+    if (!grid_ || !workspace_.contains(p_W)) return false;
+    if (field_.empty()) {  // no boundary within M of the workspace
+      out.lower = max_distance_;
+      out.upper = std::numeric_limits<double>::infinity();
+      return true;
+    }
+    const Eigen::Vector3d u = (p_W - origin_) / resolution_;
+    const Eigen::Vector3d f(std::floor(u.x()), std::floor(u.y()), std::floor(u.z()));
+    if ((f.array() < 0.0).any() || (f.array() >= cells_.array()).any()) {
+      out.lower = std::min(field_.lower_bound(p_W), max_distance_);
+      out.upper = std::numeric_limits<double>::infinity();
+      return true;
+    }
+    const Eigen::Vector3d c = origin_ + resolution_ * (f + Eigen::Vector3d::Constant(0.5));
+    const double at_c = field_.lower_bound(c);
+    const double r = (p_W - c).norm();
+    out.lower = std::max(0.0, at_c - r);
+    out.upper = at_c < unclamped_below_ ? at_c + upper_slack_ + r + 1e-9
+                                        : std::numeric_limits<double>::infinity();
+    return true;
+  }
+  /// The exact distance from p_W to the target's boundary, when p_W lies in the workspace and the
+  /// boundary is nearer than min(below, max_distance) (false otherwise: ask the boundary). Then
+  /// only its part in the clip box matters (the rest is farther than max_distance), and that part
+  /// is searched in a bounding-volume hierarchy of the clipped pieces, which stay small where
+  /// the boundary's own triangles (its separating faces) reach metres. Equal to the boundary's
+  /// distance up to rounding. `below` [m]: an upper bound already known (infinity if none).
+  bool exact_distance(const Eigen::Vector3d& p_W, double below, double& out) const;
+  [[nodiscard]] std::size_t target() const { return target_; }
+  /// The field of the clipped boundary (its grid, resolution, cells).
+  [[nodiscard]] const DistanceField& field() const { return field_; }
+  /// Triangles of the clipped boundary the grid was built from (0 without the grid).
+  [[nodiscard]] std::size_t pieces() const { return pieces_; }
+  [[nodiscard]] const Eigen::AlignedBox3d& workspace() const { return workspace_; }
+
+ private:
+  std::size_t target_ = 0;
+  Eigen::AlignedBox3d workspace_;
+  double max_distance_ = 0.5;
+  double resolution_ = 0.02;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();  // the field's grid
+  Eigen::Vector3d cells_ = Eigen::Vector3d::Zero();   // its size, as doubles
+  double unclamped_below_ = 0.0;  // a centre's lower bound below this: D was not clamped
+  double upper_slack_ = 0.0;      // 2 h + rounding
+  std::size_t pieces_ = 0;
+  bool grid_ = false;
+  DistanceField field_;
+  // The hierarchy: a node's pieces are [first, first + count) of pieces_ (a leaf) or its
+  // children are the next node and `right`.
+  struct Node {
+    Eigen::AlignedBox3d box;
+    std::uint32_t first = 0, count = 0, right = 0;
+  };
+  std::vector<Node> nodes_;
+  std::vector<std::array<Eigen::Vector3d, 3>> corners_;  // of the pieces, in hierarchy order
+  static constexpr std::uint32_t kLeafPieces = 4;
+  void build_hierarchy(const geometry::TriangleMesh& pieces);
+};
+
 /// What the camera must see: one target of a boundary (adaptive evaluator) or of an oracle
 /// (dense evaluator), both built from the same occluders. Referenced, not owned.
 struct VisibilityTarget {
@@ -98,6 +218,12 @@ struct VisibilityTarget {
   /// Optional, for the adaptive evaluator: distance bounds of `boundary`'s target `index` that
   /// spare exact distances (the results are the same with and without it).
   const BoundaryDistanceGrid* grid = nullptr;
+  /// Optional, for the adaptive evaluator: the precomputed field of the same target. Its grid's
+  /// bounds spare exact distances, and its hierarchy answers the exact distances asked (3x
+  /// faster than the boundary's search). The crossings are the same with and without it (the
+  /// exact distances differ only by rounding; bit-identical crossings in the tests and on the
+  /// benchmark's 656 edges). Build it once per target and reuse it for every edge.
+  const BoundaryDistanceField* field = nullptr;
 };
 
 struct MotionVisibilityOptions {
@@ -180,6 +306,10 @@ class MotionBounds {
   };
 
   explicit MotionBounds(const RobotModel& robot);
+
+  /// A box holding every position of the sensor: the ball of the chain's worst-case reach
+  /// around its first joint's origin (fixed in the base frame W).
+  [[nodiscard]] Eigen::AlignedBox3d reach_box() const;
 
   /// The frames at q; X_WS equals RobotModel::sensor_pose(q) up to rounding.
   void frames(const Eigen::Ref<const Eigen::VectorXd>& q, Frames& out) const;
