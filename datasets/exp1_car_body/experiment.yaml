@@ -12,7 +12,12 @@ obstacles:
 roadmap:
   nodes: 1000
   k: 100
-  neighbours: joint           # configuration-space neighbours (thesis 6.1.3)
+  neighbours: joint           # configuration-space neighbours (thesis 6.1.3); eval --thesis runs it
+  # Without --thesis eval runs its local form, joint-local: of each node's 8k nearest in joint
+  # space, the k nearest whose sensor arc is at most 2 x chord + 5 mm, plus bridges. No joint
+  # cap (100 rad is above the joint box's 17.3 rad diagonal): the ranking keeps edges short, and
+  # the default 2 rad cap leaves 3-16 edges per node at 1000 nodes (bench/RESULTS.md, session 8).
+  local: {max_arc_ratio: 2, max_joint_distance: 100}
   screen: none
   seed: 1
 visibility:

@@ -12,7 +12,13 @@ obstacles:
 roadmap:
   nodes: 1000
   k: 800
-  neighbours: joint
+  neighbours: joint           # eval --thesis runs it
+  # Without --thesis eval runs its local form, joint-local: of each node's 8k nearest in joint
+  # space (here every node), the k nearest whose sensor arc is at most 3 x chord + 5 mm, plus
+  # bridges: edges' arc / chord 1.79 on average (the joint rule's 2.86) at the joint rule's
+  # penalty; a bound of 2 costs 4% more penalty (bench/RESULTS.md). No joint cap (100 rad is
+  # above the joint box's 12.4 rad diagonal).
+  local: {max_arc_ratio: 3, max_joint_distance: 100}
   screen: fov
   seed: 1
 visibility:

@@ -84,8 +84,10 @@ constexpr char kMagic[8] = {'S', 'L', 'R', 'O', 'A', 'D', 'M', 'P'};
 // Version 2 records the robot and each obstacle checked against (RoadmapProvenance); version 1
 // held one fingerprint of all of it, which cannot tell which obstacle changed. Version 3 adds
 // the LocalEdgeOptions after the screen; it is written only for NeighbourMetric::local, so the
-// other rules' files stay what they were.
-constexpr std::uint32_t kVersion = 3;
+// other rules' files stay what they were. Version 4 is version 3's layout for joint_local, so
+// that readers of version 3 refuse it as newer instead of misreading its metric.
+constexpr std::uint32_t kVersion = 4;
+constexpr std::uint32_t kVersionLocal = 3;
 constexpr std::uint32_t kVersionWithoutLocal = 2;
 constexpr std::uint32_t kOldestVersion = 1;
 constexpr std::uint32_t kMaxDof = 1024;  // a sanity bound on the joints of a stored roadmap
@@ -133,7 +135,7 @@ bool recorded(const RoadmapProvenance& p, std::uint64_t digest) {
 NeighbourMetric parse_neighbour_metric(std::string_view text) {
   if (const auto metric = enum_value<NeighbourMetric>(text)) return *metric;
   throw InputError("neighbour metric '" + std::string(text) +
-                   "': expected local, task, pose or joint");
+                   "': expected local, joint-local, task, pose or joint");
 }
 
 NodeScreen target_in_view(const RobotModel& robot, const Eigen::Vector3d& target_W) {
@@ -190,6 +192,7 @@ double node_distance(const RobotModel& robot, NeighbourMetric metric, double ori
              orientation_weight * std::abs(angle);
     }
     case NeighbourMetric::joint_space:
+    case NeighbourMetric::joint_local:
       return robot.joint_distance(a.q, b.q);
   }
   return 0.0;
@@ -543,10 +546,11 @@ void check_local_options(const LocalEdgeOptions& o) {
     throw InputError("roadmap: local arc_slack must be a number >= 0");
 }
 
-// The local rule's candidate edges: per node, of its candidates * k nearest by sensor position,
-// the k nearest whose motion is local. The locality test is the expensive part (dense forward
-// kinematics), so the nodes' neighbour lists are found serially (GNAT is not thread-safe) and
-// tested in parallel, each node into its own slot, so the result is independent of the threads.
+// The local rules' candidate edges: per node, of its candidates * k nearest under the rule's
+// ranking (sensor position for local, joint distance for joint_local), the k nearest whose
+// motion is local. The locality test is the expensive part (dense forward kinematics), so the
+// nodes' neighbour lists are found serially (GNAT is not thread-safe) and tested in parallel,
+// each node into its own slot, so the result is independent of the threads.
 template <typename Report>
 void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
                       const std::vector<RoadmapNode>& nodes, NodeIndex& index,
@@ -599,11 +603,11 @@ void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
   }
 }
 
-// The local rule can leave parts of a roadmap that only longer motions join (another inverse
-// kinematics branch, a sparsely sampled region). Bridges join them: the other task-space
-// candidates in order of joint-space length, each kept when it joins two components and its
-// motion is free (Kruskal's rule), so the roadmap is as connected as all its candidates (a
-// superset of the task rule's) would make it, with the shortest joining motions. Checked in
+// The local rules can leave parts of a roadmap that only longer motions join (another inverse
+// kinematics branch, a sparsely sampled region). Bridges join them: the other candidates in
+// order of joint-space length, each kept when it joins two components and its motion is free
+// (Kruskal's rule), so the roadmap is as connected as all its candidates (a superset of the
+// task or joint rule's) would make it, with the shortest joining motions. Checked in
 // parallel in batches of a fixed size and applied in order: the result is independent of the
 // thread count.
 void add_bridges(const RobotModel& robot, const CollisionChecker& checker,
@@ -728,7 +732,7 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   index.add_all();
   std::set<std::pair<std::uint32_t, std::uint32_t>> candidates;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> others;  // the local rule's other candidates
-  if (p.metric == NeighbourMetric::local) {
+  if (is_local_rule(p.metric)) {
     local_neighbours(robot, p, nodes, index, options, report, candidates, others, stats);
   } else {
     for (std::uint32_t i = 0; i < nodes.size(); ++i) {
@@ -775,7 +779,7 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
     const auto [a, b] = list[e];
     edges.push_back({a, b, robot.joint_distance(nodes[a].q, nodes[b].q)});
   }
-  if (p.metric == NeighbourMetric::local) {
+  if (is_local_rule(p.metric)) {
     add_bridges(robot, checker, nodes, std::move(others), options, arena, edges, stats);
   }
   stats.collision_s = seconds_since(collision_start);
@@ -805,7 +809,7 @@ std::vector<Connection> connect_configuration(const Roadmap& roadmap, const Robo
   const auto distance = [&](std::uint32_t j) {
     return node_distance(robot, p.metric, p.orientation_weight, query, roadmap.nodes()[j]);
   };
-  const bool local = p.metric == NeighbourMetric::local;
+  const bool local = is_local_rule(p.metric);
   const std::size_t wanted = local ? k * std::max<std::size_t>(p.local.candidates, 1) : k;
   const auto near =
       index.nearest(query, std::numeric_limits<std::uint32_t>::max() - 1, wanted, distance);
@@ -845,8 +849,10 @@ Writer serialise(const Roadmap& roadmap) {
   Writer w;
   for (char c : kMagic) w.pod(c);
   const auto& p = roadmap.parameters();
-  const bool local = p.metric == NeighbourMetric::local;
-  w.pod(local ? kVersion : kVersionWithoutLocal);
+  const bool local = is_local_rule(p.metric);
+  w.pod(p.metric == NeighbourMetric::joint_local ? kVersion
+        : local                                  ? kVersionLocal
+                                                 : kVersionWithoutLocal);
   w.pod(roadmap.provenance().robot);
   w.pod(static_cast<std::uint64_t>(roadmap.provenance().obstacles.size()));
   for (const auto& o : roadmap.provenance().obstacles) {
@@ -937,7 +943,7 @@ Roadmap load_roadmap(const std::filesystem::path& path) {
   p.nodes = r.pod<std::uint64_t>();
   p.k = r.pod<std::uint64_t>();
   const auto metric = r.pod<std::uint32_t>();
-  if (metric > 3 || (metric == 3 && version < 3))
+  if (metric > 4 || (metric == 3 && version < 3) || (metric == 4 && version < 4))
     throw corrupted("metric " + std::to_string(metric));
   p.metric = static_cast<NeighbourMetric>(metric);
   p.orientation_weight = r.pod<double>();
@@ -956,8 +962,10 @@ Roadmap load_roadmap(const std::filesystem::path& path) {
       throw corrupted(e.what());
     }
   }
-  if (version >= 3 && p.metric != NeighbourMetric::local)
-    throw corrupted("a version-3 file of a rule other than local");
+  // (Metric 4, joint_local, in a version-3 file was refused above.)
+  if (version >= 3 && !is_local_rule(p.metric))
+    throw corrupted("a version-" + std::to_string(version) +
+                    " file of a rule other than local or joint-local");
   const auto dof = r.pod<std::uint32_t>();
   const auto node_count = r.pod<std::uint64_t>();
   if (dof == 0 || dof > kMaxDof) throw corrupted(std::to_string(dof) + " joints");

@@ -263,7 +263,8 @@ void init_planning(py::module_& m) {
       .value("local", NeighbourMetric::local)
       .value("task_space", NeighbourMetric::task_space)
       .value("sensor_pose", NeighbourMetric::sensor_pose)
-      .value("joint_space", NeighbourMetric::joint_space);
+      .value("joint_space", NeighbourMetric::joint_space)
+      .value("joint_local", NeighbourMetric::joint_local);
   py::enum_<ScreenKind>(m, "ScreenKind")
       .value("none", ScreenKind::none)
       .value("field_of_view", ScreenKind::field_of_view)

@@ -239,6 +239,43 @@ TEST(EvaluateConstrained, DensifiesOnlyQueriesWithoutAPath) {
 // Over every query of a run, static and dynamic: the shortcuts never make a visibility-aware path
 // lose more sight or break the dynamic planner's psi bound, never lengthen it, and leave the
 // shortest-path baseline as planned.
+// An experiment naming the thesis's joint rule runs its local form, joint-local, with the
+// bounds of its roadmap.local (options override them); --thesis runs the joint rule itself.
+TEST(EvaluateNeighbourRules, TheJointRuleRunsAsJointLocalWithTheExperimentsBounds) {
+  const test::TempDir dir;
+  Experiment x = tiny_experiment(dir, "{kind: static}", 2);
+  x.roadmap.neighbours = "joint";
+  x.roadmap.local.max_arc_ratio = 3.0;
+  x.roadmap.local.max_joint_distance = 100.0;
+  auto built = [](const EvaluationOptions& options) {
+    std::vector<planning::Roadmap> roadmaps;
+    for (const auto& entry : std::filesystem::directory_iterator(options.cache_dir)) {
+      if (entry.path().extension() == ".slr") roadmaps.push_back(planning::load_roadmap(entry));
+    }
+    return roadmaps;
+  };
+  EvaluationOptions options = options_for(dir.path() / "out", dir.path() / "cache");
+  options.pictures = false;
+  EXPECT_EQ(evaluate(x, options).neighbours, "joint-local");
+  auto roadmaps = built(options);
+  ASSERT_EQ(roadmaps.size(), 1u);
+  EXPECT_EQ(roadmaps[0].parameters().metric, planning::NeighbourMetric::joint_local);
+  EXPECT_EQ(roadmaps[0].parameters().local, x.roadmap.local);
+
+  options.cache_dir = dir.path() / "cache-override";
+  options.max_arc_ratio = 1.5;
+  EXPECT_EQ(evaluate(x, options).neighbours, "joint-local");
+  roadmaps = built(options);
+  ASSERT_EQ(roadmaps.size(), 1u);
+  EXPECT_EQ(roadmaps[0].parameters().local.max_arc_ratio, 1.5);
+  EXPECT_EQ(roadmaps[0].parameters().local.max_joint_distance, 100.0);
+
+  options.cache_dir = dir.path() / "cache-thesis";
+  options.thesis_rules = true;
+  options.shortcut = false;
+  EXPECT_EQ(evaluate(x, options).neighbours, "joint");
+}
+
 TEST(EvaluateShortcuts, NeverLoseSightOnAnyQuery) {
   std::size_t shortened = 0;
   for (const char* planner : {"{kind: static}", "{kind: dynamic, psi_max: 0.02}"}) {

@@ -69,7 +69,7 @@ TEST(Experiment, BadFilesNameTheFileFieldAndLine) {
       InputError, "field 'visibility.lambda': must be in [0, 1)");
   EXPECT_THROWS_MESSAGE(
       (void)read_experiment(dir.write("n.yaml", replaced("neighbours: task", "neighbours: car"))),
-      InputError, "'car': expected local, task, pose or joint");
+      InputError, "'car': expected local, joint-local, task, pose or joint");
   EXPECT_THROWS_MESSAGE(
       (void)read_experiment(dir.write("p.yaml", replaced("kind: static", "kind: dynamic"))),
       InputError, "field 'planner.psi_max': missing");

@@ -32,7 +32,8 @@ void expect_same(const Experiment& a, const Experiment& b) {
                    &E::psi_max);
   expect_same(a.obstacles, b.obstacles);
   using R = E::Roadmap;
-  expect_fields_eq(a.roadmap, b.roadmap, &R::nodes, &R::k, &R::neighbours, &R::screen, &R::seed);
+  expect_fields_eq(a.roadmap, b.roadmap, &R::nodes, &R::k, &R::neighbours, &R::screen, &R::seed,
+                   &R::local);
   using V = E::Visibility;
   expect_fields_eq(a.visibility, b.visibility, &V::field_of_view, &V::epsilon, &V::merge,
                    &V::lambda);
@@ -59,7 +60,7 @@ TEST(ExperimentFile, ReadOfWriteIsIdentityWithEveryFieldSet) {
   x.mount = "/opt/robot/mount.yaml";
   x.target_W = {0.1 + 0.2, -1.0 / 3.0, 1.8};
   x.obstacles = {{"pillar", dir.path() / "pillar.ply"}, {"floor", dir.path() / "f.stl"}};
-  x.roadmap = {300, 7, "pose", "visible", 9};
+  x.roadmap = {300, 7, "pose", "visible", 9, {4, 3.0, 50.0, 0.002}};
   x.visibility = {false, 0.02, 0.03, 0.5};
   x.planner = Experiment::Planner::dynamic_planner;
   x.psi_max = 0.07;
@@ -192,6 +193,28 @@ TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheLineAndField) {
       InputError, "s.yaml:5: field 'roadmap.screen': 'some': expected fov, visible or none");
   EXPECT_THROWS_MESSAGE((void)read_experiment(dir.write("t.yaml", replaced("title: t\n", ""))),
                         InputError, "t.yaml:1: field 'title': missing");
+  EXPECT_THROWS_MESSAGE(
+      (void)read_experiment(dir.write(
+          "l.yaml", replaced("screen: none}", "screen: none, local: {max_arc_ratio: 0.5}}"))),
+      InputError, "field 'roadmap.local.max_arc_ratio': must be at least 1");
+}
+
+// The local rules' bounds (roadmap.local) are read, and written only when not the defaults.
+TEST(ExperimentFile, RoadmapLocalBoundsAreReadAndWrittenOnlyWhenSet) {
+  sightline::test::TempDir dir;
+  const Experiment plain = read_experiment(dir.write("x.yaml", kMinimal));
+  EXPECT_EQ(plain.roadmap.local, planning::LocalEdgeOptions{});
+  EXPECT_EQ(experiment_yaml(plain, dir.path()).find("local"), std::string::npos);
+  std::string text = kMinimal;
+  text.replace(text.find("screen: none}"), 13,
+               "screen: none, local: {max_arc_ratio: 3, max_joint_distance: 100}}");
+  const Experiment set = read_experiment(dir.write("l.yaml", text));
+  EXPECT_EQ(set.roadmap.local.max_arc_ratio, 3.0);
+  EXPECT_EQ(set.roadmap.local.max_joint_distance, 100.0);
+  EXPECT_EQ(set.roadmap.local.candidates, planning::LocalEdgeOptions{}.candidates);
+  const std::string written = experiment_yaml(set, dir.path());
+  EXPECT_NE(written.find("max_arc_ratio: 3"), std::string::npos) << written;
+  EXPECT_NE(written.find("max_joint_distance: 100"), std::string::npos) << written;
 }
 
 }  // namespace

@@ -167,7 +167,7 @@ TEST_F(RoadmapTest, CorruptTruncatedMismatchedAndNewerFilesAreRefused) {
   std::string newer = bytes;
   newer[8] = 9;  // the version field follows the 8-byte magic
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.write("new.slr", newer)), InputError,
-                        "version 9 is newer than this sightline reads (3)");
+                        "version 9 is newer than this sightline reads (4)");
   Environment moved = environment_;
   moved.meshes[0].mesh.vertices[0].x() += 0.01;
   EXPECT_THROWS_MESSAGE((void)load_roadmap(dir.file("r.slr"), robot_, moved, SceneMatch::same),
@@ -583,103 +583,143 @@ double fine_arc(const RobotModel& robot, const VectorXd& qa, const VectorXd& qb)
   return arc;
 }
 
-TEST_F(RoadmapTest, LocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce) {
-  const auto result = build(150, 6, NeighbourMetric::local, 2, 5);
-  const auto& roadmap = result.roadmap;
-  const LocalEdgeOptions local = roadmap.parameters().local;
-  EXPECT_EQ(roadmap.parameters().metric, NeighbourMetric::local);
-  ASSERT_GT(roadmap.edges().size(), 150u);
-  EXPECT_GT(result.stats.rejected_nonlocal, 0u) << "the rule should turn some candidates down";
-
-  // Brute force: of each node's candidates * k nearest by sensor position, the k nearest local
-  // ones, then the free ones among those pairs; the other candidates are the bridge pool.
-  const auto& nodes = roadmap.nodes();
-  auto free = [&](std::uint32_t a, std::uint32_t b) {
-    return !checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q))
-                .collision;
-  };
-  std::set<std::pair<std::uint32_t, std::uint32_t>> brute, pool;
-  for (std::uint32_t i = 0; i < nodes.size(); ++i) {
-    std::vector<std::pair<double, std::uint32_t>> all;
-    for (std::uint32_t j = 0; j < nodes.size(); ++j) {
-      if (j != i)
-        all.emplace_back(
-            node_distance(robot_, NeighbourMetric::task_space, 0.1, nodes[i], nodes[j]), j);
-    }
-    std::sort(all.begin(), all.end());
-    std::size_t taken = 0;
-    for (std::size_t n = 0; n < 6 * local.candidates; ++n) {
-      const std::uint32_t j = all[n].second;
-      const VectorXd& qa = nodes[std::min(i, j)].q;
-      const VectorXd qb = robot_.nearest_equivalent(qa, nodes[std::max(i, j)].q);
-      if (taken < 6 && is_local_motion(robot_, local, qa, qb)) {
-        ++taken;
-        brute.emplace(std::min(i, j), std::max(i, j));
-      } else {
-        pool.emplace(std::min(i, j), std::max(i, j));
+// A local rule's roadmap against brute force: of each node's candidates * k nearest under
+// `ranking` (the rule's own metric without the filter), the k nearest local ones, then the free
+// ones among those pairs, then bridges from the other candidates; and every non-bridge edge
+// local by a dense sampling of its sensor arc. Returns the roadmap.
+class LocalRuleTest : public RoadmapTest {
+ protected:
+  Roadmap check_local_rule(NeighbourMetric rule, NeighbourMetric ranking, std::size_t nodes_wanted,
+                           std::size_t k, std::uint64_t seed, const LocalEdgeOptions& options) {
+    RoadmapBuildOptions build_options;
+    build_options.parameters.nodes = nodes_wanted;
+    build_options.parameters.k = k;
+    build_options.parameters.metric = rule;
+    build_options.parameters.seed = seed;
+    build_options.parameters.local = options;
+    build_options.threads = 2;
+    const auto result = build_roadmap(robot_, checker_, environment_, {}, build_options);
+    const auto& roadmap = result.roadmap;
+    const LocalEdgeOptions local = roadmap.parameters().local;
+    EXPECT_EQ(roadmap.parameters().metric, rule);
+    EXPECT_EQ(local, options);
+    EXPECT_GT(roadmap.edges().size(), nodes_wanted);
+    EXPECT_GT(result.stats.rejected_nonlocal, 0u) << "the rule should turn some candidates down";
+    const auto& nodes = roadmap.nodes();
+    auto free = [&](std::uint32_t a, std::uint32_t b) {
+      return !checker_.check_motion(nodes[a].q, robot_.nearest_equivalent(nodes[a].q, nodes[b].q))
+                  .collision;
+    };
+    std::set<std::pair<std::uint32_t, std::uint32_t>> brute, pool;
+    for (std::uint32_t i = 0; i < nodes.size(); ++i) {
+      std::vector<std::pair<double, std::uint32_t>> all;
+      for (std::uint32_t j = 0; j < nodes.size(); ++j) {
+        if (j != i) all.emplace_back(node_distance(robot_, ranking, 0.1, nodes[i], nodes[j]), j);
+      }
+      std::sort(all.begin(), all.end());
+      std::size_t taken = 0;
+      for (std::size_t n = 0; n < std::min(all.size(), k * local.candidates); ++n) {
+        const std::uint32_t j = all[n].second;
+        const VectorXd& qa = nodes[std::min(i, j)].q;
+        const VectorXd qb = robot_.nearest_equivalent(qa, nodes[std::max(i, j)].q);
+        if (taken < k && is_local_motion(robot_, local, qa, qb)) {
+          ++taken;
+          brute.emplace(std::min(i, j), std::max(i, j));
+        } else {
+          pool.emplace(std::min(i, j), std::max(i, j));
+        }
       }
     }
-  }
-  EXPECT_EQ(result.stats.candidate_edges, brute.size());
-  std::set<std::pair<std::uint32_t, std::uint32_t>> expected;
-  std::vector<std::uint32_t> part(nodes.size());
-  std::iota(part.begin(), part.end(), 0u);
-  auto find = [&](std::uint32_t x) {
-    while (part[x] != x) x = part[x];
-    return x;
-  };
-  for (const auto& [a, b] : brute) {
-    if (free(a, b)) {
-      expected.emplace(a, b);
-      part[find(a)] = find(b);
+    EXPECT_EQ(result.stats.candidate_edges, brute.size());
+    std::set<std::pair<std::uint32_t, std::uint32_t>> expected;
+    std::vector<std::uint32_t> part(nodes.size());
+    std::iota(part.begin(), part.end(), 0u);
+    auto find = [&](std::uint32_t x) {
+      while (part[x] != x) x = part[x];
+      return x;
+    };
+    for (const auto& [a, b] : brute) {
+      if (free(a, b)) {
+        expected.emplace(a, b);
+        part[find(a)] = find(b);
+      }
     }
-  }
-  // Bridges, one at a time (Kruskal): shortest joint motion first, kept when it joins two
-  // components and is free.
-  std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> order;
-  for (const auto& [a, b] : pool) {
-    if (!brute.count({a, b}))
-      order.emplace_back(robot_.joint_distance(nodes[a].q, nodes[b].q), a, b);
-  }
-  std::sort(order.begin(), order.end());
-  std::size_t bridges = 0;
-  for (const auto& [length, a, b] : order) {
-    if (find(a) == find(b) || !free(a, b)) continue;
-    part[find(a)] = find(b);
-    expected.emplace(a, b);
-    ++bridges;
-  }
-  EXPECT_GT(bridges, 0u) << "the case should need bridges";
-  EXPECT_EQ(result.stats.bridge_edges, bridges);
-  std::set<std::pair<std::uint32_t, std::uint32_t>> got;
-  for (const auto& e : roadmap.edges()) got.emplace(e.a, e.b);
-  EXPECT_EQ(got, expected);
-  std::size_t parts = 0;
-  for (std::uint32_t i = 0; i < nodes.size(); ++i) parts += find(i) == i ? 1 : 0;
-  EXPECT_EQ(roadmap.structure().components, parts);
+    // Bridges, one at a time (Kruskal): shortest joint motion first, kept when it joins two
+    // components and is free.
+    std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> order;
+    for (const auto& [a, b] : pool) {
+      if (!brute.count({a, b}))
+        order.emplace_back(robot_.joint_distance(nodes[a].q, nodes[b].q), a, b);
+    }
+    std::sort(order.begin(), order.end());
+    std::size_t bridges = 0;
+    for (const auto& [length, a, b] : order) {
+      if (find(a) == find(b) || !free(a, b)) continue;
+      part[find(a)] = find(b);
+      expected.emplace(a, b);
+      ++bridges;
+    }
+    EXPECT_GT(bridges, 0u) << "the case should need bridges";
+    EXPECT_EQ(result.stats.bridge_edges, bridges);
+    std::set<std::pair<std::uint32_t, std::uint32_t>> got;
+    for (const auto& e : roadmap.edges()) got.emplace(e.a, e.b);
+    EXPECT_EQ(got, expected);
+    std::size_t parts = 0;
+    for (std::uint32_t i = 0; i < nodes.size(); ++i) parts += find(i) == i ? 1 : 0;
+    EXPECT_EQ(roadmap.structure().components, parts);
 
-  // Every edge but the bridges is local, by a sampling 100 times finer than the rule's.
-  double ratio_sum = 0.0;
-  for (const auto& e : roadmap.edges()) {
-    if (!brute.count({e.a, e.b})) continue;
-    const auto& a = roadmap.nodes()[e.a];
-    const auto& b = roadmap.nodes()[e.b];
-    const double chord = (b.X_WS.translation() - a.X_WS.translation()).norm();
-    const double arc = fine_arc(robot_, a.q, b.q);
-    // The rule's coarser sampling may see up to a fraction of a millimetre less arc.
-    EXPECT_LE(arc, local.max_arc_ratio * chord + local.arc_slack + 5e-4) << e.a << "-" << e.b;
-    EXPECT_LE(e.joint_length, local.max_joint_distance + 1e-12);
-    if (chord > local.arc_slack) ratio_sum += arc / chord;
+    // Every edge but the bridges is local, by a sampling 100 times finer than the rule's.
+    double ratio_sum = 0.0;
+    for (const auto& e : roadmap.edges()) {
+      if (!brute.count({e.a, e.b})) continue;
+      const auto& a = roadmap.nodes()[e.a];
+      const auto& b = roadmap.nodes()[e.b];
+      const double chord = (b.X_WS.translation() - a.X_WS.translation()).norm();
+      const double arc = fine_arc(robot_, a.q, b.q);
+      // The rule's coarser sampling may see up to a fraction of a millimetre less arc.
+      EXPECT_LE(arc, local.max_arc_ratio * chord + local.arc_slack + 5e-4) << e.a << "-" << e.b;
+      EXPECT_LE(e.joint_length, local.max_joint_distance + 1e-12);
+      if (chord > local.arc_slack) ratio_sum += arc / chord;
+    }
+    EXPECT_GT(ratio_sum, 0.0);
+    return roadmap;
   }
-  EXPECT_GT(ratio_sum, 0.0);
+};
 
+double mean_edge_length(const Roadmap& roadmap) {
+  double sum = 0.0;
+  for (const auto& e : roadmap.edges()) sum += e.joint_length;
+  return sum / static_cast<double>(roadmap.edges().size());
+}
+
+TEST_F(LocalRuleTest, LocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce) {
+  const Roadmap roadmap =
+      check_local_rule(NeighbourMetric::local, NeighbourMetric::task_space, 150, 6, 5, {});
   // The thesis's rule on the same nodes joins far longer motions.
   const auto task = build(150, 6, NeighbourMetric::task_space, 2, 5);
-  double task_length = 0.0, local_length = 0.0;
-  for (const auto& e : task.roadmap.edges()) task_length += e.joint_length;
-  for (const auto& e : roadmap.edges()) local_length += e.joint_length;
-  EXPECT_LT(local_length / static_cast<double>(roadmap.edges().size()),
-            task_length / static_cast<double>(task.roadmap.edges().size()));
+  EXPECT_LT(mean_edge_length(roadmap), mean_edge_length(task.roadmap));
+}
+
+TEST_F(LocalRuleTest, JointLocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce) {
+  // This arm's joint-space neighbours hardly stray (arc / chord 1.013 on average, at most
+  // 1.07): tight caps, so that the rule turns candidates down and needs bridges, and fewer
+  // candidates, so that their limit matters too.
+  LocalEdgeOptions options;
+  options.candidates = 4;
+  options.max_arc_ratio = 1.01;
+  options.max_joint_distance = 1.5;
+  options.arc_slack = 0.001;
+  const Roadmap roadmap = check_local_rule(NeighbourMetric::joint_local,
+                                           NeighbourMetric::joint_space, 150, 6, 5, options);
+  // The joint rule on the same nodes: its sensor arcs stray further from the straight line on
+  // average (the bridges, not local by design, may stray more than its edges).
+  const auto joint = build(150, 6, NeighbourMetric::joint_space, 2, 5);
+  ASSERT_EQ(joint.roadmap.nodes().size(), roadmap.nodes().size());
+  for (std::size_t i = 0; i < roadmap.nodes().size(); ++i)
+    EXPECT_EQ(joint.roadmap.nodes()[i].q, roadmap.nodes()[i].q);
+  const EdgeQuality local = edge_quality(roadmap, robot_, 100000, 1);
+  const EdgeQuality thesis = edge_quality(joint.roadmap, robot_, 100000, 1);
+  EXPECT_LT(local.arc_ratio, thesis.arc_ratio);
 }
 
 TEST_F(RoadmapTest, LocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion3) {
@@ -710,6 +750,71 @@ TEST_F(RoadmapTest, LocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion3) {
   options.parameters.local.max_arc_ratio = 0.5;
   EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, {}, options),
                         InputError, "max_arc_ratio must be a number >= 1");
+}
+
+TEST_F(RoadmapTest, JointLocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion4) {
+  const auto one = build(120, 5, NeighbourMetric::joint_local, 1, 9);
+  const auto two = build(120, 5, NeighbourMetric::joint_local, 2, 9);
+  EXPECT_TRUE(one.roadmap == two.roadmap);
+  EXPECT_EQ(roadmap_digest(one.roadmap), roadmap_digest(two.roadmap));
+  // Not the local rule's roadmap: the same filter over other candidates.
+  const auto local = build(120, 5, NeighbourMetric::local, 1, 9);
+  EXPECT_NE(roadmap_digest(one.roadmap), roadmap_digest(local.roadmap));
+  test::TempDir dir;
+  save_roadmap(dir.file("joint-local.slr"), one.roadmap);
+  const Roadmap back = load_roadmap(dir.file("joint-local.slr"));
+  EXPECT_TRUE(back == one.roadmap);
+  EXPECT_EQ(back.parameters().metric, NeighbourMetric::joint_local);
+  EXPECT_EQ(back.parameters().local, one.roadmap.parameters().local);
+  EXPECT_EQ(roadmap_digest(back), roadmap_digest(one.roadmap));
+  const std::string bytes = bytes_of(dir.file("joint-local.slr"));
+  EXPECT_EQ(bytes[8], 4) << "version 4, which readers of version 3 refuse as newer";
+  // A version-3 file claiming the joint-local rule is not one this writer makes.
+  EXPECT_THROWS_MESSAGE(
+      (void)load_roadmap(
+          dir.write("v3.slr", rechecksummed(bytes, [](std::string& body) { body[8] = 3; }))),
+      InputError, "v3.slr: corrupted roadmap file (metric 4)");
+  EXPECT_EQ(parse_neighbour_metric("joint-local"), NeighbourMetric::joint_local);
+  EXPECT_EQ(to_string(NeighbourMetric::joint_local), "joint-local");
+  EXPECT_THROWS_MESSAGE((void)parse_neighbour_metric("joint_local"), InputError,
+                        "expected local, joint-local, task, pose or joint");
+}
+
+// A query configuration joins a joint-local roadmap by local motions, nearest in joint space
+// first; one that no local motion reaches still connects (by the joint rule's motions).
+TEST_F(RoadmapTest, JointLocalRuleConnectsQueriesByLocalMotions) {
+  const auto result = build(150, 6, NeighbourMetric::joint_local, 2, 5);
+  const Roadmap& roadmap = result.roadmap;
+  const LocalEdgeOptions& local = roadmap.parameters().local;
+  const VectorXd q = Vector3d(0.4, -0.6, 0.3);
+  ASSERT_FALSE(checker_.check(q).collision);
+  const auto connections = connect_configuration(roadmap, robot_, checker_, q, 4);
+  ASSERT_FALSE(connections.empty());
+  double previous = 0.0;
+  for (const auto& c : connections) {
+    const VectorXd& b = roadmap.nodes()[c.node].q;
+    EXPECT_TRUE(is_local_motion(robot_, local, q, robot_.nearest_equivalent(q, b)));
+    const double chord =
+        (roadmap.nodes()[c.node].X_WS.translation() - robot_.sensor_pose(q).translation()).norm();
+    EXPECT_LE(fine_arc(robot_, q, b), local.max_arc_ratio * chord + local.arc_slack + 5e-4);
+    EXPECT_GE(c.joint_length, previous) << "nearest in joint space first";
+    previous = c.joint_length;
+  }
+}
+
+// The thesis's joint rule (experiments 1-2) must stay byte for byte what it was before the
+// joint-local rule was added: its joint-rule path is the one of 09f8e0d (the roadmaps that
+// `sightline roadmap build --neighbours joint` of 09f8e0d and of the change write for the
+// experiments' robots are byte-identical), this digest was taken when the rule was added, and
+// the file is still version 2.
+TEST_F(RoadmapTest, JointRuleRoadmapsAreUnchangedSinceTheJointLocalRuleWasAdded) {
+  const auto plain = build(200, 8, NeighbourMetric::joint_space, 2, 3);
+  EXPECT_EQ(roadmap_digest(plain.roadmap), 0x04ad51084d1dd386ULL);
+  test::TempDir dir;
+  save_roadmap(dir.file("joint.slr"), plain.roadmap);
+  const std::string bytes = bytes_of(dir.file("joint.slr"));
+  ASSERT_GT(bytes.size(), 12u);
+  EXPECT_EQ(bytes[8], 2) << "a joint-rule roadmap is written as version 2";
 }
 
 TEST(SensorArcLength, MatchesAnArcOfKnownLength) {

@@ -272,8 +272,18 @@ void add_eval_command(CLI::App& app, Commands& commands) {
   command->add_flag("--no-pictures", o->no_pictures, "Skip the pictures (SVG plots, PNG frames)");
   auto* neighbours_option =
       add_choice(*command, "--neighbours", o->neighbours,
-                 "Neighbour rule instead of the experiment's (its task rule runs as "
-                 "local): local, task, pose or joint");
+                 "Neighbour rule instead of the experiment's (its task rule runs as local, "
+                 "its joint rule as joint-local): local, joint-local, task, pose or joint");
+  command
+      ->add_option("--max-arc-ratio", o->args.evaluation.max_arc_ratio,
+                   "local, joint-local: bound on an edge's sensor arc over its chord "
+                   "(default: the experiment's roadmap.local, else 2)")
+      ->check(CLI::Range(1.0, 1e6));
+  command
+      ->add_option("--max-joint-distance", o->args.evaluation.max_joint_distance,
+                   "local, joint-local: bound on an edge's joint-space length [rad] "
+                   "(default: the experiment's roadmap.local, else 2)")
+      ->check(CLI::Range(1e-9, 1e6));
   command->add_flag("--no-shortcut", o->no_shortcut, "Keep the planners' paths as they are");
   command->add_flag("--constrained", o->args.evaluation.constrained,
                     "Also answer every query with the exact psi-constrained planner, reported "

@@ -55,7 +55,7 @@ nlohmann::json parameters_json(const planning::RoadmapParameters& p) {
                       {"orientation_weight", p.orientation_weight},
                       {"seed", p.seed},
                       {"screen", p.screen}};
-  if (p.metric == planning::NeighbourMetric::local) {
+  if (planning::is_local_rule(p.metric)) {
     j["local"] = {{"candidates", p.local.candidates},
                   {"max_arc_ratio", p.local.max_arc_ratio},
                   {"max_joint_distance", p.local.max_joint_distance},
@@ -124,7 +124,7 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
                     {"screened_out", s.rejected_screen}};
     j["candidate_edges"] = s.candidate_edges;
     j["rejected_edges"] = s.rejected_edges;
-    if (result.roadmap.parameters().metric == planning::NeighbourMetric::local) {
+    if (planning::is_local_rule(result.roadmap.parameters().metric)) {
       j["rejected_nonlocal"] = s.rejected_nonlocal;
       j["bridges"] = {{"checked", s.bridge_checks}, {"kept", s.bridge_edges}};
     }
@@ -139,7 +139,7 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
   out << "samples: " << s.samples << " (" << s.rejected_collision << " in collision, "
       << s.rejected_screen << " screened out); candidate edges: " << s.candidate_edges << " ("
       << s.rejected_edges << " in collision)\n";
-  if (result.roadmap.parameters().metric == planning::NeighbourMetric::local) {
+  if (planning::is_local_rule(result.roadmap.parameters().metric)) {
     out << "local rule: " << s.rejected_nonlocal << " candidates not local; " << s.bridge_edges
         << " bridges joining components (" << s.bridge_checks << " checked)\n";
   }
@@ -248,20 +248,21 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   add_choice(*build, "--neighbours", parameters.metric,
              "Neighbour metric: local (the default: task-space neighbours, local motions, "
-             "bridges between components), task (the thesis's), pose or joint");
+             "bridges between components), joint-local (joint-space neighbours, local "
+             "motions, bridges), task (the thesis's), pose or joint");
   build
       ->add_option("--local-candidates", parameters.local.candidates,
-                   "local: task-space candidates per node, as a multiple of k")
+                   "local, joint-local: candidates per node, as a multiple of k")
       ->check(whole_number(1, 1000))
       ->capture_default_str();
   build
       ->add_option("--max-arc-ratio", parameters.local.max_arc_ratio,
-                   "local: bound on an edge's sensor arc over its chord")
+                   "local, joint-local: bound on an edge's sensor arc over its chord")
       ->check(CLI::Range(1.0, 1e6))
       ->capture_default_str();
   build
       ->add_option("--max-joint-distance", parameters.local.max_joint_distance,
-                   "local: bound on an edge's joint-space length [rad]")
+                   "local, joint-local: bound on an edge's joint-space length [rad]")
       ->check(CLI::Range(1e-9, 1e6))
       ->capture_default_str();
   build

@@ -218,16 +218,24 @@ ConstrainedSummary summarise_constrained(const TrialResult& t) {
   return c;
 }
 
-// The local rule keeps the task rule's neighbours and joins only local motions, so it replaces
-// it. The joint rule (experiments 1-2) already joins neighbours in joint space; on those 1000-node
-// roadmaps the local rule keeps a few edges per node and doubles experiment 1's penalty
-// (bench/RESULTS.md, session 8), so it stays.
+// The local rules keep the thesis's rules' neighbours and join only local motions, so they
+// replace them: local the task rule (experiments 3-4), joint-local the joint rule (experiments
+// 1-2, whose datasets set its bounds in roadmap.local: on their 1000-node roadmaps the default
+// joint cap keeps a few edges per node and doubles experiment 1's penalty; bench/RESULTS.md).
 planning::NeighbourMetric neighbour_rule(const Experiment& x, const EvaluationOptions& options) {
   if (options.neighbours) return *options.neighbours;
   const auto rule = planning::parse_neighbour_metric(x.roadmap.neighbours);
-  if (rule == planning::NeighbourMetric::task_space && !options.thesis_rules)
-    return planning::NeighbourMetric::local;
+  if (options.thesis_rules) return rule;
+  if (rule == planning::NeighbourMetric::task_space) return planning::NeighbourMetric::local;
+  if (rule == planning::NeighbourMetric::joint_space) return planning::NeighbourMetric::joint_local;
   return rule;
+}
+
+planning::LocalEdgeOptions local_edges(const Experiment& x, const EvaluationOptions& options) {
+  planning::LocalEdgeOptions local = x.roadmap.local;
+  if (options.max_arc_ratio) local.max_arc_ratio = *options.max_arc_ratio;
+  if (options.max_joint_distance) local.max_joint_distance = *options.max_joint_distance;
+  return local;
 }
 
 }  // namespace
@@ -287,6 +295,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   build.parameters.nodes = options.quick ? x.quick.nodes : x.roadmap.nodes;
   build.parameters.k = options.quick ? x.quick.k : x.roadmap.k;
   build.parameters.metric = neighbour_rule(x, options);
+  build.parameters.local = local_edges(x, options);
   build.parameters.seed = x.roadmap.seed;
   build.threads = options.threads;
   build.progress = [&](std::string_view stage, std::size_t done, std::size_t total) {
@@ -305,7 +314,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   NameHash roadmap_name;
   roadmap_name.add(fingerprint).add(bp.nodes).add(bp.k).add(bp.metric).add(bp.seed).add(bp.screen);
   // The local rule's options too; nothing more for the other rules, so their names stay.
-  if (bp.metric == planning::NeighbourMetric::local) roadmap_name.add(local_options_key(bp));
+  if (planning::is_local_rule(bp.metric)) roadmap_name.add(local_options_key(bp));
   const std::filesystem::path roadmap_file =
       cache / (x.name + "-roadmap-" + hex(roadmap_name.value()) + ".slr");
   planning::Roadmap roadmap;
@@ -316,8 +325,7 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
       roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
       const auto& p = roadmap.parameters();
       reused = p.nodes == bp.nodes && p.k == bp.k && p.metric == bp.metric && p.seed == bp.seed &&
-               p.screen == bp.screen &&
-               (p.metric != planning::NeighbourMetric::local || p.local == bp.local);
+               p.screen == bp.screen && (!planning::is_local_rule(p.metric) || p.local == bp.local);
     } catch (const InputError&) {
       reused = false;  // a damaged cache entry is rebuilt
     }

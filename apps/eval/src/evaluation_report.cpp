@@ -369,7 +369,9 @@ void write_outputs(EvaluationResult& r, const EvaluationOptions& options,
      << "Dataset `" << r.dataset.generic_string() << "`"
      << (r.quick ? ", quick run (small roadmap, few queries)" : "") << ". Roadmap: " << r.nodes
      << " nodes, " << r.edges << " edges, k = " << r.k << ", neighbour rule " << r.neighbours
-     << (r.neighbours == "local" ? " (task-space neighbours joined by local motions)" : "")
+     << (r.neighbours == "local"         ? " (task-space neighbours joined by local motions)"
+         : r.neighbours == "joint-local" ? " (joint-space neighbours joined by local motions)"
+                                         : "")
      << ", node screen " << r.screen << ", " << r.components << " components (largest "
      << r.largest_component << " nodes); "
      << (r.roadmap_reused ? "loaded from the cache" : "built in " + seconds(r.roadmap_s))

@@ -159,9 +159,20 @@ void Serialize(Archive& a, Experiment& x) {
         g.Visit("nodes", r.nodes, Required{}, kCount);
         g.Visit("k", r.k, Required{}, kCount);
         g.Check(r.k < r.nodes, "k", "must be less than roadmap.nodes");
-        g.Visit("neighbours", r.neighbours, Required{}, one_of({"local", "task", "pose", "joint"}));
+        g.Visit("neighbours", r.neighbours, Required{},
+                one_of({"local", "joint-local", "task", "pose", "joint"}));
         g.Visit("screen", r.screen, Required{}, one_of({"fov", "visible", "none"}));
         g.Visit("seed", r.seed, kSeed);
+        g.Group(
+            "local",
+            [&](auto& l) {
+              l.Visit("candidates", r.local.candidates, Range{1, 1000});
+              l.Visit("max_arc_ratio", r.local.max_arc_ratio,
+                      Satisfies{[](double v) { return v >= 1.0; }, "must be at least 1"});
+              l.Visit("max_joint_distance", r.local.max_joint_distance, Positive{});
+              l.Visit("arc_slack", r.local.arc_slack, NonNegative{});
+            },
+            WrittenIf{r.local != planning::LocalEdgeOptions{}});
       },
       Required{});
   a.Group(

@@ -16,6 +16,9 @@
 /// bridges, the shortest free ones among the other candidates, so a local roadmap is as
 /// connected as the candidates make it. It is the default; the thesis's rule is
 /// NeighbourMetric::task_space, unchanged (its roadmaps are byte for byte what they were).
+/// NeighbourMetric::joint_local is the same filter and bridges over candidates ranked by
+/// joint-space distance: the local form of the joint_space rule (experiments 1-2), which stays
+/// as the thesis ran it.
 ///
 /// Construction is a batch PRM (Kavraki et al. 1996) with OMPL's GNAT nearest-neighbour
 /// structure under our metrics: all nodes are sampled first (seeded, serially), then each
@@ -48,12 +51,23 @@ enum class NeighbourMetric : std::uint32_t {
   /// Ranked by the distance between sensor positions [m] like task_space, but only local
   /// motions joined (LocalEdgeOptions).
   local = 3,
+  /// Ranked by joint-space distance like joint_space, but only local motions joined
+  /// (LocalEdgeOptions), with bridges as under local: the local rule of roadmaps whose thesis
+  /// rule is joint_space (experiments 1-2).
+  joint_local = 4,
 };
 
-/// Parses "local", "task", "pose" or "joint"; throws InputError.
+/// Whether the rule joins only local motions (local, joint_local): it has LocalEdgeOptions,
+/// bridges, and the statistics rejected_nonlocal and bridge_*.
+[[nodiscard]] constexpr bool is_local_rule(NeighbourMetric metric) {
+  return metric == NeighbourMetric::local || metric == NeighbourMetric::joint_local;
+}
+
+/// Parses "local", "joint-local", "task", "pose" or "joint"; throws InputError.
 [[nodiscard]] NeighbourMetric parse_neighbour_metric(std::string_view text);
 inline constexpr std::pair<NeighbourMetric, const char*> kNeighbourMetricNames[] = {
     {NeighbourMetric::local, "local"},
+    {NeighbourMetric::joint_local, "joint-local"},
     {NeighbourMetric::task_space, "task"},
     {NeighbourMetric::sensor_pose, "pose"},
     {NeighbourMetric::joint_space, "joint"}};
@@ -72,12 +86,13 @@ struct RoadmapEdge {
   double joint_length = 0.0;   ///< joint-space length of the motion
 };
 
-/// Which motions NeighbourMetric::local joins. A motion qa -> qb is local when its joint-space
-/// length is at most max_joint_distance and the sensor's arc along it (sensor_arc_length) is at
-/// most max_arc_ratio times the straight line between its ends (plus arc_slack, so that motions
-/// that hardly move the sensor, e.g. a wrist turn, are judged by the joint cap alone).
+/// Which motions the local rules (NeighbourMetric::local, joint_local) join. A motion qa -> qb is
+/// local when its joint-space length is at most max_joint_distance and the sensor's arc along it
+/// (sensor_arc_length) is at most max_arc_ratio times the straight line between its ends (plus
+/// arc_slack, so that motions that hardly move the sensor, e.g. a wrist turn, are judged by the
+/// joint cap alone).
 struct LocalEdgeOptions {
-  std::size_t candidates = 8;       ///< task-space candidates per node: candidates * k
+  std::size_t candidates = 8;       ///< candidates per node (by the rule's ranking): candidates * k
   double max_arc_ratio = 2.0;       ///< sensor arc / chord bound
   double max_joint_distance = 2.0;  ///< [rad, m] joint-space length bound
   double arc_slack = 0.005;         ///< [m] added to the arc bound
@@ -92,7 +107,7 @@ struct RoadmapParameters {
   double orientation_weight = 0.1;  ///< [m/rad], for NeighbourMetric::sensor_pose
   std::uint64_t seed = 1;
   std::string screen = "none";  ///< a description of the node screen, for the record
-  LocalEdgeOptions local;       ///< for NeighbourMetric::local (stored only for it)
+  LocalEdgeOptions local;       ///< for the local rules (is_local_rule; stored only for them)
 };
 
 /// The sensor's arc length [m] along the straight joint-space motion qa -> qb (qb already the
@@ -183,8 +198,8 @@ struct RoadmapStats {
   std::vector<std::size_t> degree_histogram;  ///< [d] = number of nodes of degree d
   std::size_t samples = 0, rejected_collision = 0, rejected_screen = 0;
   std::size_t candidate_edges = 0, rejected_edges = 0;
-  std::size_t rejected_nonlocal = 0;  ///< NeighbourMetric::local: task-space candidates not local
-  /// NeighbourMetric::local: non-local candidates checked to join components, and those kept
+  std::size_t rejected_nonlocal = 0;  ///< the local rules: candidates not local
+  /// The local rules: non-local candidates checked to join components, and those kept
   std::size_t bridge_checks = 0, bridge_edges = 0;
   double sampling_s = 0.0, neighbours_s = 0.0, collision_s = 0.0, total_s = 0.0;
 };
@@ -304,9 +319,10 @@ struct Connection {
 };
 
 /// Connects q to its k nearest roadmap nodes (under the roadmap's metric) whose straight
-/// motion from q is collision-free; nearest first. Under NeighbourMetric::local, the k nearest
-/// of the candidates whose motion is local, or, when none of those is free, the k nearest
-/// candidates as under task_space (so that a configuration far from every node still connects).
+/// motion from q is collision-free; nearest first. Under the local rules (is_local_rule), the k
+/// nearest of the candidates whose motion is local, or, when none of those is free, the k
+/// nearest candidates as under task_space or joint_space (so that a configuration far from
+/// every node still connects).
 [[nodiscard]] std::vector<Connection> connect_configuration(const Roadmap& roadmap,
                                                             const RobotModel& robot,
                                                             const CollisionChecker& checker,
@@ -333,8 +349,9 @@ struct Connection {
 inline constexpr double kRoadmapCoordinateBound = 1e6;
 
 /// Writes a roadmap atomically in sightline's versioned format: version 3 (with the
-/// LocalEdgeOptions) for NeighbourMetric::local, otherwise version 2, byte for byte what it was
-/// before the local rule existed, so older readers still read those.
+/// LocalEdgeOptions) for NeighbourMetric::local, version 4 (the same layout) for joint_local,
+/// otherwise version 2, byte for byte what it was before the local rules existed, so older
+/// readers still read those (and refuse a joint_local file as of a newer version).
 void save_roadmap(const std::filesystem::path& path, const Roadmap& roadmap);
 /// Reads a roadmap. Throws InputError for a file that is not a roadmap, truncated or corrupted
 /// (checksum), of a newer version, or holding values no roadmap has: joint values and sensor

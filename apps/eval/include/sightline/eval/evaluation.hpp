@@ -52,11 +52,14 @@ struct EvaluationOptions {
   std::optional<std::size_t> queries;  ///< overrides every trial's query count
   bool ground_truth = false;           ///< occluders from the meshes, not from the scans
   /// The roadmap's neighbour rule; empty: the experiment's (`roadmap.neighbours` in its
-  /// experiment.yaml, the rule the thesis ran it with), its task rule replaced by the local rule
-  /// unless thesis_rules.
+  /// experiment.yaml, the rule the thesis ran it with), replaced by its local form (task by
+  /// local, joint by joint-local) unless thesis_rules.
   std::optional<planning::NeighbourMetric> neighbours;
   /// Empty `neighbours`: each experiment's rule exactly as the thesis ran it (eval --thesis).
   bool thesis_rules = false;
+  /// The local rules' bounds instead of the experiment's (`roadmap.local`, else the defaults
+  /// of planning::LocalEdgeOptions).
+  std::optional<double> max_arc_ratio, max_joint_distance;
   /// Shorten the visibility-aware planner's paths (planning/shortcut.hpp); off: the thesis's
   /// paths. The shortest-path baseline is never shortened.
   bool shortcut = true;

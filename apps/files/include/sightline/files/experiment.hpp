@@ -13,6 +13,7 @@
 
 #include "sightline/perception/scene_build.hpp"
 #include "sightline/planning/motion_visibility.hpp"
+#include "sightline/planning/roadmap.hpp"
 
 namespace sightline::apps {
 
@@ -52,6 +53,9 @@ struct Experiment {
     std::size_t nodes = 1000, k = 20;
     std::string neighbours = "task", screen = "none";
     std::uint64_t seed = 1;
+    /// What the local rules join (`roadmap.local`); eval builds the local form of the thesis's
+    /// rule (task -> local, joint -> joint-local) with these unless --thesis.
+    planning::LocalEdgeOptions local;
   } roadmap;
 
   struct Visibility {
