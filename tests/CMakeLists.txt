@@ -86,6 +86,7 @@ find_package(octomap REQUIRED)
 find_package(yaml-cpp REQUIRED)
 sightline_add_library_tests(perception_tests sightline::perception
   perception/pcd_io_test.cpp
+  perception/plane_ransac_test.cpp
   perception/pose_text_test.cpp
   perception/scan_checks_test.cpp
   perception/real_scans_test.cpp
@@ -96,8 +97,11 @@ sightline_add_library_tests(perception_tests sightline::perception
   perception/simulator_test.cpp
 )
 # real_scans_test reads the scans' point labels with PCL, independently of the loader it checks.
-find_package(PCL 1.10 REQUIRED COMPONENTS common io)
-target_link_libraries(perception_tests PRIVATE pcl_common pcl_io)
+# plane_ransac_test checks an internal function against PCL's SACSegmentation.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io sample_consensus segmentation)
+target_link_libraries(perception_tests PRIVATE pcl_common pcl_io pcl_sample_consensus
+                                               pcl_segmentation)
+target_include_directories(perception_tests PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
 
 # The file formats of sightline::files: read and write, every field.
 sightline_add_library_tests(files_tests sightline::files files/build_options_test.cpp

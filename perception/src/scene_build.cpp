@@ -11,7 +11,6 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
-#include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
 #include <tbb/parallel_for.h>
 
@@ -22,6 +21,7 @@
 #include <future>
 #include <limits>
 #include <mutex>
+#include <numeric>
 #include <string>
 
 #include "pcl_console_internal.hpp"
@@ -222,16 +222,10 @@ Eigen::Vector4d plane_of(const internal::PrincipalFrame& frame) {
 }
 
 pcl::PointIndices::Ptr fit_plane(const Cloud::Ptr& cloud, double distance) {
-  pcl::SACSegmentation<pcl::PointXYZ> seg;  // deterministic: PCL seeds its RANSAC with a constant
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setMaxIterations(500);
-  seg.setDistanceThreshold(distance);
-  seg.setInputCloud(cloud);
+  pcl::Indices all(cloud->size());
+  std::iota(all.begin(), all.end(), 0);
   pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
-  pcl::ModelCoefficients coefficients;
-  seg.segment(*inliers, coefficients);
+  inliers->indices = internal::ransac_plane(cloud, all, distance, 500);
   return inliers;
 }
 

@@ -2,10 +2,11 @@
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/segmentation/comparator.h>
 #include <pcl/segmentation/organized_connected_component_segmentation.h>
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
-#include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/segmentation/supervoxel_clustering.h>
 
 #include <Eigen/Eigenvalues>
@@ -230,7 +231,58 @@ std::vector<std::size_t> convex_parts(const Cloud& points, const SceneBuildOptio
   return part;
 }
 
+// PCL's plane model with its inlier count (RANSAC's inner loop, 200 hypotheses over up to
+// 10^5 points per wall search) over a contiguous copy of the indexed points. Debian's PCL is
+// built for baseline x86-64, where countWithinDistance takes its scalar path through the index
+// array, about 9 ns a point; Eigen's packet arithmetic over the copy is a fraction of that. The
+// count is the same: the signed distance is summed in the order Eigen's 4-float dot takes in
+// PCL's (x a + z c) + (y b + d), no fused multiply-add, and a float below the double threshold
+// is exactly a float below the threshold rounded up to a float. Sampling, hypotheses, the
+// refinement and the final inlier selection stay PCL's.
+class ContiguousPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
+ public:
+  ContiguousPlaneModel(const Cloud::ConstPtr& cloud, const pcl::Indices& indices)
+      : pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, indices),
+        x_(static_cast<Eigen::Index>(indices.size())),
+        y_(x_.size()),
+        z_(x_.size()) {
+    for (std::size_t i = 0; i < indices.size(); ++i) {
+      const auto& q = (*cloud)[static_cast<std::size_t>(indices[i])];
+      const auto k = static_cast<Eigen::Index>(i);
+      x_(k) = q.x;
+      y_(k) = q.y;
+      z_(k) = q.z;
+    }
+  }
+
+  std::size_t countWithinDistance(const Eigen::VectorXf& c, const double threshold) const override {
+    if (!isModelValid(c)) return 0;
+    float below = static_cast<float>(threshold);
+    if (static_cast<double>(below) < threshold) below = std::nextafter(below, HUGE_VALF);
+    return static_cast<std::size_t>(
+        (((x_ * c[0] + z_ * c[2]) + (y_ * c[1] + c[3])).abs() < below).count());
+  }
+
+ private:
+  Eigen::ArrayXf x_, y_, z_;
+};
+
 }  // namespace
+
+pcl::Indices ransac_plane(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+                          const pcl::Indices& pixels, double threshold, int iterations) {
+  const auto model = std::make_shared<ContiguousPlaneModel>(cloud, pixels);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> sac(model, threshold);
+  sac.setMaxIterations(iterations);
+  pcl::Indices inliers;
+  if (!sac.computeModel(0)) return inliers;
+  sac.getInliers(inliers);
+  Eigen::VectorXf coefficients, refined;
+  sac.getModelCoefficients(coefficients);
+  model->optimizeModelCoefficients(inliers, coefficients, refined);
+  model->selectWithinDistance(refined, threshold, inliers);
+  return inliers;
+}
 
 std::vector<Eigen::Vector3d> voxel_downsample(const std::vector<Eigen::Vector3d>& points,
                                               double cell) {
@@ -554,35 +606,27 @@ OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& v
       std::nth_element(depths.begin(),
                        depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2),
                        depths.end());
-      pcl::SACSegmentation<pcl::PointXYZ> sac;  // deterministic: PCL seeds RANSAC with a constant
-      sac.setModelType(pcl::SACMODEL_PLANE);
-      sac.setMethodType(pcl::SAC_RANSAC);
-      sac.setDistanceThreshold(3.0 * depth_sigma(depths[depths.size() / 2]));
-      sac.setMaxIterations(200);
-      sac.setInputCloud(cloud);
-      pcl::IndicesPtr subset(new pcl::Indices(pixels.begin(), pixels.end()));
-      sac.setIndices(subset);
-      pcl::PointIndices wall;
-      pcl::ModelCoefficients unused;
-      sac.segment(wall, unused);
-      if (2 * wall.indices.size() < min_plane) return;
-      const auto [plane_S, centroid] = fit(wall.indices);
+      // Deterministic: PCL seeds RANSAC with a constant.
+      const pcl::Indices wall =
+          ransac_plane(cloud, pixels, 3.0 * depth_sigma(depths[depths.size() / 2]), 200);
+      if (2 * wall.size() < min_plane) return;
+      const auto [plane_S, centroid] = fit(wall);
       Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const int i : wall.indices) {
+      for (const int i : wall) {
         const Eigen::Vector3d d =
             ((*cloud)[static_cast<std::size_t>(i)].getVector3fMap() - centroid).cast<double>();
         cov += d * d.transpose();
       }
-      cov /= static_cast<double>(wall.indices.size());
+      cov /= static_cast<double>(wall.size());
       const Eigen::Vector3d extent =
           Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();
       // A uniform rectangle of sides a, b has variances a^2/12 and b^2/12.
       if (12.0 * std::sqrt(extent(1) * extent(2)) < kMinWallArea) return;
-      const float thickness = spread(wall.indices, plane_S);
+      const float thickness = spread(wall, plane_S);
       if (!bounds_the_scene(plane_S, thickness)) return;
       FoundPlane plane;
       std::vector<bool> in_wall(n, false);
-      for (const int i : wall.indices) {
+      for (const int i : wall) {
         const auto j = static_cast<std::size_t>(i);
         in_wall[j] = true;
         usable[j] = false;

@@ -2,6 +2,10 @@
 // Segmentation of one organized scan with PCL's organized pipeline (segmentation.cpp) and the
 // occupied-volume measure that tells a swollen mesh. Not installed.
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/types.h>
+
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -42,6 +46,14 @@ struct OrganizedSegments {
 /// dropped (self-filter, crop, range); they take part in nothing.
 [[nodiscard]] OrganizedSegments segment_organized(const Scan& scan, const std::vector<bool>& valid,
                                                   const SceneBuildOptions& options);
+
+/// The inliers of the best plane through the cloud's points `pixels`, as PCL's SACSegmentation
+/// finds them (RANSAC with its constant seed, `iterations` hypotheses, inliers within
+/// `threshold` [m] of the least-squares refit of the best), with the inlier count run over a
+/// contiguous copy of the points: the same inliers in a fraction of the time.
+[[nodiscard]] pcl::Indices ransac_plane(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+                                        const pcl::Indices& pixels, double threshold,
+                                        int iterations);
 
 /// The points reduced to one per occupied cell of the given size (the cell's mean).
 [[nodiscard]] std::vector<Eigen::Vector3d> voxel_downsample(
