@@ -74,6 +74,7 @@ sightline_add_library_tests(planning_tests sightline::planning
   planning/planners_test.cpp
   planning/query_test.cpp
   planning/replanning_test.cpp
+  planning/roadmap_share_test.cpp
   planning/roadmap_test.cpp
   planning/robot_model_test.cpp
   planning/sphere_model_test.cpp

@@ -9,6 +9,7 @@ endif()
 sightline_add_library(distributed
   src/communicator.cpp
   src/shared_weighing.cpp
+  src/shared_work.cpp
 )
 target_link_libraries(sightline_distributed PUBLIC sightline::planning PRIVATE sightline::geometry)
 if(SIGHTLINE_MPI AND MPI_C_FOUND)

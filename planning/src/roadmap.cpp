@@ -599,6 +599,37 @@ void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
   }
 }
 
+// Collision verdicts (1: free) of `count` independent motions, `is_free(i)` on the arena's
+// threads, in blocks shared by options.share; `done` counts this process's checks for the
+// progress report of `stage`.
+template <typename Report>
+std::vector<char> shared_verdicts(const RoadmapBuildOptions& options, tbb::task_arena& arena,
+                                  std::size_t count,
+                                  const std::function<bool(std::size_t)>& is_free, Report& report,
+                                  std::string_view stage) {
+  std::atomic<std::size_t> done{0};
+  const auto run = [&](std::size_t begin, std::size_t end) {
+    std::string verdicts(end - begin, '\0');
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 16), [&](const auto& r) {
+        for (std::size_t e = r.begin(); e != r.end(); ++e) {
+          throw_if_cancelled(options.cancelled);  // per check: a range can hold thousands
+          verdicts[e - begin] = is_free(e) ? 1 : 0;
+        }
+        if (!stage.empty()) report(stage, done += r.size(), end - begin);
+      });
+    });
+    return verdicts;
+  };
+  std::vector<char> all;
+  all.reserve(count);
+  for (const auto& block :
+       options.share ? options.share(count, run) : std::vector<std::string>{run(0, count)})
+    all.insert(all.end(), block.begin(), block.end());
+  if (all.size() != count) throw std::logic_error("roadmap: shared checks returned wrong counts");
+  return all;
+}
+
 // The local rule can leave parts of a roadmap that only longer motions join (another inverse
 // kinematics branch, a sparsely sampled region). Bridges join them: the other task-space
 // candidates in order of joint-space length, each kept when it joins two components and its
@@ -626,23 +657,20 @@ void add_bridges(const RobotModel& robot, const CollisionChecker& checker,
   });
   constexpr std::size_t kBatch = 256;
   std::vector<const RoadmapEdge*> batch;
-  std::vector<char> free;
   for (std::size_t next = 0; parts > 1 && next < pool.size();) {
     batch.clear();
     for (; batch.size() < kBatch && next < pool.size(); ++next) {
       if (sets.find(pool[next].a) != sets.find(pool[next].b)) batch.push_back(&pool[next]);
     }
-    free.assign(batch.size(), 0);
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t i) {
-        throw_if_cancelled(options.cancelled);
-        const auto& qa = nodes[batch[i]->a].q;
-        free[i] =
-            checker.check_motion(qa, robot.nearest_equivalent(qa, nodes[batch[i]->b].q)).collision
-                ? 0
-                : 1;
-      });
-    });
+    const auto no_report = [](std::string_view, std::size_t, std::size_t) {};
+    const std::vector<char> free = shared_verdicts(
+        options, arena, batch.size(),
+        [&](std::size_t i) {
+          const auto& qa = nodes[batch[i]->a].q;
+          return !checker.check_motion(qa, robot.nearest_equivalent(qa, nodes[batch[i]->b].q))
+                      .collision;
+        },
+        no_report, {});
     stats.bridge_checks += batch.size();
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (free[i] && sets.join(batch[i]->a, batch[i]->b)) {
@@ -748,23 +776,17 @@ RoadmapBuildResult build_roadmap(const RobotModel& robot, const CollisionChecker
   const auto collision_start = Clock::now();
   const std::vector<std::pair<std::uint32_t, std::uint32_t>> list(candidates.begin(),
                                                                   candidates.end());
-  std::vector<char> valid(list.size(), 0);
-  std::atomic<std::size_t> done{0};
-  auto check_range = [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t e = range.begin(); e != range.end(); ++e) {
-      throw_if_cancelled(options.cancelled);  // per edge: a range can hold thousands
-      const auto& qa = nodes[list[e].first].q;
-      const auto qb = robot.nearest_equivalent(qa, nodes[list[e].second].q);
-      valid[e] = checker.check_motion(qa, qb).collision ? 0 : 1;
-    }
-    const std::size_t now = done += range.size();
-    report("edges", now, list.size());
-  };
   const int threads = options.threads == 0 ? tbb::this_task_arena::max_concurrency()
                                            : static_cast<int>(options.threads);
   tbb::task_arena arena(threads);
-  arena.execute(
-      [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 16), check_range); });
+  const std::vector<char> valid = shared_verdicts(
+      options, arena, list.size(),
+      [&](std::size_t e) {
+        const auto& qa = nodes[list[e].first].q;
+        return !checker.check_motion(qa, robot.nearest_equivalent(qa, nodes[list[e].second].q))
+                    .collision;
+      },
+      report, "edges");
 
   std::vector<RoadmapEdge> edges;
   for (std::size_t e = 0; e < list.size(); ++e) {

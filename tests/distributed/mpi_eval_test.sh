@@ -6,7 +6,8 @@
 #    machine): the outputs identical timings aside (compare_outputs.py), the roadmap and edge
 #    weights cached byte for byte the same, and a second 2-rank run from the warm cache too.
 # 2. A 2 x 2 sweep as one 2-rank job: the same table (sweep.md, sweep.csv) as one process's.
-#    `roadmap weigh` over 3 ranks writes the single process's weights file, byte for byte.
+#    `roadmap weigh` over 3 ranks writes the single process's weights file, byte for byte, and
+#    `roadmap build` over 2 and 3 ranks the single process's roadmap.
 # 3. A rank with bad input (an MPMD job whose rank 1 names a missing dataset), a rank given a bad
 #    option, and a rank killed: the job ends (no hang: each under `timeout`) with a non-zero exit,
 #    rank 0 names the failing rank, and no output is left.
@@ -66,6 +67,21 @@ robot=(--robot "$source/datasets/robots/crs_a465/crs_a465.urdf"
 scene=(--env "$dataset/scene/pillar.ply" --env "$dataset/scene/panel.ply")
 "$sightline" roadmap build "${robot[@]}" "${scene[@]}" --nodes 400 --k 10 --screen fov \
   --target 0.02,0.01,1.8 --threads 1 -o "$work/rm.slr" > /dev/null
+# roadmap build: its candidates' and bridges' collision checks shared, the same file on 2 and 3
+# ranks (the scene folder's caches made by rank 0 first, then read by the others).
+"$sightline" scene build --scan "$dataset/scans/view_1.pcd" --target 0.02,0.01,1.8 \
+  -o "$work/cell" > /dev/null
+build=(roadmap build "${robot[@]}" --scene "$work/cell" "${scene[@]}" --nodes 300 --k 8
+  --screen fov --target 0.02,0.01,1.8 --threads 1)
+"$sightline" "${build[@]}" -o "$work/rm-cell1.slr" > /dev/null
+for n in 2 3; do
+  timeout 120 "${mpirun[@]}" -np $n "$sightline" "${build[@]}" -o "$work/rm-cell$n.slr" \
+    > "$work/rm-cell$n.txt" || fail "roadmap build -np $n: exit $?"
+  cmp "$work/rm-cell1.slr" "$work/rm-cell$n.slr" || fail "roadmap build -np $n: roadmap differs"
+  [ "$(grep -c '^wrote ' "$work/rm-cell$n.txt")" -eq 1 ] || fail "roadmap build -np $n: output"
+done
+grep -q "bridges joining components ([1-9]" "$work/rm-cell3.txt" ||
+  fail "roadmap build: no bridge was checked (the shared bridge batches untested)"
 weigh=(roadmap weigh "${robot[@]}" "${scene[@]}" --roadmap "$work/rm.slr"
   --mesh "$dataset/scene/panel.ply" --target 0.02,0.01,1.8 --threads 1)
 "$sightline" "${weigh[@]}" -o "$work/w1.weights" > /dev/null

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 
 #include "cli_options.hpp"
@@ -17,6 +18,7 @@
 #include "sightline/cli/commands.hpp"
 #include "sightline/cli/interrupt.hpp"
 #include "sightline/distributed/shared_weighing.hpp"
+#include "sightline/distributed/shared_work.hpp"
 #include "sightline/files/field_cache.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
@@ -110,9 +112,21 @@ int run_roadmap_build(const RoadmapBuildArguments& args, std::ostream& out,
     if (show) line.update(stage, done, total);
   };
   options.cancelled = interrupted;
-  const planning::CollisionChecker checker =
-      scene_checker(robot.model, env, robot.mount.allowed_collisions, args.collision, args.scene);
-  const auto result = planning::build_roadmap(robot.model, checker, env, screen, options);
+  // Under MPI every rank builds the same roadmap and the collision checks of its edges are
+  // shared. Rank 0 makes the scene folder's caches (field, spheres) first; the others then
+  // read them instead of writing them at the same time.
+  const auto& ranks = distributed::Communicator::world();
+  const auto make_checker = [&] {
+    return scene_checker(robot.model, env, robot.mount.allowed_collisions, args.collision,
+                         args.scene);
+  };
+  std::optional<planning::CollisionChecker> checker;
+  if (ranks.is_root()) checker.emplace(make_checker());
+  ranks.check();
+  if (!ranks.is_root()) checker.emplace(make_checker());
+  if (ranks.size() > 1) options.share = distributed::share_among(ranks);
+  const auto result = planning::build_roadmap(robot.model, *checker, env, screen, options);
+  if (!ranks.is_root()) return 0;
   planning::save_roadmap(args.out, result.roadmap);
   const auto& s = result.stats;
   if (args.json) {
@@ -317,10 +331,12 @@ void add_roadmap_command(CLI::App& app, Commands& commands) {
   info->add_option("file", info_args->file, "Roadmap file")->required();
   info->add_flag("--json", info_args->json, "Print JSON");
 
-  commands.push_back({build, [build_args](std::ostream& out, std::ostream& diagnostics) {
+  commands.push_back({build,
+                      [build_args](std::ostream& out, std::ostream& diagnostics) {
                         build_args->progress = progress_wanted();
                         return run_roadmap_build(*build_args, out, diagnostics);
-                      }});
+                      },
+                      /*shared_among_ranks=*/true});
   commands.push_back({weigh,
                       [weigh_args](std::ostream& out, std::ostream& diagnostics) {
                         weigh_args->progress = progress_wanted();

@@ -163,6 +163,14 @@ constexpr const auto& enum_names(ScreenKind) { return kScreenKindNames; }
                                      const Eigen::Vector3d& target_W,
                                      const geometry::OcclusionBoundary::Options& boundary = {});
 
+/// Runs work over [0, count) in contiguous blocks and returns, in block order, the bytes
+/// `run(begin, end)` returned for each block (a block may be empty). The roadmap build hands it
+/// its independent checks; without one it runs a single block here. sightline::distributed
+/// shares the blocks among the ranks of an MPI job, each rank receiving every block's bytes, so
+/// that every rank builds the same roadmap: the ranks must be given the same inputs.
+using ShareWork = std::function<std::vector<std::string>(
+    std::size_t count, const std::function<std::string(std::size_t begin, std::size_t end)>& run)>;
+
 struct RoadmapBuildOptions {
   RoadmapParameters parameters;
   std::vector<Eigen::VectorXd> required;      ///< nodes added first (home, drop-off), in order
@@ -174,6 +182,9 @@ struct RoadmapBuildOptions {
   /// Polled for every sample, node and candidate edge (from any thread); when it returns true
   /// the build throws Cancelled. May be empty.
   CancelHook cancelled = {};
+  /// Shares the collision checks of the candidate edges and of the bridges' batches (see
+  /// ShareWork); progress then counts this process's block. May be empty.
+  ShareWork share = {};
 };
 
 struct RoadmapStats {
