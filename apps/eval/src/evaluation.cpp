@@ -13,6 +13,7 @@
 #include "evaluation_output.hpp"
 #include "query_messages.hpp"
 #include "sightline/distributed/shared_weighing.hpp"
+#include "sightline/distributed/shared_work.hpp"
 #include "sightline/files/robot_files.hpp"
 #include "sightline/files/scene_inputs.hpp"
 #include "sightline/geometry/error.hpp"
@@ -325,16 +326,15 @@ EvaluationResult evaluate(const Experiment& x, const EvaluationOptions& options)
   // Also what the shortcuts are checked with: the roadmap's obstacles.
   const planning::CollisionChecker checker(robot.model, env,
                                            {.allowed_pairs = robot.mount.allowed_collisions});
-  if (root && !reused) {
+  // Rank 0 decides: every rank then builds the roadmap, sharing its collision checks, or the
+  // others load what rank 0 loaded.
+  if (shared) reused = ranks.broadcast(std::string(1, reused ? '1' : '0')) == "1";
+  if (!reused) {
+    if (shared) build.share = distributed::share_among(ranks);
     roadmap = planning::build_roadmap(robot.model, checker, env, screen, build).roadmap;
-    planning::save_roadmap(roadmap_file, roadmap);
-  }
-  if (shared) {  // the other ranks load what rank 0 loaded or built
-    const std::string loaded = ranks.broadcast(std::string(1, reused ? '1' : '0'));
-    if (!root) {
-      roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
-      reused = loaded == "1";
-    }
+    if (root) planning::save_roadmap(roadmap_file, roadmap);
+  } else if (!root) {
+    roadmap = planning::load_roadmap(roadmap_file, robot.model, env, planning::SceneMatch::same);
   }
   result.roadmap_reused = reused;
   result.roadmap_s = seconds_since(roadmap_begin);

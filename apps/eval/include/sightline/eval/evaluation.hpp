@@ -14,8 +14,10 @@
 /// compared by a paired t-test (statistics.hpp).
 ///
 /// In a job of several ranks (EvaluationOptions::communicator, apps/distributed) every rank
-/// calls evaluate(): rank 0 builds or loads the roadmap (the others then load it from the
-/// cache, which must be a folder every rank sees), the ranks weigh the edges in blocks and
+/// calls evaluate(): rank 0 looks the roadmap up in the cache; when it must be built, every
+/// rank builds it, sharing its collision checks, and rank 0 saves it; when it is cached, the
+/// others load it too (the cache must be a folder every rank sees). The ranks weigh the edges in
+/// blocks and
 /// answer the queries round robin, and rank 0 gathers the records and alone draws the pictures
 /// and writes the outputs, identical to a single process's but for the timings.
 ///
