@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 #include <utility>
@@ -29,6 +30,7 @@
 #include "scenes.hpp"
 #include "sightline/geometry/line_of_sight.hpp"
 #include "sightline/geometry/mesh.hpp"
+#include "sightline/geometry/mesh_builders.hpp"
 #include "sightline/geometry/occlusion_boundary.hpp"
 #include "sightline/geometry/scene.hpp"
 
@@ -359,6 +361,72 @@ void BM_ShadowDepth(benchmark::State& state, SceneId id) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// `sightline classify` of one point with k targets (visible from each, then the distance to the
+// boundary of all), against a box subdivided to 196,608 triangles, each target seeing the same
+// two sides of it; beside it, the baseline of linear cost: the same point classified against
+// k one-target boundaries, one per target (issue #21: k targets <= 1.2 x that).
+struct ClassifyContext {
+  explicit ClassifyContext(std::size_t targets) {
+    TriangleMesh box = sightline::geometry::make_box({-0.3, -0.3, 0.5}, {0.3, 0.3, 1.1});
+    for (int i = 0; i < 7; ++i) box = subdivided(box);
+    triangles = box.triangles.size();
+    const std::vector<Occluder> occluders{{"box", box}};
+    std::vector<Vector3d> at;
+    for (std::size_t t = 0; t < targets; ++t)
+      at.emplace_back(0.85, 0.85, 0.6 + 0.4 * as_double(t) / as_double(targets));
+    all = std::make_unique<OcclusionBoundary>(occluders, at, OcclusionBoundary::Options{});
+    for (const auto& t : at) {
+      singles.push_back(std::make_unique<OcclusionBoundary>(occluders, std::vector<Vector3d>{t},
+                                                            OcclusionBoundary::Options{}));
+    }
+    std::mt19937 rng(kSeed);
+    std::uniform_real_distribution<double> xy(-2.0, 2.0), z(0.0, 2.0);
+    while (points.size() < kPoints) {
+      const Vector3d p(xy(rng), xy(rng), z(rng));
+      const bool inside =
+          std::abs(p.x()) < 0.3 && std::abs(p.y()) < 0.3 && p.z() > 0.5 && p.z() < 1.1;
+      if (!inside) points.push_back(p);
+    }
+  }
+  std::size_t triangles = 0;
+  std::unique_ptr<OcclusionBoundary> all;                   // the k targets in one boundary
+  std::vector<std::unique_ptr<OcclusionBoundary>> singles;  // one boundary per target
+  std::vector<Vector3d> points;
+};
+
+const ClassifyContext& classify_context(std::size_t targets) {
+  static std::map<std::size_t, std::unique_ptr<ClassifyContext>> contexts;
+  auto& c = contexts[targets];
+  if (!c) c = std::make_unique<ClassifyContext>(targets);
+  return *c;
+}
+
+void BM_Classify(benchmark::State& state, std::size_t targets, bool singles) {
+  const auto& c = classify_context(targets);
+  std::size_t i = 0, visible = 0;
+  for (auto _ : state) {
+    const Vector3d& p = c.points[i];
+    if (singles) {
+      double d = std::numeric_limits<double>::infinity();
+      for (const auto& b : c.singles) {
+        visible += b->visible(p, 0);
+        d = std::min(d, b->distance(p));
+      }
+      benchmark::DoNotOptimize(d);
+    } else {
+      for (std::size_t t = 0; t < targets; ++t) visible += c.all->visible(p, t);
+      benchmark::DoNotOptimize(c.all->distance(p));
+    }
+    i = (i + 1) & kPointMask;
+  }
+  state.counters["targets"] = as_double(targets);
+  state.counters["occluder_tris"] = as_double(c.triangles);
+  state.counters["boundary_tris"] = as_double(c.all->stats().triangles);
+  state.counters["visible_frac"] =
+      as_double(visible) / as_double(std::max<std::size_t>(state.iterations() * targets, 1));
+  state.SetItemsProcessed(state.iterations());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Registration: each figure with its baseline right after it.
 
@@ -413,6 +481,14 @@ void register_all() {
     benchmark::RegisterBenchmark(("OracleOccluded/" + n).c_str(), BM_OracleOccluded, id)
         ->Unit(kMicrosecond);
     benchmark::RegisterBenchmark(("ShadowDepth/" + n).c_str(), BM_ShadowDepth, id)
+        ->Unit(kMicrosecond);
+  }
+  // Classify with 1, 3 and 10 targets, each beside k one-target boundaries.
+  for (const std::size_t targets : {1u, 3u, 10u}) {
+    const std::string n = "box196k/targets:" + std::to_string(targets);
+    benchmark::RegisterBenchmark(("Classify/" + n).c_str(), BM_Classify, targets, false)
+        ->Unit(kMicrosecond);
+    benchmark::RegisterBenchmark(("ClassifyOneTargetEach/" + n).c_str(), BM_Classify, targets, true)
         ->Unit(kMicrosecond);
   }
 }

@@ -316,8 +316,15 @@ bool OcclusionBoundary::remove_occluder(std::string_view id) {
 }
 
 double OcclusionBoundary::distance(const Eigen::Vector3d& p_W) const {
-  if (impl_->all_triangles.empty()) return std::numeric_limits<double>::infinity();
-  return std::sqrt(impl_->all_triangles.tree().squared_distance(internal::to_cgal(p_W)));
+  // The nearest of the targets' own trees rather than the tree of all: the targets' separating
+  // faces (metres long) overlap one another's boxes, so one search over all of them costs more
+  // than a search per target (superlinear in the targets; geometry_bench's Classify).
+  double squared = std::numeric_limits<double>::infinity();
+  for (const auto& tree : impl_->target_triangles) {
+    if (!tree.empty())
+      squared = std::min(squared, tree.tree().squared_distance(internal::to_cgal(p_W)));
+  }
+  return std::sqrt(squared);
 }
 
 double OcclusionBoundary::distance(const Eigen::Vector3d& p_W, std::size_t target) const {
