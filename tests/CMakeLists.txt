@@ -75,6 +75,7 @@ sightline_add_library_tests(planning_tests sightline::planning
   planning/planners_test.cpp
   planning/query_test.cpp
   planning/replanning_test.cpp
+  planning/roadmap_share_test.cpp
   planning/roadmap_test.cpp
   planning/robot_model_test.cpp
   planning/sphere_model_test.cpp
@@ -87,6 +88,7 @@ find_package(octomap REQUIRED)
 find_package(yaml-cpp REQUIRED)
 sightline_add_library_tests(perception_tests sightline::perception
   perception/pcd_io_test.cpp
+  perception/plane_ransac_test.cpp
   perception/pose_text_test.cpp
   perception/scan_checks_test.cpp
   perception/real_scans_test.cpp
@@ -97,8 +99,11 @@ sightline_add_library_tests(perception_tests sightline::perception
   perception/simulator_test.cpp
 )
 # real_scans_test reads the scans' point labels with PCL, independently of the loader it checks.
-find_package(PCL 1.10 REQUIRED COMPONENTS common io)
-target_link_libraries(perception_tests PRIVATE pcl_common pcl_io)
+# plane_ransac_test checks an internal function against PCL's SACSegmentation.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io sample_consensus segmentation)
+target_link_libraries(perception_tests PRIVATE pcl_common pcl_io pcl_sample_consensus
+                                               pcl_segmentation)
+target_include_directories(perception_tests PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
 
 # The file formats of sightline::files: read and write, every field.
 sightline_add_library_tests(files_tests sightline::files files/build_options_test.cpp
