@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <set>
 #include <string>
@@ -56,6 +57,10 @@ void summarise(PlannedPath& path, const Roadmap& roadmap,
 
 }  // namespace
 
+// Fewer edges than this are weighed without a BoundaryDistanceField of their own (its build,
+// well under a millisecond for a panel, would not pay for a query's few new edges).
+constexpr std::size_t kEdgesForAField = 64;
+
 std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotModel& robot,
                                           const VisibilityTarget& target,
                                           const WeighOptions& options,
@@ -63,6 +68,19 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
   const auto& edges = roadmap.edges();
   for (std::uint32_t e : which) {
     if (e >= edges.size()) throw std::out_of_range("weigh_edges: edge index beyond the roadmap");
+  }
+  // The adaptive evaluator asks exact distances of the boundary clipped to the robot's reach
+  // (BoundaryDistanceField's hierarchy, without its grid: the same crossings, 3x cheaper
+  // distances), made here for the batch when the caller gave none and the batch pays for it.
+  VisibilityTarget with_field = target;
+  std::optional<BoundaryDistanceField> own_field;
+  if (!target.field && target.boundary &&
+      options.motion.evaluator == MotionVisibilityOptions::Evaluator::adaptive &&
+      which.size() >= kEdgesForAField) {
+    own_field.emplace(*target.boundary, target.index,
+                      BoundaryDistanceField::Options{.workspace = MotionBounds(robot).reach_box(),
+                                                     .grid = false});
+    with_field.field = &*own_field;
   }
   std::vector<MotionVisibility> out(which.size());
   std::atomic<std::size_t> done{0};
@@ -76,7 +94,7 @@ std::vector<MotionVisibility> weigh_edges(const Roadmap& roadmap, const RobotMod
         throw_if_cancelled(options.cancelled);  // per edge: a range can hold thousands
         const auto& edge = edges[which[i]];
         const auto& qa = roadmap.nodes()[edge.a].q;
-        out[i] = evaluate_motion(robot, target, qa,
+        out[i] = evaluate_motion(robot, with_field, qa,
                                  robot.nearest_equivalent(qa, roadmap.nodes()[edge.b].q),
                                  options.motion);
       }
