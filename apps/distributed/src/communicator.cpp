@@ -90,27 +90,6 @@ std::string broadcast_from(int root, std::string bytes) {
 }
 #endif
 
-void append_piece(std::string& out, std::string_view piece) {
-  const std::uint64_t n = piece.size();
-  out.append(reinterpret_cast<const char*>(&n), sizeof n);
-  out.append(piece);
-}
-
-std::vector<std::string> split_pieces(std::string_view bytes, std::size_t count) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    std::uint64_t n = 0;
-    if (bytes.size() - at < sizeof n) throw std::runtime_error("all_gather: truncated message");
-    std::copy_n(bytes.data() + at, sizeof n, reinterpret_cast<char*>(&n));
-    at += sizeof n;
-    if (bytes.size() - at < n) throw std::runtime_error("all_gather: truncated message");
-    out.emplace_back(bytes.substr(at, n));
-    at += n;
-  }
-  return out;
-}
-
 std::string describe(int rank, int size, const std::string& message) {
   return "rank " + std::to_string(rank) + " of " + std::to_string(size) + ": " + message;
 }
@@ -209,11 +188,18 @@ std::vector<std::string> Communicator::gather(std::string_view bytes) const {
 }
 
 std::vector<std::string> Communicator::all_gather(std::string_view bytes) const {
-  const auto parts = gather(bytes);
-  if (size_ == 1) return parts;
-  std::string packed;
-  for (const auto& p : parts) append_piece(packed, p);
-  return split_pieces(broadcast(packed), static_cast<std::size_t>(size_));
+  check();
+  if (size_ == 1) return {std::string(bytes)};
+  std::vector<std::string> out(static_cast<std::size_t>(size_));
+#if SIGHTLINE_HAVE_MPI
+  // Each rank's bytes broadcast from it in turn: every rank receives each other rank's bytes
+  // once. (A gather to rank 0 and a broadcast of everything back sends rank 0's bytes around
+  // and copies all of them twice: 1.2 s instead of about 0.4 s for experiment 2's 74 MB.)
+  for (int r = 0; r < size_; ++r)
+    out[static_cast<std::size_t>(r)] =
+        broadcast_from(r, r == rank_ ? std::string(bytes) : std::string());
+#endif
+  return out;
 }
 
 std::string Communicator::broadcast(std::string_view bytes) const {

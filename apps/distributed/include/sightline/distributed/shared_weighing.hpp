@@ -3,7 +3,9 @@
 /// The static planner's edge weighting (planning::weigh_edges) shared among the ranks of a job:
 /// the edges in contiguous blocks, one per rank (block_of), each rank weighing its block with
 /// its own threads, the visibilities then gathered in edge order. The result is the one a
-/// single process computes, bit for bit (each edge's visibility depends on that edge alone).
+/// single process computes, bit for bit (each edge's visibility depends on that edge alone), but
+/// for the sample counts of the other ranks' edges, which the messages (like the weights file)
+/// do not carry: a rank keeps its own block as it weighed it and decodes the others'.
 
 #include <vector>
 
