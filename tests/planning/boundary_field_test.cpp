@@ -7,6 +7,7 @@
 #include <random>
 
 #include "../support/expect_throws.hpp"
+#include "../support/motion_edges.hpp"
 #include "../support/robots.hpp"
 #include "../support/scenes.hpp"
 #include "sightline/geometry/error.hpp"
@@ -46,16 +47,6 @@ const World& world() {
   return w;
 }
 
-VectorXd random_q(const RobotModel& robot, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  VectorXd q(robot.dof());
-  for (std::size_t i = 0; i < robot.dof(); ++i) {
-    const auto& j = robot.joints()[i];
-    q[static_cast<Eigen::Index>(i)] = j.lower + (j.upper - j.lower) * u(rng);
-  }
-  return q;
-}
-
 // The oracle: the field's bounds hold the exact (CGAL) distance at random points of the
 // workspace and around it, at the sensor positions of random configurations, and at points
 // within a few cells of the boundary (where the bound is tightest), for two resolutions; and its
@@ -75,7 +66,7 @@ TEST(BoundaryDistanceField, BoundsHoldTheExactDistanceEverywhere) {
     for (int n = 0; n < 20000; ++n)
       points.push_back(lo + span.cwiseProduct(Vector3d(u(rng), u(rng), u(rng))));
     for (int n = 0; n < 5000; ++n)
-      points.push_back(w.robot.sensor_pose(random_q(w.robot, rng)).translation());
+      points.push_back(w.robot.sensor_pose(test::random_configuration(w.robot, rng)).translation());
     for (int n = 0; n < 5000; ++n) {  // near the boundary: its closest points, moved a little
       const Vector3d p = points[static_cast<std::size_t>(n)];
       const Vector3d x = w.boundary.closest(p).point_W;
@@ -125,33 +116,9 @@ TEST(BoundaryDistanceField, BoundsHoldTheExactDistanceEverywhere) {
   }
 }
 
-// Edges like the benchmark's two sets: 200 short random edges and 40 nearest-neighbour edges
-// between FOV-screened nodes (seed 2012, as IdealDenseCountsTheCrossingsDenseCounts).
+// Edges like the benchmark's two sets (as IdealDenseCountsTheCrossingsDenseCounts).
 std::vector<std::pair<VectorXd, VectorXd>> benchmark_like_edges(const World& w) {
-  std::mt19937 rng(2012);
-  std::vector<std::pair<VectorXd, VectorXd>> edges;
-  for (int n = 0; n < 200; ++n) {
-    const VectorXd qa = random_q(w.robot, rng);
-    edges.emplace_back(qa, qa + 0.15 * (random_q(w.robot, rng) - qa));
-  }
-  const auto screen = target_in_view(w.robot, w.scene.targets[0]);
-  std::vector<VectorXd> nodes;
-  std::vector<Vector3d> p;
-  while (nodes.size() < 600) {
-    const VectorXd q = random_q(w.robot, rng);
-    const Eigen::Isometry3d X = w.robot.sensor_pose(q);
-    if (!screen(q, X)) continue;
-    nodes.push_back(q);
-    p.push_back(X.translation());
-  }
-  for (std::size_t i = 0; i < 40; ++i) {
-    std::size_t nearest = i == 0 ? 1 : 0;
-    for (std::size_t j = 0; j < nodes.size(); ++j) {
-      if (j != i && (p[j] - p[i]).squaredNorm() < (p[nearest] - p[i]).squaredNorm()) nearest = j;
-    }
-    edges.emplace_back(nodes[i], nodes[nearest]);
-  }
-  return edges;
+  return test::benchmark_like_edges(w.robot, w.scene.targets[0]);
 }
 
 // The field changes no decision (its bounds hold the exact distance): the same crossings bit for
@@ -167,8 +134,9 @@ TEST(BoundaryDistanceField, ChangesNoCrossingAndMatchesDense) {
   std::mt19937 rng(43);
   auto edges = benchmark_like_edges(w);
   for (int n = 0; n < 300; ++n) {
-    const VectorXd qa = random_q(w.robot, rng);
-    edges.emplace_back(qa, qa + (n % 2 == 0 ? 0.15 : 1.0) * (random_q(w.robot, rng) - qa));
+    const VectorXd qa = test::random_configuration(w.robot, rng);
+    edges.emplace_back(
+        qa, qa + (n % 2 == 0 ? 0.15 : 1.0) * (test::random_configuration(w.robot, rng) - qa));
   }
   std::size_t exact_plain = 0, exact_field = 0, crossings = 0, mismatches = 0;
   for (std::size_t e = 0; e < edges.size(); ++e) {

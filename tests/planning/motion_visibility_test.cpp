@@ -6,6 +6,7 @@
 #include <random>
 
 #include "../support/expect_throws.hpp"
+#include "../support/motion_edges.hpp"
 #include "../support/robots.hpp"
 #include "../support/scenes.hpp"
 #include "occluded_target_test.hpp"
@@ -322,38 +323,7 @@ TEST(MotionVisibility, IdealDenseCountsTheCrossingsDenseCounts) {
   const geometry::OcclusionBoundary boundary(scene.occluders, {target}, {});
   const geometry::LineOfSightOracle oracle(scene.occluders);
   const VisibilityTarget t{&boundary, &oracle, 0, target};
-  std::mt19937 rng(2012);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto random_q = [&] {
-    VectorXd q(robot.dof());
-    for (std::size_t i = 0; i < robot.dof(); ++i) {
-      const auto& j = robot.joints()[i];
-      q[static_cast<Eigen::Index>(i)] = j.lower + (j.upper - j.lower) * u(rng);
-    }
-    return q;
-  };
-  std::vector<std::pair<VectorXd, VectorXd>> edges;
-  for (int n = 0; n < 200; ++n) {
-    const VectorXd qa = random_q();
-    edges.emplace_back(qa, qa + 0.15 * (random_q() - qa));
-  }
-  const auto screen = target_in_view(robot, target);
-  std::vector<VectorXd> nodes;
-  std::vector<Vector3d> p;
-  while (nodes.size() < 600) {
-    const VectorXd q = random_q();
-    const Eigen::Isometry3d X = robot.sensor_pose(q);
-    if (!screen(q, X)) continue;
-    nodes.push_back(q);
-    p.push_back(X.translation());
-  }
-  for (std::size_t i = 0; i < 40; ++i) {
-    std::size_t nearest = i == 0 ? 1 : 0;
-    for (std::size_t j = 0; j < nodes.size(); ++j) {
-      if (j != i && (p[j] - p[i]).squaredNorm() < (p[nearest] - p[i]).squaredNorm()) nearest = j;
-    }
-    edges.emplace_back(nodes[i], nodes[nearest]);
-  }
+  const auto edges = test::benchmark_like_edges(robot, target);
   std::size_t crossings = 0, ideal_casts = 0, dense_casts = 0;
   for (std::size_t e = 0; e < edges.size(); ++e) {
     const auto& [qa, qb] = edges[e];
