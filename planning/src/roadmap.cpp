@@ -604,8 +604,8 @@ void local_neighbours(const RobotModel& robot, const RoadmapParameters& p,
 }
 
 // Collision verdicts (1: free) of `count` independent motions, `is_free(i)` on the arena's
-// threads, in blocks shared by options.share; `done` counts this process's checks for the
-// progress report of `stage`.
+// threads, in blocks shared by options.share; progress is reported as `stage` (none when empty),
+// counting this process's block.
 template <typename Report>
 std::vector<char> shared_verdicts(const RoadmapBuildOptions& options, tbb::task_arena& arena,
                                   std::size_t count,

@@ -28,6 +28,11 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+std::string bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
 // The inline 3-joint arm, a crate beside it, and the target above.
 class RoadmapTest : public ::testing::Test {
  protected:
@@ -53,6 +58,23 @@ class RoadmapTest : public ::testing::Test {
     options.parameters.seed = seed;
     options.threads = threads;
     return build_roadmap(robot_, checker_, environment_, screen, options);
+  }
+
+  // A local-rule roadmap (120 nodes, k = 5): the same with 1 and 2 threads, and the same, rule
+  // and bounds included, after a save to `file` and a load. The roadmap and the file's bytes.
+  std::pair<Roadmap, std::string> built_and_round_tripped(NeighbourMetric metric,
+                                                          const std::filesystem::path& file) {
+    auto one = build(120, 5, metric, 1, 9);
+    const auto two = build(120, 5, metric, 2, 9);
+    EXPECT_TRUE(one.roadmap == two.roadmap);
+    EXPECT_EQ(roadmap_digest(one.roadmap), roadmap_digest(two.roadmap));
+    save_roadmap(file, one.roadmap);
+    const Roadmap back = load_roadmap(file);
+    EXPECT_TRUE(back == one.roadmap);
+    EXPECT_EQ(back.parameters().metric, metric);
+    EXPECT_EQ(back.parameters().local, one.roadmap.parameters().local);
+    EXPECT_EQ(roadmap_digest(back), roadmap_digest(one.roadmap));
+    return {std::move(one.roadmap), bytes_of(file)};
   }
 
   RobotModel robot_;
@@ -189,11 +211,6 @@ std::string rechecksummed(std::string bytes, const std::function<void(std::strin
   }
   body.append(reinterpret_cast<const char*>(&h), sizeof h);
   return body;
-}
-
-std::string bytes_of(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 TEST_F(RoadmapTest, ProvenanceRecordsEachObstacleAndIsCheckedInTheSceneItIsUsedIn) {
@@ -723,18 +740,8 @@ TEST_F(LocalRuleTest, JointLocalRuleEdgesAreLocalAndItsNeighboursMatchBruteForce
 }
 
 TEST_F(RoadmapTest, LocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion3) {
-  const auto one = build(120, 5, NeighbourMetric::local, 1, 9);
-  const auto two = build(120, 5, NeighbourMetric::local, 2, 9);
-  EXPECT_TRUE(one.roadmap == two.roadmap);
-  EXPECT_EQ(roadmap_digest(one.roadmap), roadmap_digest(two.roadmap));
   test::TempDir dir;
-  save_roadmap(dir.file("local.slr"), one.roadmap);
-  const Roadmap back = load_roadmap(dir.file("local.slr"));
-  EXPECT_TRUE(back == one.roadmap);
-  EXPECT_EQ(back.parameters().metric, NeighbourMetric::local);
-  EXPECT_EQ(back.parameters().local, one.roadmap.parameters().local);
-  std::ifstream in(dir.file("local.slr"), std::ios::binary);
-  const std::string bytes(std::istreambuf_iterator<char>(in), {});
+  const auto [one, bytes] = built_and_round_tripped(NeighbourMetric::local, dir.file("local.slr"));
   EXPECT_EQ(bytes[8], 3);
   // Different local options make a different roadmap, and the file records them.
   RoadmapBuildOptions options;
@@ -745,29 +752,20 @@ TEST_F(RoadmapTest, LocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion3) {
   options.parameters.local.max_arc_ratio = 1.1;
   options.threads = 1;
   const auto tight = build_roadmap(robot_, checker_, environment_, {}, options);
-  EXPECT_FALSE(tight.roadmap == one.roadmap);
-  EXPECT_NE(roadmap_digest(tight.roadmap), roadmap_digest(one.roadmap));
+  EXPECT_FALSE(tight.roadmap == one);
+  EXPECT_NE(roadmap_digest(tight.roadmap), roadmap_digest(one));
   options.parameters.local.max_arc_ratio = 0.5;
   EXPECT_THROWS_MESSAGE((void)build_roadmap(robot_, checker_, environment_, {}, options),
                         InputError, "max_arc_ratio must be a number >= 1");
 }
 
 TEST_F(RoadmapTest, JointLocalRuleIsIndependentOfThreadsAndRoundTripsAsVersion4) {
-  const auto one = build(120, 5, NeighbourMetric::joint_local, 1, 9);
-  const auto two = build(120, 5, NeighbourMetric::joint_local, 2, 9);
-  EXPECT_TRUE(one.roadmap == two.roadmap);
-  EXPECT_EQ(roadmap_digest(one.roadmap), roadmap_digest(two.roadmap));
+  test::TempDir dir;
+  const auto [one, bytes] =
+      built_and_round_tripped(NeighbourMetric::joint_local, dir.file("joint-local.slr"));
   // Not the local rule's roadmap: the same filter over other candidates.
   const auto local = build(120, 5, NeighbourMetric::local, 1, 9);
-  EXPECT_NE(roadmap_digest(one.roadmap), roadmap_digest(local.roadmap));
-  test::TempDir dir;
-  save_roadmap(dir.file("joint-local.slr"), one.roadmap);
-  const Roadmap back = load_roadmap(dir.file("joint-local.slr"));
-  EXPECT_TRUE(back == one.roadmap);
-  EXPECT_EQ(back.parameters().metric, NeighbourMetric::joint_local);
-  EXPECT_EQ(back.parameters().local, one.roadmap.parameters().local);
-  EXPECT_EQ(roadmap_digest(back), roadmap_digest(one.roadmap));
-  const std::string bytes = bytes_of(dir.file("joint-local.slr"));
+  EXPECT_NE(roadmap_digest(one), roadmap_digest(local.roadmap));
   EXPECT_EQ(bytes[8], 4) << "version 4, which readers of version 3 refuse as newer";
   // A version-3 file claiming the joint-local rule is not one this writer makes.
   EXPECT_THROWS_MESSAGE(
